@@ -74,6 +74,10 @@ pub enum EncodeError {
     Empty,
     #[error("grid has {got} levels, this scheme needs {need}")]
     Levels { got: u32, need: String },
+    /// The reference code refuses this mesh (its golden `status` is `rejected: <reason>`); the
+    /// reason is the reference's own wording, so Table 1 can count rejections per cause.
+    #[error("rejected: {0}")]
+    Rejected(String),
     #[error("{0}")]
     Other(String),
 }
@@ -101,6 +105,48 @@ pub trait Tokenizer: Send + Sync {
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded;
     /// Whether decoded faces keep the encoded orientation (else only the vertex set is kept).
     fn keeps_orientation(&self) -> bool;
+
+    /// The shared preprocessing (the `common` protocol) for this scheme. Schemes on another grid
+    /// than 128 levels override this (and [`Tokenizer::shares_common_protocol`]) and say in their
+    /// docs what `common` means for them.
+    fn prepare_common(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
+        mesh::prep::common_protocol(mesh)
+    }
+    /// `true` when [`Tokenizer::prepare_common`] is exactly [`mesh::prep::common_protocol`], so a
+    /// harness may prepare it once per mesh for every such scheme.
+    fn shares_common_protocol(&self) -> bool {
+        true
+    }
+    /// The ids exactly as the reference emits them (TreeMeshGPT's STOP and EOS are -1 and -2
+    /// there, while [`Token`] is unsigned); by default the tokens themselves.
+    fn reference_ids(&self, tokens: &[Token]) -> Vec<i64> {
+        tokens.iter().map(|&t| i64::from(t)).collect()
+    }
+    /// The ids the reference's data loader feeds its model (BOS/EOS/offsets added), where that
+    /// differs from [`Tokenizer::reference_ids`]; `None` where the loader adds nothing.
+    fn model_input_ids(&self, _enc: &Encoding) -> Option<Vec<i64>> {
+        None
+    }
+    /// Whether the reference's training loader would skip this encoding for its size (golden
+    /// status `ok_over_limit`): tokenized, counted, but flagged.
+    fn over_limit(&self, _enc: &Encoding) -> bool {
+        false
+    }
+    /// The compression ratio as the scheme's own repository defines it, where that differs from
+    /// tokens / (9 × faces encoded); `None` where it does not differ.
+    fn repo_ratio(&self, _enc: &Encoding) -> Option<f64> {
+        None
+    }
+    /// Whether the reference decoder recovers faces lossily (Silksong): round trips then compare
+    /// the edge graph the tokens encode, and the face recovery rate is reported on its own.
+    fn lossy_faces(&self) -> bool {
+        false
+    }
+    /// Whether every vertex is emitted exactly once (vertex-once schemes: the local ratio over
+    /// repeated occurrences does not apply; see the scheme's docs for the variant that does).
+    fn vertex_once(&self) -> bool {
+        false
+    }
 }
 
 type Constructor = fn(&Options) -> Box<dyn Tokenizer>;

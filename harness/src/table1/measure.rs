@@ -1,7 +1,7 @@
 //! One (mesh, tokenizer, protocol) measurement: preprocess, encode, decode back, and every sequence
 //! figure of Table 1. Pure functions; nothing here prints.
 
-use mesh::prep::{common_protocol, Prepared};
+use mesh::prep::Prepared;
 use mesh::{Mesh, QuantizedMesh};
 use metrics::sequence::{self, LocalRatioVariants, DEFAULT_WINDOW};
 use tokenizers::{Decoded, Encoding, Tokenizer};
@@ -12,11 +12,11 @@ use crate::spec::Protocol;
 pub const BUDGETS: [usize; 2] = [12_000, 17_200];
 
 /// Preprocesses `mesh` for `tok` under `protocol`: the tokenizer's own reference pipeline, or the
-/// shared `common` protocol ([`mesh::prep::common_protocol`]). Errors are human-readable.
+/// shared `common` protocol ([`Tokenizer::prepare_common`]). Errors are human-readable.
 pub fn prepare(tok: &dyn Tokenizer, mesh: &Mesh, protocol: Protocol) -> Result<Prepared, String> {
     match protocol {
         Protocol::Reference => tok.prepare_reference(mesh),
-        Protocol::Common => common_protocol(mesh),
+        Protocol::Common => tok.prepare_common(mesh),
     }
     .map_err(|e| format!("{protocol} preprocessing: {e}"))
 }

@@ -200,7 +200,7 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
         Err(e) => return combos.iter().map(|_| (None, Err(err(e.clone())))).collect(),
     };
     let faces_input = mesh.faces.len();
-    // The common protocol is the same for every tokenizer: prepare it once per mesh.
+    // The common protocol is the same for every tokenizer that shares it: prepare it once per mesh.
     let common = config.protocols.contains(&Protocol::Common).then(|| mesh::prep::common_protocol(&mesh));
     combos
         .iter()
@@ -208,6 +208,10 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
             let tok = config.tokenizers[t].as_ref();
             let own;
             let prepared: Result<&mesh::prep::Prepared, String> = match protocol {
+                Protocol::Common if !tok.shares_common_protocol() => {
+                    own = measure::prepare(tok, &mesh, protocol);
+                    own.as_ref().map_err(Clone::clone)
+                }
                 Protocol::Common => common
                     .as_ref()
                     .expect("prepared above when common is selected")
