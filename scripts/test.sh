@@ -7,7 +7,10 @@
 #      committed baseline reports/baselines/ci (exit 1 on a figure beyond its tolerance);
 #   4. pytest python-checks, when python-checks/tests holds tests.
 # Environment: CARGO_TARGET_DIR (default ~/.cache/meshbench/target), MESHBENCH_VENV (default
-# ~/.cache/meshbench/venv). Tests that need ../shared skip with a message when it is absent.
+# ~/.cache/meshbench/venv). Tests that need ../shared skip with a message when it is absent,
+# except when MESHBENCH_REQUIRE_SHARED=1 (set here when CI is set): then a missing ../shared fails.
+# Under CI, Chromium (for the dashboard test) is installed from Debian's packages when missing and
+# MESHBENCH_REQUIRE_CHROMIUM=1 makes its absence a failure too.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -16,6 +19,14 @@ venv="${MESHBENCH_VENV:-$HOME/.cache/meshbench/venv}"
 requirements=python-checks/requirements.txt
 
 step() { printf '\n== %s\n' "$*" >&2; }
+
+if [ -n "${CI:-}" ]; then
+    export MESHBENCH_REQUIRE_SHARED=1 MESHBENCH_REQUIRE_CHROMIUM=1
+    if ! command -v chromium > /dev/null 2>&1; then
+        step "installing chromium from Debian's packages (dashboard test)"
+        (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium > /dev/null) >&2
+    fi
+fi
 
 step "python venv at $venv"
 if [ ! -x "$venv/bin/python" ]; then

@@ -729,7 +729,7 @@ mod tests {
         }
         let shared = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/manifest.csv"));
         if !shared.exists() {
-            eprintln!("SKIP shipped_specs resolution: {} is absent", shared.display());
+            test_support::skip(test_support::REQUIRE_SHARED, &format!("shipped_specs resolution: {} is absent", shared.display()));
             return;
         }
         let all = resolve(&CorpusSpec::from_file(&dir.join("shared-cc0.toml")).unwrap()).unwrap();

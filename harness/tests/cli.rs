@@ -208,7 +208,7 @@ fn bad_corpus_arguments_exit_2_with_a_message() {
 fn shared_corpus_counts_match_manifest() {
     let manifest = shared_dir().join("corpus/manifest.csv");
     if !manifest.is_file() {
-        eprintln!("SKIP shared_corpus_counts_match_manifest: {} is absent", manifest.display());
+        test_support::skip(test_support::REQUIRE_SHARED, &format!("shared_corpus_counts_match_manifest: {} is absent", manifest.display()));
         return;
     }
     let mut rows: Vec<HashMap<String, String>> = Vec::new();

@@ -30,7 +30,7 @@ const SUFFIXES: [(&str, &str, &str); 5] = [
 fn goldens() -> Option<BTreeMap<&'static str, Vec<(PathBuf, PathBuf)>>> {
     let root = Path::new(GOLDEN);
     if !root.is_dir() {
-        eprintln!("SKIP tokenize parity: {} is absent", root.display());
+        test_support::skip(test_support::REQUIRE_SHARED, &format!("tokenize parity: {} is absent", root.display()));
         return None;
     }
     let mut out: BTreeMap<&'static str, Vec<(PathBuf, PathBuf)>> = BTreeMap::new();

@@ -12,7 +12,7 @@ fn shared() -> Option<PathBuf> {
     if p.join("manifest.csv").is_file() {
         Some(p.to_path_buf())
     } else {
-        eprintln!("SKIP: {} not found; shared corpus tests skipped", p.display());
+        test_support::skip(test_support::REQUIRE_SHARED, &format!("{} not found; shared corpus tests skipped", p.display()));
         None
     }
 }

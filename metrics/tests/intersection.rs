@@ -305,7 +305,7 @@ fn grid_broad_phase_equals_bvh_on_corpus_meshes() {
     use metrics::intersection::{bvh, grid, Box3};
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/obj"));
     let Ok(rd) = std::fs::read_dir(&dir) else {
-        eprintln!("SKIP: {} not found", dir.display());
+        test_support::skip(test_support::REQUIRE_SHARED, &format!("{} not found", dir.display()));
         return;
     };
     let mut files: Vec<_> = rd.map(|e| e.unwrap().path()).collect();

@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import os
 import time
 from pathlib import Path
 
@@ -220,6 +221,8 @@ def test_token_dump_checker_catches_a_broken_round_trip(tmp_path, meshbench, cc)
 def test_shared_corpus(tmp_path, cc):
     corpus = SHARED / "corpus"
     if not (corpus / "obj").is_dir():
+        if os.environ.get("MESHBENCH_REQUIRE_SHARED", "0") not in ("", "0"):
+            pytest.fail(f"{corpus} not found and MESHBENCH_REQUIRE_SHARED is set")
         pytest.skip(f"{corpus} not found: the 1,500-mesh cross-check needs ../shared (CI has it)")
     out = tmp_path / "report"
     t0 = time.perf_counter()

@@ -11,15 +11,43 @@ use serde_json::Value;
 /// `/work/shared` as seen from the repository root (`../shared`).
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared");
 
-/// `../shared/<sub>` if that file or directory exists. Otherwise prints `SKIP: <path> not found
-/// (shared data absent)` and returns `None`, so a test can `let Some(p) = shared(..) else { return }`
-/// on machines without the shared data.
+/// The environment variable that turns every skip for missing shared data into a failure. CI
+/// sets it (`scripts/test.sh` does when `CI` is set), so a CI run cannot pass without the data
+/// its parity tests claim to check.
+pub const REQUIRE_SHARED: &str = "MESHBENCH_REQUIRE_SHARED";
+
+/// The environment variable that makes tests needing headless Chromium fail instead of skip when
+/// it is missing (`scripts/test.sh` installs Chromium and sets it when `CI` is set).
+pub const REQUIRE_CHROMIUM: &str = "MESHBENCH_REQUIRE_CHROMIUM";
+
+fn required(var: &str) -> bool {
+    std::env::var(var).is_ok_and(|v| !v.is_empty() && v != "0")
+}
+
+/// The one place a test skips for want of something outside the repository: prints
+/// `SKIP: <why>` and returns, unless `var` (one of [`REQUIRE_SHARED`], [`REQUIRE_CHROMIUM`]) is
+/// set, in which case it panics with the same text.
+pub fn skip(var: &str, why: &str) {
+    if required(var) {
+        panic!("{why} (and {var} is set, so this is a failure, not a skip)");
+    }
+    eprintln!("SKIP: {why}");
+}
+
+/// The shared data folder (`../shared` beside the repository), whether or not it exists.
+pub fn shared_root() -> PathBuf {
+    PathBuf::from(SHARED)
+}
+
+/// `../shared/<sub>` if that file or directory exists. Otherwise [`skip`]s (prints `SKIP: <path>
+/// not found (shared data absent)`, or fails under [`REQUIRE_SHARED`]) and returns `None`, so a
+/// test can `let Some(p) = shared(..) else { return }` on machines without the shared data.
 pub fn shared(sub: &str) -> Option<PathBuf> {
     let p = Path::new(SHARED).join(sub);
     if p.exists() {
         Some(p)
     } else {
-        eprintln!("SKIP: {} not found (shared data absent)", p.display());
+        skip(REQUIRE_SHARED, &format!("{} not found (shared data absent)", p.display()));
         None
     }
 }
