@@ -4,8 +4,11 @@
 //! Verdicts (direction-aware, [`crate::suite::Direction::worsening`]): a figure is `regressed`
 //! when it got worse by more than the baseline's tolerance (`abs + rel · |baseline|`), or when the
 //! baseline has it and the run does not (lost figure or lost value); `improved` when it got better
-//! by more than the tolerance; `within` / `same` otherwise; `new` when only the run has it. Any
-//! regression makes [`Comparison::regressed`] true (`meshbench compare` exits 1).
+//! by more than the tolerance; `within` / `same` otherwise; `new` when only the run has it. Under a
+//! strict tolerance (the suite's `strict = true` for that metric, in the baseline's or the run's
+//! record, or `compare --strict` for all) a change beyond tolerance for the better is `CHANGED`
+//! and counts like a regression. Any regression or strict change makes [`Comparison::regressed`]
+//! true (`meshbench compare` exits 1).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -22,6 +25,8 @@ pub enum Verdict {
     Within,
     Improved,
     Regressed,
+    /// Better by more than a strict tolerance allows: a deterministic figure moved.
+    Changed,
     New,
 }
 
@@ -32,6 +37,7 @@ impl Verdict {
             Verdict::Within => "within",
             Verdict::Improved => "improved",
             Verdict::Regressed => "REGRESSED",
+            Verdict::Changed => "CHANGED",
             Verdict::New => "new",
         }
     }
@@ -77,7 +83,15 @@ pub struct Comparison {
     pub figures: Vec<FigureDelta>,
     /// Status changes first, then per metric the largest |worsening| first; at most `top` per metric.
     pub mesh_changes: Vec<MeshChange>,
+    /// Figures that regressed, or changed beyond a strict tolerance.
     pub regressions: usize,
+}
+
+impl Verdict {
+    /// Whether this verdict fails the gate.
+    pub fn fails(self) -> bool {
+        matches!(self, Verdict::Regressed | Verdict::Changed)
+    }
 }
 
 impl Comparison {
@@ -95,6 +109,8 @@ fn verdict(direction: Direction, tol: Tolerance, baseline: Option<f64>, current:
                 Verdict::Same
             } else if w.is_nan() || w > allowed {
                 Verdict::Regressed
+            } else if -w > allowed && tol.strict {
+                Verdict::Changed
             } else if -w > allowed {
                 Verdict::Improved
             } else {
@@ -108,14 +124,16 @@ fn verdict(direction: Direction, tol: Tolerance, baseline: Option<f64>, current:
     }
 }
 
-/// Compares the figures of two records (tolerances and directions of the baseline).
-pub fn compare_records(baseline: &Record, run: &Record) -> Vec<FigureDelta> {
+/// Compares the figures of two records (tolerances and directions of the baseline; a figure is
+/// strict when either record or `strict` says so).
+pub fn compare_records(baseline: &Record, run: &Record, strict: bool) -> Vec<FigureDelta> {
     let mut out = Vec::new();
     for b in &baseline.figures {
         let c = run.figure(&b.name);
         let current = c.and_then(|c| c.value);
+        let tolerance = Tolerance { strict: strict || b.tolerance.strict || c.is_some_and(|c| c.tolerance.strict), ..b.tolerance };
         let (allowed, v) = match c {
-            Some(_) => verdict(b.direction, b.tolerance, b.value, current),
+            Some(_) => verdict(b.direction, tolerance, b.value, current),
             // The figure itself is gone (a tokenizer or method dropped from the run).
             None => (b.value.map(|x| b.tolerance.allowed(x)), Verdict::Regressed),
         };
@@ -127,7 +145,7 @@ pub fn compare_records(baseline: &Record, run: &Record) -> Vec<FigureDelta> {
             current,
             delta: b.value.zip(current).map(|(b, c)| c - b),
             direction: b.direction,
-            tolerance: b.tolerance,
+            tolerance,
             allowed,
             verdict: v,
         });
@@ -149,8 +167,9 @@ pub fn compare_records(baseline: &Record, run: &Record) -> Vec<FigureDelta> {
     out
 }
 
-/// Compares two run folders (each with record.json and rows.csv); `top` meshes per metric.
-pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize) -> Result<Comparison, RecordError> {
+/// Compares two run folders (each with record.json and rows.csv); `top` meshes per metric;
+/// `strict` makes every figure's tolerance strict.
+pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize, strict: bool) -> Result<Comparison, RecordError> {
     let baseline = Record::read(baseline_dir)?;
     let run = Record::read(run_dir)?;
     let mut notes = Vec::new();
@@ -175,8 +194,8 @@ pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize) -> Result<Compar
     if baseline.git_revision != run.git_revision {
         notes.push(format!("revision {} → {}", baseline.git_revision, run.git_revision));
     }
-    let figures = compare_records(&baseline, &run);
-    let regressions = figures.iter().filter(|f| f.verdict == Verdict::Regressed).count();
+    let figures = compare_records(&baseline, &run, strict);
+    let regressions = figures.iter().filter(|f| f.verdict.fails()).count();
     let mesh_changes = mesh_changes(baseline_dir, &baseline, run_dir, &run, top)?;
     Ok(Comparison {
         baseline: baseline_dir.display().to_string(),
@@ -306,7 +325,7 @@ pub fn to_markdown(c: &Comparison) -> String {
         }
     }
     s.push_str(&format!(
-        "\n**{}**: {} of {} figures regressed beyond their tolerance.\n",
+        "\n**{}**: {} of {} figures regressed (or, under a strict tolerance, changed) beyond their tolerance.\n",
         if c.regressed() { "REGRESSION" } else { "OK" },
         c.regressions,
         c.figures.len()
@@ -320,7 +339,7 @@ mod tests {
 
     #[test]
     fn verdicts_are_direction_aware() {
-        let tol = Tolerance { abs: 0.01, rel: 0.0 };
+        let tol = Tolerance { abs: 0.01, rel: 0.0, strict: false };
         // local ratio (higher is better) dropping from 0.53 to 0.49 regresses.
         assert_eq!(verdict(Direction::Higher, tol, Some(0.53), Some(0.49)).1, Verdict::Regressed);
         assert_eq!(verdict(Direction::Higher, tol, Some(0.53), Some(0.525)).1, Verdict::Within);
@@ -333,8 +352,21 @@ mod tests {
         assert_eq!(verdict(Direction::Lower, tol, None, Some(0.25)).1, Verdict::New);
         assert_eq!(verdict(Direction::Lower, tol, Some(0.25), Some(f64::NAN)).1, Verdict::Regressed);
         // the relative part scales with the baseline.
-        let rel = Tolerance { abs: 0.0, rel: 0.1 };
+        let rel = Tolerance { abs: 0.0, rel: 0.1, strict: false };
         assert_eq!(verdict(Direction::Lower, rel, Some(10.0), Some(10.9)).1, Verdict::Within);
         assert_eq!(verdict(Direction::Lower, rel, Some(10.0), Some(11.1)).1, Verdict::Regressed);
+    }
+
+    #[test]
+    fn strict_tolerances_fail_on_changes_for_the_better() {
+        let strict = Tolerance { abs: 0.01, rel: 0.0, strict: true };
+        // hole rate (lower is better) falling to 0: the detector may have stopped finding holes.
+        assert_eq!(verdict(Direction::Lower, strict, Some(0.30), Some(0.0)).1, Verdict::Changed);
+        assert!(Verdict::Changed.fails());
+        // a drop in compression ratio (fewer tokens, perhaps dropped faces) fails too.
+        assert_eq!(verdict(Direction::Lower, strict, Some(0.30), Some(0.25)).1, Verdict::Changed);
+        assert_eq!(verdict(Direction::Lower, strict, Some(0.30), Some(0.295)).1, Verdict::Within);
+        assert_eq!(verdict(Direction::Lower, strict, Some(0.30), Some(0.35)).1, Verdict::Regressed);
+        assert!(!Verdict::Improved.fails() && !Verdict::Within.fails());
     }
 }

@@ -37,15 +37,20 @@ impl Direction {
 
 /// Allowed worsening of one figure: `abs + rel · |baseline|` (the numpy `isclose` form), so a
 /// tolerance of `abs = 0.002, rel = 0.01` on a local ratio of 0.5 allows a drop to 0.493.
+/// A `strict` tolerance also bounds changes for the better: for deterministic figures (tokenizer
+/// ratios, defect counts) an "improvement" is as suspect as a regression (a hole detector that
+/// stops finding holes, a tokenizer that drops faces), so `compare` fails on either.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Tolerance {
     pub abs: f64,
     pub rel: f64,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub strict: bool,
 }
 
 impl Tolerance {
     /// Figures are deterministic, so the default only absorbs floating-point reassociation.
-    pub const DEFAULT: Tolerance = Tolerance { abs: 1e-9, rel: 1e-9 };
+    pub const DEFAULT: Tolerance = Tolerance { abs: 1e-9, rel: 1e-9, strict: false };
 
     /// The largest worsening from `baseline` that is not a regression.
     pub fn allowed(&self, baseline: f64) -> f64 {
@@ -224,6 +229,8 @@ struct RawEval {
 struct RawTolerance {
     abs: Option<f64>,
     rel: Option<f64>,
+    #[serde(default)]
+    strict: bool,
 }
 
 #[derive(Deserialize)]
@@ -387,7 +394,7 @@ impl Suite {
             if !metrics.contains(&metric) {
                 return Err(invalid(format!("[tolerance.{metric}]: not one of this suite's metrics ({})", metrics.join(", "))));
             }
-            let tol = Tolerance { abs: t.abs.unwrap_or(Tolerance::DEFAULT.abs), rel: t.rel.unwrap_or(0.0) };
+            let tol = Tolerance { abs: t.abs.unwrap_or(Tolerance::DEFAULT.abs), rel: t.rel.unwrap_or(0.0), strict: t.strict };
             if !(tol.abs.is_finite() && tol.abs >= 0.0 && tol.rel.is_finite() && tol.rel >= 0.0) {
                 return Err(invalid(format!("[tolerance.{metric}]: abs and rel must be finite and >= 0")));
             }

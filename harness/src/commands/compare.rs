@@ -25,11 +25,16 @@ pub struct CompareArgs {
     /// Also write the comparison as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Fail on any change beyond tolerance in either direction (every figure strict); without
+    /// it only the metrics whose suite tolerance says `strict = true` are.
+    #[arg(long)]
+    pub strict: bool,
 }
 
-/// Exit 0 = no regression, 1 = at least one figure regressed beyond its tolerance, 2 = invalid.
+/// Exit 0 = no regression, 1 = at least one figure regressed (or changed, if strict) beyond its
+/// tolerance, 2 = invalid.
 pub fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    let c = compare_runs(&args.baseline, &args.run, args.top)?;
+    let c = compare_runs(&args.baseline, &args.run, args.top, args.strict)?;
     let md = to_markdown(&c);
     write!(std::io::stdout().lock(), "{md}")?;
     if let Some(p) = &args.markdown {
@@ -39,7 +44,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(p, serde_json::to_string_pretty(&c)? + "\n")?;
     }
     if c.regressed() {
-        eprintln!("{} figure(s) regressed beyond tolerance", c.regressions);
+        eprintln!("{} figure(s) regressed (or changed under a strict tolerance) beyond tolerance", c.regressions);
         Ok(ExitCode::from(1))
     } else {
         Ok(ExitCode::SUCCESS)
