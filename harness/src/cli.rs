@@ -1,5 +1,6 @@
-//! Command-line definitions (clap derive) and nothing else: every command's work lives in
-//! [`crate::commands`], which calls the library modules.
+//! The top of the command line (clap derive): the subcommand tree and the argument structs shared
+//! by several commands; a command's own argument struct sits beside it in [`crate::commands`],
+//! whose work is a few calls into the library modules.
 
 use std::path::PathBuf;
 
@@ -57,8 +58,11 @@ pub enum Command {
     Baseline(crate::commands::baseline::BaselineCommand),
     /// Compare a run with a baseline: figures, deltas, regressions (exit 1 on a regression).
     Compare(crate::commands::compare::CompareArgs),
-    /// Write one self-contained HTML dashboard over run folders.
+    /// Write one self-contained HTML dashboard over run folders or a history folder.
     Dashboard(crate::commands::dashboard::DashboardArgs),
+    /// Keep run records across revisions in a history folder (for `dashboard --history`).
+    #[command(subcommand)]
+    History(crate::commands::history::HistoryCommand),
     /// Combine shard runs into the record a single run writes.
     Merge(crate::commands::merge::MergeArgs),
 }

@@ -8,6 +8,12 @@
 //! (tokenizer × protocol or method), the meshes that changed most, and — for eval runs — PNG
 //! thumbnails (data: URIs, drawn by the `render` crate) of the worst and the median pair of each
 //! method by Chamfer distance, ground truth beside prediction, defects highlighted.
+//!
+//! Over a history ([`crate::history`], `dashboard --history DIR`) the page is the same per suite,
+//! with the entries in date order, but "baseline" is the previous entry: each figure is drawn as a
+//! series across revisions where every point links to its record and the points at which
+//! `compare` (previous → this entry) would have failed are marked, and the meshes that changed
+//! most between the last two entries are listed and drawn.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -16,7 +22,8 @@ use std::path::{Path, PathBuf};
 use mesh::{Geometry, Mesh};
 use plotters::prelude::*;
 
-use crate::compare::{compare_records, mesh_changes, Verdict};
+use crate::compare::{compare_records, mesh_changes, MeshChange, Verdict};
+use crate::history::{relative_link, Entry};
 use crate::record::{read_rows, Layout, MeshRow, Record, RecordError};
 use crate::report::plot::{render_svg, Chart, PlotSpec, Series, FAMILY};
 use crate::suite::Direction;
@@ -38,10 +45,35 @@ impl Default for DashboardOptions {
     }
 }
 
+/// Where a history entry sits: its date, revision and the link to its record from the page.
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub date: String,
+    pub revision: String,
+    /// `record.json` relative to the page's folder.
+    pub href: String,
+}
+
 /// Writes `out/index.html` for the run folders `runs`; returns its path.
 pub fn write_dashboard(runs: &[PathBuf], out: &Path, opts: &DashboardOptions) -> Result<PathBuf, RecordError> {
     let loaded: Vec<(PathBuf, Record)> = runs.iter().map(|d| Record::read(d).map(|r| (d.clone(), r))).collect::<Result<_, _>>()?;
     let html = render_page(&loaded, opts)?;
+    write_page(out, &html)
+}
+
+/// Writes `out/index.html` for the entries of a history (see [`crate::history::list`]).
+pub fn write_history_dashboard(entries: &[Entry], out: &Path, opts: &DashboardOptions) -> Result<PathBuf, RecordError> {
+    std::fs::create_dir_all(out).map_err(|source| RecordError::Io { path: out.to_path_buf(), source })?;
+    let loaded: Vec<(PathBuf, Record)> = entries.iter().map(|e| Record::read(&e.dir).map(|r| (e.dir.clone(), r))).collect::<Result<_, _>>()?;
+    let points: Vec<Point> = entries
+        .iter()
+        .map(|e| Point { date: e.info.date.clone(), revision: e.info.revision.clone(), href: relative_link(out, &e.dir.join("record.json")) })
+        .collect();
+    let html = render_pages(&loaded, Some(&points), opts)?;
+    write_page(out, &html)
+}
+
+fn write_page(out: &Path, html: &str) -> Result<PathBuf, RecordError> {
     std::fs::create_dir_all(out).map_err(|source| RecordError::Io { path: out.to_path_buf(), source })?;
     let path = out.join("index.html");
     std::fs::write(&path, html).map_err(|source| RecordError::Io { path: path.clone(), source })?;
@@ -70,39 +102,58 @@ figcaption{font-size:12px;color:#555;max-width:700px}.thumb img{border:1px solid
 
 /// The whole page as a string (see the module docs).
 pub fn render_page(runs: &[(PathBuf, Record)], opts: &DashboardOptions) -> Result<String, RecordError> {
-    let mut suites: Vec<(String, Vec<&(PathBuf, Record)>)> = Vec::new();
-    for r in runs {
+    render_pages(runs, None, opts)
+}
+
+/// The page over plain runs (`points` = `None`) or over history entries (one point per run).
+fn render_pages(runs: &[(PathBuf, Record)], points: Option<&[Point]>, opts: &DashboardOptions) -> Result<String, RecordError> {
+    type Run<'a> = (&'a (PathBuf, Record), Option<&'a Point>);
+    let mut suites: Vec<(String, Vec<Run>)> = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        let p = points.map(|p| &p[i]);
         match suites.iter_mut().find(|(n, _)| *n == r.1.suite.name) {
-            Some((_, v)) => v.push(r),
-            None => suites.push((r.1.suite.name.clone(), vec![r])),
+            Some((_, v)) => v.push((r, p)),
+            None => suites.push((r.1.suite.name.clone(), vec![(r, p)])),
         }
     }
     let mut h = String::new();
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>meshbench dashboard</title>");
     let _ = writeln!(h, "<style>{STYLE}</style></head><body>\n<h1>meshbench dashboard</h1>");
-    let _ = write!(h, "<p>{} run(s) of {} suite(s). Per suite the first run given is the baseline, the last the current run.</p>\n<ul>", runs.len(), suites.len());
+    if points.is_some() {
+        let _ = write!(h, "<p>History: {} entr(ies) of {} suite(s), oldest first. Per suite the last entry is the current run and the one before it the baseline; red points are where <code>compare</code> (previous entry → that entry) would have failed.</p>\n<ul>", runs.len(), suites.len());
+    } else {
+        let _ = write!(h, "<p>{} run(s) of {} suite(s). Per suite the first run given is the baseline, the last the current run.</p>\n<ul>", runs.len(), suites.len());
+    }
     for (name, rs) in &suites {
         let _ = write!(h, "<li><a href=\"#suite-{0}\">{0}</a> ({1} run(s))</li>", esc(name), rs.len());
     }
     h.push_str("</ul>\n");
     for (name, rs) in &suites {
-        suite_section(&mut h, name, rs, opts)?;
+        let runs: Vec<&(PathBuf, Record)> = rs.iter().map(|r| r.0).collect();
+        let pts: Option<Vec<&Point>> = rs.iter().map(|r| r.1).collect();
+        suite_section(&mut h, name, &runs, pts.as_deref(), opts)?;
     }
     h.push_str("</body></html>\n");
     Ok(h)
 }
 
-fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], opts: &DashboardOptions) -> Result<(), RecordError> {
-    let (base_dir, base) = (&rs[0].0, &rs[0].1);
+fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], points: Option<&[&Point]>, opts: &DashboardOptions) -> Result<(), RecordError> {
+    // Over a history the baseline is the entry before the current one; over runs, the first run.
+    let b = if points.is_some() && rs.len() > 1 { rs.len() - 2 } else { 0 };
+    let (base_dir, base) = (&rs[b].0, &rs[b].1);
     let (cur_dir, cur) = (&rs[rs.len() - 1].0, &rs[rs.len() - 1].1);
     let _ = writeln!(h, "<h2 id=\"suite-{0}\">Suite {0} ({1})</h2>", esc(name), esc(&cur.suite.kind));
     h.push_str("<table><tr><th>#</th><th>run</th><th>revision</th><th>corpus</th><th>meshes</th><th>corpus sha256</th><th>shard</th></tr>\n");
     for (i, (dir, r)) in rs.iter().map(|x| (&x.0, &x.1)).enumerate() {
+        let run_cell = match points {
+            Some(p) => format!("<a href=\"{}\">{}</a>", esc(&p[i].href), esc(&p[i].date)),
+            None => esc(&dir.display().to_string()),
+        };
         let _ = writeln!(
             h,
             "<tr><td class=\"n\">{}</td><td>{}</td><td><code>{}</code></td><td>{}</td><td class=\"n\">{} / {}</td><td><code>{}…</code></td><td>{}</td></tr>",
             i + 1,
-            esc(&dir.display().to_string()),
+            run_cell,
             esc(&r.git_revision.chars().take(12).collect::<String>()),
             esc(&r.corpus.name),
             r.meshes_run,
@@ -119,13 +170,13 @@ fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], opts: &D
             metrics.push(f.metric.clone());
         }
     }
-    let deltas = compare_records(base, cur);
+    let deltas = compare_records(base, cur, false);
     let verdict_of = |name: &str| deltas.iter().find(|d| d.name == name).map(|d| d.verdict);
     let several = rs.len() > 1;
     let _ = write!(
         h,
         "<h3>Figures{}</h3>\n<table><tr><th>group</th>",
-        if several { format!(" — baseline (run 1) → current (run {})", rs.len()) } else { String::new() }
+        if several { format!(" — baseline (run {}) → current (run {})", b + 1, rs.len()) } else { String::new() }
     );
     for m in &metrics {
         let better = match crate::suite::metric_direction(m) {
@@ -147,7 +198,7 @@ fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], opts: &D
             if several {
                 let b = base.figure(&fname).and_then(|f| f.value);
                 let class = match verdict_of(&fname) {
-                    Some(Verdict::Regressed) => "regressed",
+                    Some(Verdict::Regressed) | Some(Verdict::Changed) => "regressed",
                     Some(Verdict::Improved) => "improved",
                     Some(Verdict::Within) => "within",
                     _ => "",
@@ -161,13 +212,29 @@ fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], opts: &D
     }
     h.push_str("</table>\n");
     if several {
-        let n = deltas.iter().filter(|d| d.verdict == Verdict::Regressed).count();
+        let n = deltas.iter().filter(|d| d.verdict.fails()).count();
         let _ = writeln!(h, "<p><b>{}</b>: {n} figure(s) regressed beyond their tolerance (red); green = improved beyond it; yellow = changed within it.</p>", if n > 0 { "REGRESSION" } else { "OK" });
     }
 
+    // Over a history: which figures compare would have failed at each entry (vs the one before).
+    let failed_at: Vec<Vec<String>> = match points {
+        Some(_) => (0..rs.len())
+            .map(|i| {
+                if i == 0 {
+                    return Vec::new();
+                }
+                compare_records(&rs[i - 1].1, &rs[i].1, false).into_iter().filter(|d| d.verdict.fails()).map(|d| d.name).collect()
+            })
+            .collect(),
+        None => Vec::new(),
+    };
     h.push_str("<h3>Per metric</h3>\n");
     for m in &metrics {
-        if several {
+        if let (Some(points), true) = (points, several) {
+            let svg = history_svg(m, &cur.groups, rs, points, &failed_at);
+            let marks: usize = failed_at.iter().map(|f| f.iter().filter(|n| n.ends_with(&format!("/{m}"))).count()).sum();
+            let _ = writeln!(h, "<figure>{svg}<figcaption>{} per group across {} revisions; {marks} point(s) where compare would have failed (red); each point links to its record.</figcaption></figure>", esc(m), rs.len());
+        } else if several {
             let series: Vec<Series> = cur
                 .groups
                 .iter()
@@ -233,6 +300,112 @@ fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], opts: &D
 
     if opts.thumbnails && cur.suite.kind.contains("eval") {
         thumbnails(h, cur_dir, cur, opts)?;
+    }
+    if opts.thumbnails && points.is_some() && several {
+        changed_thumbnails(h, cur_dir, cur, &mesh_changes(base_dir, base, cur_dir, cur, opts.top)?, opts)?;
+    }
+    Ok(())
+}
+
+const SERIES_COLOURS: [&str; 8] = ["#3c64c8", "#2a9d8f", "#e9a23b", "#8e44ad", "#6b8e23", "#c0392b", "#5d6d7e", "#d35400"];
+
+/// One metric's figures as series across history entries: a line per group, a circle per point
+/// linking to that entry's record (its tooltip: group, value, date, revision), red and larger
+/// where `compare` against the previous entry failed for that figure.
+fn history_svg(metric: &str, groups: &[String], rs: &[&(PathBuf, Record)], points: &[&Point], failed_at: &[Vec<String>]) -> String {
+    let (w, hgt, left, right, top, bottom) = (720.0f64, 300.0f64, 70.0, 170.0, 30.0, 40.0);
+    let values: Vec<Vec<Option<f64>>> =
+        groups.iter().map(|g| rs.iter().map(|r| r.1.figure(&format!("{g}/{metric}")).and_then(|f| f.value).filter(|v| v.is_finite())).collect()).collect();
+    let all: Vec<f64> = values.iter().flatten().flatten().copied().collect();
+    let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = if all.is_empty() { (0.0, 1.0) } else if hi - lo < 1e-12 { (lo - 0.5 * lo.abs().max(1e-6), hi + 0.5 * hi.abs().max(1e-6)) } else { (lo, hi) };
+    let n = rs.len().max(2) as f64;
+    let x = |i: usize| left + (w - left - right) * i as f64 / (n - 1.0);
+    let y = |v: f64| top + (hgt - top - bottom) * (1.0 - (v - lo) / (hi - lo));
+    let mut s = String::new();
+    let _ = write!(s, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{hgt}\" viewBox=\"0 0 {w} {hgt}\" font-family=\"sans-serif\" font-size=\"11\">");
+    let _ = write!(s, "<rect width=\"{w}\" height=\"{hgt}\" fill=\"white\"/><text x=\"8\" y=\"18\" font-size=\"14\">{}: series across revisions</text>", esc(metric));
+    let _ = write!(s, "<line x1=\"{left}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#888\"/>", hgt - bottom, w - right, hgt - bottom);
+    for (v, label) in [(lo, lo), (hi, hi)] {
+        let _ = write!(s, "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>", left - 6.0, y(v) + 4.0, esc(&crate::report::plot::tick(&label)));
+    }
+    for (i, p) in points.iter().enumerate() {
+        let _ = write!(s, "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{}</text>", x(i), hgt - bottom + 16.0, esc(&p.revision.chars().take(7).collect::<String>()));
+    }
+    for (k, (g, vs)) in groups.iter().zip(&values).enumerate() {
+        if vs.iter().all(Option::is_none) {
+            continue;
+        }
+        let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()];
+        let path: Vec<String> = vs.iter().enumerate().filter_map(|(i, v)| v.map(|v| format!("{:.1},{:.1}", x(i), y(v)))).collect();
+        let _ = write!(s, "<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\" points=\"{}\"/>", path.join(" "));
+        let name = format!("{g}/{metric}");
+        for (i, v) in vs.iter().enumerate() {
+            let Some(v) = v else { continue };
+            let failed = failed_at.get(i).is_some_and(|f| f.contains(&name));
+            let (r, fill) = if failed { (6.0, "#d62728") } else { (3.5, colour) };
+            let _ = write!(
+                s,
+                "<a href=\"{}\"><circle class=\"{}\" cx=\"{:.1}\" cy=\"{:.1}\" r=\"{r}\" fill=\"{fill}\"><title>{} = {} at {} ({}){}</title></circle></a>",
+                esc(&points[i].href),
+                if failed { "failed" } else { "point" },
+                x(i),
+                y(*v),
+                esc(g),
+                esc(&format!("{v:.6}")),
+                esc(&points[i].date),
+                esc(&points[i].revision),
+                if failed { ": compare failed here" } else { "" }
+            );
+        }
+        let ly = top + 14.0 * k as f64;
+        let _ = write!(s, "<rect x=\"{}\" y=\"{:.1}\" width=\"10\" height=\"10\" fill=\"{colour}\"/><text x=\"{}\" y=\"{:.1}\">{}</text>", w - right + 10.0, ly, w - right + 24.0, ly + 9.0, esc(g));
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// The file a row's mesh can be drawn from: the prediction of an eval row, else the corpus item
+/// of that name (builtin or resolved from the record's corpus spec).
+fn row_mesh_spec(record: &Record, row: &MeshRow, layout: &Layout) -> Option<String> {
+    if let Some(i) = layout.text.iter().position(|c| c == "pred_file") {
+        if !row.text[i].is_empty() {
+            return Some(row.text[i].clone());
+        }
+    }
+    let spec = crate::spec::CorpusSpec::from_cli_arg(Some(&record.corpus.spec)).ok()?;
+    let items = crate::spec::resolve(&spec).ok()?;
+    let item = items.into_iter().find(|it| it.name == row.mesh)?;
+    Some(item.source_display())
+}
+
+/// Thumbnails of the meshes that changed most between the last two history entries (each mesh
+/// once, in the order of [`mesh_changes`]).
+fn changed_thumbnails(h: &mut String, dir: &Path, record: &Record, changes: &[MeshChange], opts: &DashboardOptions) -> Result<(), RecordError> {
+    let mut meshes: Vec<(&str, &str)> = Vec::new();
+    for c in changes {
+        if !meshes.iter().any(|(m, _)| *m == c.mesh) && meshes.len() < opts.top.max(1) {
+            meshes.push((&c.mesh, &c.group));
+        }
+    }
+    if meshes.is_empty() {
+        return Ok(());
+    }
+    let layout = Layout { text: record.rows.text_columns.clone(), numeric: record.rows.numeric_columns.clone() };
+    let rows: Vec<MeshRow> = read_rows(dir, &layout)?.collect::<Result<_, _>>()?;
+    h.push_str("<h3>Meshes whose figures changed most between the last two entries</h3>\n");
+    for (mesh, group) in meshes {
+        let _ = write!(h, "<div class=\"thumb\"><b>{}</b> (<code>{}</code>)<br>", esc(mesh), esc(group));
+        let spec = rows.iter().find(|r| r.mesh == mesh && r.group == group).and_then(|r| row_mesh_spec(record, r, &layout));
+        match spec.ok_or_else(|| "its file could not be found from the record".to_string()).and_then(|s| thumbnail(&s, dir, opts.thumb_size, None, mesh)) {
+            Ok((uri, _)) => {
+                let _ = write!(h, "<img alt=\"{0}\" src=\"{uri}\">", esc(mesh));
+            }
+            Err(e) => {
+                let _ = write!(h, "<i>not drawn: {}</i>", esc(&e));
+            }
+        }
+        h.push_str("</div>\n");
     }
     Ok(())
 }

@@ -21,6 +21,7 @@ pub mod compare;
 pub mod corpus;
 pub mod dashboard;
 pub mod eval;
+pub mod history;
 pub mod info;
 pub mod jitter;
 pub mod merge;

@@ -147,20 +147,7 @@ fn compare_is_direction_aware_on_an_edited_record() {
     let suite = small_suite(tmp.path(), "small", false);
     let base = tmp.path().join("base");
     run(&suite, &base, &[]);
-    let edit = |name: &str, delta: f64| {
-        let dir = tmp.path().join(format!("edit-{}", name.replace('/', "_")));
-        std::fs::create_dir_all(&dir).unwrap();
-        for f in ["rows.csv", "rows.parquet"] {
-            std::fs::copy(base.join(f), dir.join(f)).unwrap();
-        }
-        let mut r: serde_json::Value = serde_json::from_slice(&std::fs::read(base.join("record.json")).unwrap()).unwrap();
-        let figs = r["figures"].as_array_mut().unwrap();
-        let f = figs.iter_mut().find(|f| f["name"] == name).unwrap();
-        let v = f["value"].as_f64().unwrap();
-        f["value"] = serde_json::json!(v + delta);
-        std::fs::write(dir.join("record.json"), serde_json::to_string_pretty(&r).unwrap()).unwrap();
-        dir
-    };
+    let edit = |name: &str, delta: f64| edited_copy(&base, &tmp.path().join(format!("edit-{}-{delta}", name.replace('/', "_"))), name, delta);
     // local ratio (higher is better): a drop beyond 0.001 regresses, a rise improves.
     let o = meshbench(&["compare", s(&base), s(&edit("nautilus/reference/local_ratio", -0.04))]);
     assert_eq!(code(&o), 1, "{}", text(&o));
@@ -252,10 +239,7 @@ fn shards_merge_into_the_single_run_byte_for_byte() {
 fn committed_ci_baseline_matches_the_current_code() {
     // The same gate as .ci/run: run ci.toml and compare it with reports/baselines/ci.
     let base = repo().join("reports/baselines/ci");
-    if !base.join("record.json").is_file() {
-        eprintln!("SKIP: no committed baseline at {}", base.display());
-        return;
-    }
+    assert!(base.join("record.json").is_file(), "no committed baseline at {}", base.display());
     let tmp = tempfile::tempdir().unwrap();
     let cur = tmp.path().join("ci");
     run(&repo().join("datasets-spec/suites/ci.toml"), &cur, &[]);
@@ -300,7 +284,7 @@ fn dashboard_is_one_self_contained_page() {
 #[test]
 fn dashboard_renders_in_headless_chromium() {
     let Some(chromium) = ["chromium", "chromium-browser"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success())) else {
-        eprintln!("SKIP: chromium is not installed (Debian: apt-get install chromium)");
+        test_support::skip(test_support::REQUIRE_CHROMIUM, "chromium is not installed (Debian: apt-get install chromium)");
         return;
     };
     let tmp = tempfile::tempdir().unwrap();
@@ -341,4 +325,148 @@ fn dashboard_renders_in_headless_chromium() {
     let total = data.len() / px;
     assert!(colours.len() > 50, "screenshot has only {} colours", colours.len());
     assert!(non_white * 50 > total, "screenshot is nearly blank: {non_white} of {total} pixels non-white");
+}
+
+/// A copy of the run folder `base` whose figure `name` is moved by `delta` (rows unchanged).
+fn edited_copy(base: &Path, to: &Path, name: &str, delta: f64) -> PathBuf {
+    std::fs::create_dir_all(to).unwrap();
+    for f in ["rows.csv", "rows.parquet"] {
+        std::fs::copy(base.join(f), to.join(f)).unwrap();
+    }
+    let mut r: serde_json::Value = serde_json::from_slice(&std::fs::read(base.join("record.json")).unwrap()).unwrap();
+    let f = r["figures"].as_array_mut().unwrap().iter_mut().find(|f| f["name"] == name).unwrap();
+    let v = f["value"].as_f64().unwrap();
+    f["value"] = serde_json::json!(v + delta);
+    std::fs::write(to.join("record.json"), serde_json::to_string_pretty(&r).unwrap()).unwrap();
+    to.to_path_buf()
+}
+
+#[test]
+fn strict_compare_fails_on_changes_for_the_better() {
+    let tmp = tempfile::tempdir().unwrap();
+    let suite = small_suite(tmp.path(), "small", false);
+    let base = tmp.path().join("base");
+    run(&suite, &base, &[]);
+    // A lower compression ratio "improves" (fewer tokens): direction-aware compare passes it ...
+    let better = edited_copy(&base, &tmp.path().join("better"), "amt/reference/compression_ratio", -0.01);
+    let o = meshbench(&["compare", s(&base), s(&better)]);
+    assert_eq!(code(&o), 0, "{}", text(&o));
+    // ... `--strict` fails it (a tokenizer that drops faces also lowers the ratio).
+    let o = meshbench(&["compare", s(&base), s(&better), "--strict"]);
+    assert_eq!(code(&o), 1, "{}", text(&o));
+    assert!(text(&o).contains("CHANGED"), "{}", text(&o));
+    // A change within tolerance stays within under --strict too.
+    let tiny = edited_copy(&base, &tmp.path().join("tiny"), "amt/reference/compression_ratio", -0.0001);
+    let o = meshbench(&["compare", s(&base), s(&tiny), "--strict"]);
+    assert_eq!(code(&o), 0, "{}", text(&o));
+    // A suite can make a metric strict on its own: `strict = true` in its tolerance.
+    let strict_suite = tmp.path().join("strict.toml");
+    let text_suite = std::fs::read_to_string(&suite).unwrap().replace("[tolerance.hole_rate]\n", "").replace(
+        "[tolerance.failed]\nabs = 0\n",
+        "[tolerance.failed]\nabs = 0\n[tolerance.hole_rate]\nabs = 0.001\nstrict = true\n",
+    );
+    std::fs::write(&strict_suite, text_suite).unwrap();
+    let sbase = tmp.path().join("sbase");
+    run(&strict_suite, &sbase, &[]);
+    let fewer_holes = edited_copy(&sbase, &tmp.path().join("fewer-holes"), "hole/hole_rate", -0.5);
+    let o = meshbench(&["compare", s(&sbase), s(&fewer_holes)]);
+    assert_eq!(code(&o), 1, "a hole detector that stops finding holes must fail the gate: {}", text(&o));
+}
+
+/// A history of three entries of the small suite (the middle one with the nautilus quirk, so its
+/// compression ratio worsens, then recovers), and its dashboard page.
+fn history_dashboard(tmp: &Path) -> (PathBuf, PathBuf) {
+    let fixed = small_suite(tmp, "fixed", true);
+    let quirk = small_suite(tmp, "quirk", false);
+    let (a, b) = (tmp.join("r1"), tmp.join("r2"));
+    run(&fixed, &a, &[]);
+    run(&quirk, &b, &[]);
+    let hist = tmp.join("hist");
+    for (run_dir, date) in [(&a, "2026-12-01T10:00:00Z"), (&b, "2026-12-02T10:00:00Z"), (&a, "2026-12-03T10:00:00+02:00")] {
+        let o = meshbench(&["history", "add", s(run_dir), "--history", s(&hist), "--date", date]);
+        assert_eq!(code(&o), 0, "{}", text(&o));
+    }
+    let out = tmp.join("dash");
+    let o = meshbench(&["dashboard", "--history", s(&hist), "--out", s(&out)]);
+    assert_eq!(code(&o), 0, "{}", text(&o));
+    (hist, out.join("index.html"))
+}
+
+#[test]
+fn history_keeps_every_entry_and_the_dashboard_draws_series_across_revisions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (hist, page) = history_dashboard(tmp.path());
+    // Same revision three times: three entries, ordered by date (the third date is 08:00 UTC).
+    let mut entries: Vec<String> = std::fs::read_dir(hist.join("small")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    entries.sort();
+    assert_eq!(entries.len(), 3, "{entries:?}");
+    assert!(entries[2].starts_with("20261203T080000Z_"), "{entries:?}");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(!html.contains("<script"), "no JavaScript");
+    assert!(html.contains("series across revisions"));
+    // The quirk entry worsens nautilus' compression ratio: compare fails there (red point);
+    // the third entry improves it back, which is not a failure of the direction-aware gate.
+    let failed = html.matches("class=\"failed\"").count();
+    assert!(failed >= 1, "points where compare would have failed are marked");
+    assert!(html.contains("nautilus/reference = "), "points carry tooltips");
+    // Every point links to its entry's record, and the links resolve from the page's folder.
+    let dir = page.parent().unwrap();
+    let mut links = 0;
+    for href in html.split("<a href=\"").skip(1).map(|h| &h[..h.find('"').unwrap()]) {
+        assert!(href.ends_with("record.json"), "{href}");
+        assert!(dir.join(href).is_file(), "{href} does not resolve from {}", dir.display());
+        links += 1;
+    }
+    assert!(links >= 9, "{links} links");
+    // The meshes that changed most between the last two entries are drawn.
+    assert!(html.contains("changed most between the last two entries"));
+    assert!(html.contains("src=\"data:image/png;base64,"), "thumbnails of changed meshes");
+}
+
+#[test]
+fn history_add_refuses_a_folder_without_a_record() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = meshbench(&["history", "add", s(tmp.path()), "--history", s(&tmp.path().join("h"))]);
+    assert_eq!(code(&o), 2, "{}", text(&o));
+    let o = meshbench(&["dashboard", "--history", s(&tmp.path().join("none")), "--out", s(&tmp.path().join("d"))]);
+    assert_eq!(code(&o), 2, "{}", text(&o));
+}
+
+#[test]
+fn history_dashboard_renders_in_headless_chromium() {
+    let Some(chromium) = ["chromium", "chromium-browser"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success())) else {
+        test_support::skip(test_support::REQUIRE_CHROMIUM, "chromium is not installed (Debian: apt-get install chromium)");
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, page) = history_dashboard(tmp.path());
+    let shot = tmp.path().join("shot.png");
+    let profile = tmp.path().join("profile");
+    let o = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            &format!("--user-data-dir={}", profile.display()),
+            &format!("--screenshot={}", shot.display()),
+            "--window-size=1280,2400",
+            &format!("file://{}", page.display()),
+        ])
+        .output()
+        .unwrap();
+    assert!(shot.is_file(), "no screenshot: {}", text(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let px = info.color_type.samples();
+    let data = &buf[..info.buffer_size()];
+    // The failure marker's red (#d62728) is on screen.
+    let red = data.chunks(px).filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60).count();
+    assert!(red > 20, "the red failure markers are drawn ({red} red pixels)");
 }

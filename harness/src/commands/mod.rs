@@ -1,10 +1,7 @@
 //! One file per subcommand; each is a few calls into the library modules (`spec`, `batch`,
 //! `report`, `mesh_stats`, ... and the mesh / tokenizers / metrics crates). Nothing here computes
-//! a figure itself.
-//!
-//! Commands still to come, one file each plus one arm in [`run`] and one variant in
-//! [`crate::cli::Command`]: `tokenize`, `detokenize`, `table1`, `check`, `eval`, `perturb`,
-//! `bench`, `run`, `reproduce`. Corpus-wide ones take a [`crate::cli::CorpusArg`] (default
+//! a figure itself. A new command is one file here, one arm in [`run`] and one variant in
+//! [`crate::cli::Command`]. Corpus-wide commands take a [`crate::cli::CorpusArg`] (default
 //! builtin) and a flattened [`crate::cli::BatchArgs`], resolve with [`crate::spec::resolve`], run
 //! with [`crate::batch::run`] and write with [`crate::report::write_table`] / [`crate::report::plot`].
 
@@ -16,6 +13,7 @@ pub mod compare;
 pub mod corpus;
 pub mod dashboard;
 pub mod eval;
+pub mod history;
 pub mod merge;
 pub mod mesh;
 pub mod perturb;
@@ -62,6 +60,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Baseline(cmd) => baseline::baseline(&cmd),
         Command::Compare(args) => compare::compare(&args),
         Command::Dashboard(args) => dashboard::dashboard(&args),
+        Command::History(cmd) => history::history(&cmd),
         Command::Merge(args) => merge::merge(&args),
     }
 }
