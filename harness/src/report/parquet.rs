@@ -1,5 +1,5 @@
 //! Parquet via polars: one polars column per table column (Float64 / Int64 / String / Boolean,
-//! nulls kept), zstd-compressed. This module is the only user of polars.
+//! nulls kept), zstd-compressed.
 
 use polars::prelude::{Column as PlColumn, DataFrame, ParquetCompression, ParquetWriter as PlParquetWriter};
 
