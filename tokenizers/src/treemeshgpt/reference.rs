@@ -1,0 +1,208 @@
+//! TreeMeshGPT's own preprocessing (`reference` protocol), bit-exact with `sail-sg/TreeMeshGPT`
+//! @ `35821582` (`fns.py`: `process_mesh`, `quantize_remove_duplicates`, the vertex sort of
+//! `prepare_halfedge_mesh`) with augmentation off, at the repo's 7 bits (tokenizers-2.md §3.1):
+//!
+//! 1. Open3D's OBJ reader keeps only the vertices the faces use (re-indexed by first use) and
+//!    stores them as f32 (assimp's `ai_real`); only the bounding box depends on it, because the
+//!    vertex order is canonicalised in step 6. Positions are rounded to f32 here.
+//! 2. Centre on the bbox centre `0.5·(min + max)`; divide by `sqrt(Σ extent²) + 1e-6` (the bbox
+//!    **diagonal**, extents recomputed on the centred vertices, as numpy does); if any coordinate is
+//!    above 0.5 or below −0.5 multiply everything by 0.97; clip to `[−0.5, 0.5]`. All in f64.
+//! 3. `q = round_half_even((v + 0.5)·127 / 1)`: **127 steps, 128 levels, both ends hit exactly**.
+//! 4. The f32 dequantisation `q/127 − 0.5` is injective on `0..=127`, so trimesh's merge of
+//!    exactly equal vertices is a merge of equal `q`.
+//! 5. Faces with two corners at the same position ("collapsed") are dropped.
+//! 6. Vertices are sorted by (z, y, x) ascending (`np.lexsort((x, y, z))`; unique, so total) and
+//!    the faces remapped. Faces keep the file's order and corner rotation; vertices no face uses
+//!    any more are dropped (Open3D's half-edge construction drops them, order kept).
+//!
+//! What follows in the reference (Open3D's half-edge construction with its purges and its
+//! rejections, the face sort and rotation) is the tokenizer's own ordering and runs in
+//! [`super::TreeMeshGpt::encode`], so it applies under the `common` protocol too.
+//!
+//! Known limit: assimp parses OBJ numbers with its own fast float reader, not a correctly
+//! rounded one; here the f64 parse is rounded to f32, which agrees except where the two differ
+//! by one ulp *and* that ulp moves `(v + 0.5)·127` across a rounding boundary.
+
+use mesh::prep::{CleanReport, PrepError, Prepared};
+use mesh::{Mesh, QuantizedMesh};
+
+/// Grid levels at the repo's `quant_bit = 7`.
+pub const TREEMESHGPT_LEVELS: u32 = 128;
+
+/// Quantisation steps (`2**quant_bit − 1`).
+const STEPS: f64 = 127.0;
+
+/// Steps 1–3: the referenced vertices, normalised and quantised; `None` for vertices no face
+/// uses (they do not exist for Open3D).
+pub fn treemeshgpt_quantize(mesh: &Mesh) -> Result<Vec<Option<[u32; 3]>>, PrepError> {
+    let mut referenced = vec![false; mesh.positions.len()];
+    for f in &mesh.faces {
+        for &i in f {
+            *referenced.get_mut(i as usize).ok_or(PrepError::NoVertices)? = true;
+        }
+    }
+    let pos: Vec<(usize, [f64; 3])> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| referenced[i])
+        .map(|(i, p)| (i, p.map(|c| assimp_f32(c) as f64)))
+        .collect();
+    if pos.is_empty() {
+        return Err(PrepError::NoVertices);
+    }
+    if let Some(&(i, _)) = pos.iter().find(|(_, p)| p.iter().any(|c| !c.is_finite())) {
+        return Err(PrepError::NonFinite(i));
+    }
+    let bbox = |pts: &[(usize, [f64; 3])]| {
+        let mut lo = pts[0].1;
+        let mut hi = pts[0].1;
+        for (_, p) in pts {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo, hi)
+    };
+    // center_vertices
+    let (lo, hi) = bbox(&pos);
+    let centre: [f64; 3] = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+    let mut pos: Vec<(usize, [f64; 3])> = pos.into_iter().map(|(i, p)| (i, [0, 1, 2].map(|k| p[k] - centre[k]))).collect();
+    // normalize_vertices_scale: extents of the centred vertices, numpy's sequential sum of squares
+    let (lo, hi) = bbox(&pos);
+    let ext: [f64; 3] = [0, 1, 2].map(|k| hi[k] - lo[k]);
+    let scale = ((0.0 + ext[0] * ext[0]) + ext[1] * ext[1] + ext[2] * ext[2]).sqrt();
+    let div = scale + 1e-6;
+    for (_, p) in pos.iter_mut() {
+        *p = p.map(|c| c / div);
+    }
+    let max = pos.iter().flat_map(|(_, p)| *p).fold(f64::NEG_INFINITY, f64::max);
+    let min = pos.iter().flat_map(|(_, p)| *p).fold(f64::INFINITY, f64::min);
+    if max > 0.5 || min.abs() > 0.5 {
+        for (_, p) in pos.iter_mut() {
+            *p = p.map(|c| c * 0.97);
+        }
+    }
+    let mut out = vec![None; mesh.positions.len()];
+    for (i, p) in pos {
+        out[i] = Some(p.map(|c| quantize(c.clamp(-0.5, 0.5))));
+    }
+    Ok(out)
+}
+
+/// The f32 assimp's OBJ reader (`fast_atoreal_move<float>`) makes of the number `v` was read from,
+/// taking `v`'s shortest round-trip decimal form as the file's text: the integer part as f32 plus
+/// the first 15 fraction digits (an integer times `10^-digits` in f64, then cast to f32), added in
+/// f32. Not correctly rounded, unlike `v as f32`.
+pub fn assimp_f32(v: f64) -> f32 {
+    if !v.is_finite() {
+        return v as f32;
+    }
+    const TABLE: [f64; 16] = [
+        0.0, 0.1, 0.01, 0.001, 0.0001, 0.00001, 0.000001, 0.0000001, 0.00000001, 0.000000001, 0.0000000001,
+        0.00000000001, 0.000000000001, 0.0000000000001, 0.00000000000001, 0.000000000000001,
+    ];
+    let text = format!("{}", v.abs());
+    let (int, frac) = text.split_once('.').unwrap_or((&text, ""));
+    let int: u64 = int.parse().unwrap_or(0); // assimp gives 0 on overflow too
+    let mut f = int as f32;
+    if !frac.is_empty() {
+        let digits = &frac[..frac.len().min(15)];
+        let pl = digits.parse::<u64>().unwrap_or(0) as f64 * TABLE[digits.len()];
+        f += pl as f32;
+    }
+    if v.is_sign_negative() {
+        -f
+    } else {
+        f
+    }
+}
+
+/// `quantize_verts(v, 7)`: `round_half_even((v − (−0.5))·127 / (0.5 − (−0.5)))` in f64.
+fn quantize(v: f64) -> u32 {
+    let t = (v - -0.5) * STEPS / (0.5 - -0.5);
+    t.round_ties_even() as u32
+}
+
+/// The whole `reference` preprocessing (module docs, steps 1–6).
+pub fn treemeshgpt_reference(mesh: &Mesh) -> Result<Prepared, PrepError> {
+    if mesh.faces.is_empty() {
+        return Err(PrepError::NoFaces);
+    }
+    let q = treemeshgpt_quantize(mesh)?;
+    let mut report = CleanReport::default();
+    // Steps 4 + 6: one id per distinct grid point, ids in (z, y, x) order.
+    let mut distinct: Vec<[u32; 3]> = q.iter().flatten().copied().collect();
+    let referenced = distinct.len();
+    distinct.sort_unstable_by_key(|v| (v[2], v[1], v[0]));
+    distinct.dedup();
+    report.vertices_merged = referenced - distinct.len();
+    let id_of = |v: [u32; 3]| distinct.binary_search_by_key(&(v[2], v[1], v[0]), |w| (w[2], w[1], w[0])).unwrap() as u32;
+    // Step 5.
+    let mut faces = Vec::with_capacity(mesh.faces.len());
+    for f in &mesh.faces {
+        let t = f.map(|i| id_of(q[i as usize].expect("face corners are referenced")));
+        if t[0] == t[1] || t[0] == t[2] || t[1] == t[2] {
+            report.faces_repeated_index += 1;
+        } else {
+            faces.push(t);
+        }
+    }
+    if faces.is_empty() {
+        return Err(PrepError::AllFacesRemoved(format!("{} collapsed", report.faces_repeated_index)));
+    }
+    // Vertices only collapsed faces used: dropped, order kept.
+    let mut used = vec![false; distinct.len()];
+    for f in &faces {
+        for &i in f {
+            used[i as usize] = true;
+        }
+    }
+    let mut new_id = vec![u32::MAX; distinct.len()];
+    let mut vertices = Vec::with_capacity(distinct.len());
+    for (i, v) in distinct.iter().enumerate() {
+        if used[i] {
+            new_id[i] = vertices.len() as u32;
+            vertices.push(*v);
+        }
+    }
+    report.vertices_unreferenced = distinct.len() - vertices.len();
+    for f in faces.iter_mut() {
+        *f = f.map(|i| new_id[i as usize]);
+    }
+    Ok(Prepared {
+        mesh: QuantizedMesh { levels: TREEMESHGPT_LEVELS, vertices, faces },
+        faces_input: mesh.faces.len(),
+        clean: report,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_ends_are_hit_exactly_with_127_steps() {
+        assert_eq!(quantize(-0.5), 0);
+        assert_eq!(quantize(0.5), 127);
+        // (0 + 0.5)·127 = 63.5 → half to even
+        assert_eq!(quantize(0.0), 64);
+    }
+
+    #[test]
+    fn unit_cube_on_the_diagonal_grid() {
+        let m = Mesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [9.0, 9.0, 9.0]],
+            vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]],
+        );
+        let p = treemeshgpt_reference(&m).unwrap();
+        // The unreferenced far vertex does not widen the bbox: ±0.5/√3 → round(0.2113·127) = 27.
+        assert_eq!(p.mesh.vertices[0], [27, 27, 27]);
+        assert_eq!(p.mesh.vertices.len(), 4);
+        // (z, y, x) order: [27,27,27], [100,27,27], [27,100,27], [27,27,100]
+        assert_eq!(p.mesh.vertices[3], [27, 27, 100]);
+        assert_eq!(p.mesh.faces[0], [0, 1, 2]);
+    }
+}
