@@ -43,7 +43,15 @@ fn check(path: &Path) -> Result<(), String> {
     }
     let pm = &g["processed_mesh"];
     if enc.mesh.vertices != triples(&pm["vertices_q"]) {
-        return Err("processed vertices differ".into());
+        let want = triples(&pm["vertices_q"]);
+        let at = first_diff(&enc.mesh.vertices, &want);
+        return Err(format!(
+            "processed vertices differ at {at} (len {} vs {}): {:?} vs {:?}",
+            enc.mesh.vertices.len(),
+            want.len(),
+            enc.mesh.vertices.get(at),
+            want.get(at)
+        ));
     }
     if enc.mesh.faces != triples(&pm["faces"]) {
         let want = triples(&pm["faces"]);

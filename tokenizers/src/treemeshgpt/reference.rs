@@ -92,10 +92,11 @@ pub fn treemeshgpt_quantize(mesh: &Mesh) -> Result<Vec<Option<[u32; 3]>>, PrepEr
     Ok(out)
 }
 
-/// The f32 assimp's OBJ reader (`fast_atoreal_move<float>`) makes of the number `v` was read from,
-/// taking `v`'s shortest round-trip decimal form as the file's text: the integer part as f32 plus
-/// the first 15 fraction digits (an integer times `10^-digits` in f64, then cast to f32), added in
-/// f32. Not correctly rounded, unlike `v as f32`.
+/// The f32 assimp's OBJ reader (`fast_atoreal_move<float>`) makes of the number `v` was read from.
+/// The file's text is taken to be `v`'s shortest round-trip decimal form, with an exponent below
+/// 1e-4 as Python's `repr` and C's `%g` write it: the integer part as f32 plus the first 15
+/// fraction digits (an integer times `10^-digits` in f64, cast to f32), added in f32, then times
+/// `powf(10, exponent)` in f32. Not correctly rounded, unlike `v as f32`.
 pub fn assimp_f32(v: f64) -> f32 {
     if !v.is_finite() {
         return v as f32;
@@ -104,14 +105,22 @@ pub fn assimp_f32(v: f64) -> f32 {
         0.0, 0.1, 0.01, 0.001, 0.0001, 0.00001, 0.000001, 0.0000001, 0.00000001, 0.000000001, 0.0000000001,
         0.00000000001, 0.000000000001, 0.0000000000001, 0.00000000000001, 0.000000000000001,
     ];
-    let text = format!("{}", v.abs());
-    let (int, frac) = text.split_once('.').unwrap_or((&text, ""));
+    let a = v.abs();
+    let text = if a != 0.0 && a < 1e-4 { format!("{a:e}") } else { format!("{a}") };
+    let (mantissa, exponent) = match text.split_once('e') {
+        Some((m, e)) => (m.to_string(), e.parse::<i32>().unwrap_or(0)),
+        None => (text.clone(), 0),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((&mantissa, ""));
     let int: u64 = int.parse().unwrap_or(0); // assimp gives 0 on overflow too
     let mut f = int as f32;
     if !frac.is_empty() {
         let digits = &frac[..frac.len().min(15)];
         let pl = digits.parse::<u64>().unwrap_or(0) as f64 * TABLE[digits.len()];
         f += pl as f32;
+    }
+    if exponent != 0 {
+        f *= 10f32.powf(exponent as f32);
     }
     if v.is_sign_negative() {
         -f
