@@ -250,7 +250,7 @@ fn corpus_figures_match_the_reference_run() {
     let tok = tok();
     let mut reasons: HashMap<String, usize> = HashMap::new();
     let (mut ok, mut ratio, mut repo) = (0usize, 0.0f64, 0.0f64);
-    let mut common_ok = 0usize;
+    let (mut common_ok, mut common_ratio) = (0usize, 0.0f64);
     for p in &files {
         let m = load_mesh(p);
         let prepared = tok.prepare_reference(&m).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
@@ -265,16 +265,21 @@ fn corpus_figures_match_the_reference_run() {
             Err(EncodeError::Rejected(why)) => *reasons.entry(why).or_default() += 1,
             Err(e) => panic!("{}: {e}", p.display()),
         }
-        if let Ok(c) = common_protocol(&m) {
-            common_ok += usize::from(tok.encode(&c.mesh).is_ok());
+        if let Ok(enc) = common_protocol(&m).map_err(|e| e.to_string()).and_then(|c| tok.encode(&c.mesh).map_err(|e| e.to_string())) {
+            common_ok += 1;
+            common_ratio += enc.tokens.len() as f64 / (9 * enc.faces_encoded()) as f64;
         }
     }
     let rejected: usize = reasons.values().sum();
     println!(
-        "treemeshgpt corpus: {ok} ok, {rejected} rejected {reasons:?}; mean ratio {:.4}, repo n_seq {:.4}; common protocol: {common_ok} ok",
+        "treemeshgpt corpus: {ok} ok, {rejected} rejected {reasons:?}; mean ratio {:.5}, repo n_seq {:.5}; common protocol: {common_ok} ok, mean ratio {:.5}",
         ratio / ok as f64,
-        repo / ok as f64
+        repo / ok as f64,
+        common_ratio / common_ok as f64
     );
     assert_eq!((ok, rejected), (678, 822));
+    assert_eq!(reasons.get(DUPLICATED_HALF_EDGES), Some(&804));
+    assert_eq!(reasons.get(INVALID_VERTEX), Some(&18));
+    assert!((repo / ok as f64 - 0.2246).abs() < 5e-5);
     assert!((ratio / ok as f64 - 0.2270).abs() < 5e-5);
 }
