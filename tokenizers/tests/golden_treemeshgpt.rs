@@ -145,17 +145,16 @@ fn all_goldens_reproduced() {
 fn rejections_counted_like_the_goldens() {
     let Some(root) = shared("golden") else { return };
     let files = golden_files(&root, "treemeshgpt");
-    let rejected = files
-        .iter()
-        .filter(|p| read_json(p)["status"].as_str().unwrap().starts_with("rejected: "))
-        .count();
+    let rejected = files.iter().filter(|p| read_json(p)["status"].as_str().unwrap().starts_with("rejected: ")).count();
     // tokenizers-2.md: the reference rejects 13 of the 30 golden meshes (all corpus meshes)
     assert_eq!(rejected, 13);
 }
 
 #[test]
 fn worked_example_prefix() {
-    let Some(p) = shared("golden/synthetic/cube.obj") else { return };
+    let Some(p) = shared("golden/synthetic/cube.obj") else {
+        return;
+    };
     let tok = by_name("treemeshgpt", &Options::default()).unwrap();
     let enc = tok.encode(&tok.prepare_reference(&load_mesh(&p)).unwrap().mesh).unwrap();
     assert_eq!(tok.reference_ids(&enc.tokens)[..10], [0, 2, 1, 3, 7, 6, 0, -1, 4, 1]);

@@ -32,7 +32,11 @@ fn check(tok: &dyn Tokenizer, prepared: &Prepared) -> Result<Option<usize>, Stri
     let expect = manifold_verdict(&prepared.mesh);
     let enc = match tok.encode(&prepared.mesh) {
         Err(EncodeError::Rejected(why)) => {
-            return if expect == Err(why.as_str()) { Ok(None) } else { Err(format!("rejected `{why}`, expected {expect:?}")) }
+            return if expect == Err(why.as_str()) {
+                Ok(None)
+            } else {
+                Err(format!("rejected `{why}`, expected {expect:?}"))
+            }
         }
         Err(e) => return Err(format!("encode: {e}")),
         Ok(enc) => enc,
@@ -57,9 +61,13 @@ fn check(tok: &dyn Tokenizer, prepared: &Prepared) -> Result<Option<usize>, Stri
     }
     let dec = tok.decode(&enc.tokens, enc.mesh.levels);
     if dec.invalid_tokens != 0 || dec.ignored_tokens != 0 {
-        return Err(format!("clean stream decoded with {} invalid / {} ignored", dec.invalid_tokens, dec.ignored_tokens));
+        return Err(format!(
+            "clean stream decoded with {} invalid / {} ignored",
+            dec.invalid_tokens, dec.ignored_tokens
+        ));
     }
-    if dec.mesh.faces.len() != enc.mesh.faces.len() || face_multiset(&dec.mesh, true) != face_multiset(&enc.mesh, true) {
+    if dec.mesh.faces.len() != enc.mesh.faces.len() || face_multiset(&dec.mesh, true) != face_multiset(&enc.mesh, true)
+    {
         return Err(format!("round trip lost faces ({} vs {})", dec.mesh.faces.len(), enc.mesh.faces.len()));
     }
     // The reference ids: one per step plus the final EOS, vertex ids index the encoded vertices.
@@ -126,7 +134,8 @@ fn arb_mesh() -> impl Strategy<Value = Mesh> {
     let grid = (2u32..7, 2u32..7, prop::collection::vec(any::<(bool, u8)>(), 36), any::<Option<prop::sample::Index>>())
         .prop_map(|(w, h, cells, copy)| {
             let id = |i: u32, j: u32| j * (w + 1) + i;
-            let positions = (0..=h).flat_map(|j| (0..=w).map(move |i| [i as f64, j as f64, ((i * j) % 3) as f64 * 0.3])).collect();
+            let positions =
+                (0..=h).flat_map(|j| (0..=w).map(move |i| [i as f64, j as f64, ((i * j) % 3) as f64 * 0.3])).collect();
             let mut faces = Vec::new();
             for j in 0..h {
                 for i in 0..w {
@@ -220,7 +229,11 @@ fn over_limit_and_rejection_reasons() {
     let id = |i: u32, j: u32| j * (w + 1) + i;
     let vertices = (0..=h).flat_map(|j| (0..=w).map(move |i| [i, j, (i + j) % 2])).collect();
     let faces = (0..h)
-        .flat_map(|j| (0..w).flat_map(move |i| [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]))
+        .flat_map(|j| {
+            (0..w).flat_map(move |i| {
+                [[id(i, j), id(i + 1, j), id(i + 1, j + 1)], [id(i, j), id(i + 1, j + 1), id(i, j + 1)]]
+            })
+        })
         .collect();
     let big = QuantizedMesh { levels: 128, vertices, faces };
     let enc = tok.encode(&big).unwrap();
@@ -265,7 +278,9 @@ fn corpus_figures_match_the_reference_run() {
             Err(EncodeError::Rejected(why)) => *reasons.entry(why).or_default() += 1,
             Err(e) => panic!("{}: {e}", p.display()),
         }
-        if let Ok(enc) = common_protocol(&m).map_err(|e| e.to_string()).and_then(|c| tok.encode(&c.mesh).map_err(|e| e.to_string())) {
+        if let Ok(enc) =
+            common_protocol(&m).map_err(|e| e.to_string()).and_then(|c| tok.encode(&c.mesh).map_err(|e| e.to_string()))
+        {
             common_ok += 1;
             common_ratio += enc.tokens.len() as f64 / (9 * enc.faces_encoded()) as f64;
         }

@@ -263,9 +263,8 @@ fn walk(tokens: &[Token], levels: u32) -> Walk {
         Some([token_vertex(f[0]?, levels)?, token_vertex(f[1]?, levels)?, token_vertex(f[2]?, levels)?])
     };
     let mut stack: Vec<[Option<Token>; 2]> = Vec::new();
-    'stream: loop {
-        // Segment start: three steps.
-        let Some(t0) = it.next() else { break };
+    // Segment start: three steps.
+    'stream: while let Some(t0) = it.next() {
         w.inputs.push([None, None]);
         if t0 == EOS {
             break;

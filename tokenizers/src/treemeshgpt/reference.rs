@@ -69,7 +69,8 @@ pub fn treemeshgpt_quantize(mesh: &Mesh) -> Result<Vec<Option<[u32; 3]>>, PrepEr
     // center_vertices
     let (lo, hi) = bbox(&pos);
     let centre: [f64; 3] = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-    let mut pos: Vec<(usize, [f64; 3])> = pos.into_iter().map(|(i, p)| (i, [0, 1, 2].map(|k| p[k] - centre[k]))).collect();
+    let mut pos: Vec<(usize, [f64; 3])> =
+        pos.into_iter().map(|(i, p)| (i, [0, 1, 2].map(|k| p[k] - centre[k]))).collect();
     // normalize_vertices_scale: extents of the centred vertices, numpy's sequential sum of squares
     let (lo, hi) = bbox(&pos);
     let ext: [f64; 3] = [0, 1, 2].map(|k| hi[k] - lo[k]);
@@ -102,8 +103,22 @@ pub fn assimp_f32(v: f64) -> f32 {
         return v as f32;
     }
     const TABLE: [f64; 16] = [
-        0.0, 0.1, 0.01, 0.001, 0.0001, 0.00001, 0.000001, 0.0000001, 0.00000001, 0.000000001, 0.0000000001,
-        0.00000000001, 0.000000000001, 0.0000000000001, 0.00000000000001, 0.000000000000001,
+        0.0,
+        0.1,
+        0.01,
+        0.001,
+        0.0001,
+        0.00001,
+        0.000001,
+        0.0000001,
+        0.00000001,
+        0.000000001,
+        0.0000000001,
+        0.00000000001,
+        0.000000000001,
+        0.0000000000001,
+        0.00000000000001,
+        0.000000000000001,
     ];
     let a = v.abs();
     let text = if a != 0.0 && a < 1e-4 { format!("{a:e}") } else { format!("{a}") };
@@ -148,7 +163,8 @@ pub fn treemeshgpt_reference(mesh: &Mesh) -> Result<Prepared, PrepError> {
     distinct.sort_unstable_by_key(|v| (v[2], v[1], v[0]));
     distinct.dedup();
     report.vertices_merged = referenced - distinct.len();
-    let id_of = |v: [u32; 3]| distinct.binary_search_by_key(&(v[2], v[1], v[0]), |w| (w[2], w[1], w[0])).unwrap() as u32;
+    let id_of =
+        |v: [u32; 3]| distinct.binary_search_by_key(&(v[2], v[1], v[0]), |w| (w[2], w[1], w[0])).unwrap() as u32;
     // Step 5.
     let mut faces = Vec::with_capacity(mesh.faces.len());
     for f in &mesh.faces {
