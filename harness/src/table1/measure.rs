@@ -211,7 +211,11 @@ mod tests {
             let tok = by_name(name, &Options::default()).unwrap();
             for b in corpus.iter().step_by(3) {
                 let prepared = prepare(tok.as_ref(), &b.mesh, Protocol::Common).unwrap();
-                let enc = encode(tok.as_ref(), &prepared).unwrap();
+                let enc = match tok.encode(&prepared.mesh) {
+                    // a mesh the reference refuses (TreeMeshGPT on non-manifold input) has no figures
+                    Err(tokenizers::EncodeError::Rejected(_)) => continue,
+                    r => r.unwrap(),
+                };
                 let m = measure(tok.as_ref(), &enc, b.mesh.faces.len());
                 assert_eq!(m.local, sequence::local_ratio_variants(&enc, DEFAULT_WINDOW), "{name} {}", b.name);
                 let mut want: Vec<u32> = sequence::locality_profile(&enc).into_iter().map(|d| d.unwrap_or(0)).collect();
