@@ -252,12 +252,43 @@ fn over_limit_and_rejection_reasons() {
     assert_eq!(tok.encode(&fin).unwrap_err().to_string(), "rejected: ComputeHalfEdges failed. Duplicated half-edges.");
 }
 
+/// Every shared corpus mesh under both protocols: exact oriented round trip, or a rejection that
+/// the independent manifold test agrees with.
+#[test]
+fn whole_corpus_round_trips_or_is_rejected_like_open3d() {
+    let Some(files) = corpus_objs() else { return };
+    assert_eq!(files.len(), 1500);
+    let failures: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = files
+            .chunks(files.len().div_ceil(2))
+            .map(|chunk| {
+                s.spawn(move || {
+                    let tok = tok();
+                    let mut bad = Vec::new();
+                    for p in chunk {
+                        let m = load_mesh(p);
+                        for prepared in [tok.prepare_reference(&m), common_protocol(&m)] {
+                            let prepared = prepared.unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                            if let Err(e) = check(tok.as_ref(), &prepared) {
+                                bad.push(format!("{}: {e}", p.display()));
+                            }
+                        }
+                    }
+                    bad
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().unwrap()).collect()
+    });
+    assert!(failures.is_empty(), "{} failures, first: {:?}", failures.len(), &failures[..failures.len().min(5)]);
+}
+
 /// Mean ratio and rejections on the 1,500 shared meshes under the reference protocol, against the
 /// figures measured with the authors' code (tokenizers-2.md: 678 ok, 822 rejected = 804
 /// duplicated half-edges + 18 invalid vertex, mean ratio 0.2270, repo n_seq 0.2246).
 /// `cargo test --release -p tokenizers --test roundtrip_treemeshgpt -- --ignored --nocapture`
 #[test]
-#[ignore = "whole corpus, ~1 min; run explicitly"]
+#[ignore = "whole corpus, ~15 s; run explicitly"]
 fn corpus_figures_match_the_reference_run() {
     let Some(files) = corpus_objs() else { return };
     let tok = tok();
