@@ -2,9 +2,11 @@
 //! @ `35821582` (`fns.py`: `process_mesh`, `quantize_remove_duplicates`, the vertex sort of
 //! `prepare_halfedge_mesh`) with augmentation off, at the repo's 7 bits (tokenizers-2.md §3.1):
 //!
-//! 1. Open3D's OBJ reader keeps only the vertices the faces use (re-indexed by first use) and
-//!    stores them as f32 (assimp's `ai_real`); only the bounding box depends on it, because the
-//!    vertex order is canonicalised in step 6. Positions are rounded to f32 here.
+//! 1. Open3D 0.18 reads OBJ through assimp: only the vertices the faces use survive (re-indexed by
+//!    first use; the vertex order is canonicalised in step 6, so only the bounding box depends on
+//!    which survive), and each number is parsed to f32 by assimp's `fast_atoreal_move<float>`, which
+//!    is not correctly rounded ([`assimp_f32`]). Even tiny values count: `-2.4e-16` read as 0 instead
+//!    of a tiny negative moves a vertex at the bbox centre from 63 to 64 (two synthetic goldens).
 //! 2. Centre on the bbox centre `0.5·(min + max)`; divide by `sqrt(Σ extent²) + 1e-6` (the bbox
 //!    **diagonal**, extents recomputed on the centred vertices, as numpy does); if any coordinate is
 //!    above 0.5 or below −0.5 multiply everything by 0.97; clip to `[−0.5, 0.5]`. All in f64.
@@ -20,9 +22,12 @@
 //! rejections, the face sort and rotation) is the tokenizer's own ordering and runs in
 //! [`super::TreeMeshGpt::encode`], so it applies under the `common` protocol too.
 //!
-//! Known limit: assimp parses OBJ numbers with its own fast float reader, not a correctly
-//! rounded one; here the f64 parse is rounded to f32, which agrees except where the two differ
-//! by one ulp *and* that ulp moves `(v + 0.5)·127` across a rounding boundary.
+//! Known limit: [`assimp_f32`] works from the f64 the project's loader parsed, re-deriving the
+//! file's text as its shortest round-trip form; a file that spells a number differently (more
+//! than 17 digits, trailing zeros, an exponent above 1e-4) can differ from assimp in the last f32
+//! ulp. Faces: assimp splits an OBJ into one mesh per material and Open3D concatenates them,
+//! which could change which of two rotated duplicate faces is kept; the file's face order is
+//! used here. All 30 goldens and the corpus figures (678 ok / 822 rejected) agree.
 
 use mesh::prep::{CleanReport, PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
