@@ -27,7 +27,8 @@
 //! than 17 digits, trailing zeros, an exponent above 1e-4) can differ from assimp in the last f32
 //! ulp. Faces: assimp splits an OBJ into one mesh per material and Open3D concatenates them,
 //! which could change which of two rotated duplicate faces is kept; the file's face order is
-//! used here. All 30 goldens and the corpus figures (678 ok / 822 rejected) agree.
+//! used here. All 30 goldens and the corpus figures (678 ok / 822 rejected) agree; on this data a
+//! correctly rounded `v as f32` agrees too, while skipping the f32 step breaks two corpus goldens.
 
 use mesh::prep::{CleanReport, PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
@@ -219,6 +220,15 @@ mod tests {
         assert_eq!(quantize(0.5), 127);
         // (0 + 0.5)·127 = 63.5 → half to even
         assert_eq!(quantize(0.0), 64);
+    }
+
+    #[test]
+    fn assimp_reader_keeps_tiny_values_and_their_sign() {
+        assert!(assimp_f32(-2.4e-16) < 0.0 && assimp_f32(-2.4e-16) > -1e-15);
+        assert_eq!(assimp_f32(1.35), 1.35f32);
+        assert_eq!(assimp_f32(-19.449999), -19.449999f32);
+        assert_eq!(assimp_f32(0.0), 0.0);
+        assert_eq!(assimp_f32(250.0), 250.0);
     }
 
     #[test]
