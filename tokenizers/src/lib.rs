@@ -22,6 +22,7 @@ pub mod nautilus;
 pub mod nautilus_rep_only;
 pub mod nautilus_comp_only;
 pub mod bpt;
+pub mod silksong;
 
 /// One token id. Vocabularies are small; ids are whatever the reference code emits.
 pub type Token = u32;
@@ -164,6 +165,7 @@ pub fn registry() -> &'static [(&'static str, Constructor)] {
         ("nautilus-rep-only", nautilus_rep_only::new),
         ("nautilus-comp-only", nautilus_comp_only::new),
         ("bpt", bpt::new),
+        ("silksong", silksong::Silksong::boxed),
     ]
 }
 

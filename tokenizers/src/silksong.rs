@@ -1,0 +1,1030 @@
+//! Mesh Silksong (gaochao-s/Mesh-Silksong @ 77c82354, `silkutils/meto/ss_meto.py`,
+//! `Engine_SilkSong` in mode 4): vertex-once layered adjacency on a 128-level grid.
+//!
+//! **Processing** ([`structure`], [`nonmanifold`]): merge equal grid points, drop repeated-index,
+//! collinear and duplicate faces, split non-manifold vertices, repair orientation (a Möbius
+//! conflict rejects the mesh), sort faces by centre (y, z, x), number components, drop components
+//! with fewer than 3 faces. Where networkx/CPython iteration orders decide the split, they are
+//! replayed ([`pyorder`]).
+//!
+//! **Layering** (per component, in component order): layer 0 = the start vertex (of the first
+//! face's half-edges, the one whose start is least in (y, z, x)); layer L+1 = for each vertex of
+//! layer L in order, the single contiguous run of not-yet-layered neighbours that follows the first
+//! layered one in its ring (the whole ring when none is layered), appended if not already in the
+//! new layer. This is not a BFS: a vertex can land two or more layers from a neighbour, and such an
+//! edge is in no matrix, so it is not in the tokens (the reference's own loss, kept).
+//!
+//! **Tokens**: `C v0 U`, then per layer per vertex `v S… B…`, then `U` (`E` after the last layer).
+//! `C=0, U=1, E=2`; topology tokens are raw + 3 (self-layer extra index 3..202, self-layer byte
+//! 203..458, between-layer 459..5658 = `459 + column·26 + pattern`); every vertex is two tokens,
+//! `5659 + block` and `5659 + 512 + offset` (block = (x/16, y/16, z/16) base 8, offset = (x%16,
+//! y%16, z%16) base 16). The model appends EOS = 10267 (PAD 10268) after a learned SOS embedding
+//! with no id: [`Tokenizer::model_input_ids`] gives `tokens + [10267]`.
+//!
+//! **Status** (golden `status`): the reference's exceptions are `EncodeError::Rejected(<its
+//! message>)` (`[NM] NM_verts exceed limit: n > 300`, `[NM] edge graph edges exceed limit: n > 50`,
+//! `mobius cycle topology: n faces flip fixing wrong`, `[Encoder] max lv n > 200`, …);
+//! `over_limit` = `len(tokens) >= 10240` (the training loader's `max_seq_length`).
+//!
+//! **Ratio**: the repo divides by `face_num_p`, its faces after processing — exactly the faces of
+//! [`Encoding::mesh`], so `repo_ratio` equals `compression_ratio` here and is still reported.
+//!
+//! **Locality**: every vertex is emitted once (`vertex_once`), so the repeated-occurrence local
+//! ratio does not apply; Table 1 reports the vertex-once variant.
+//!
+//! **Decoder** (`Engine.decode`): rebuilds each layer's self-layer and between-layer matrices and
+//! recovers faces heuristically (3-cycles of the self-layer graph from `nx.cycle_basis`, plus
+//! consecutive pairs of between-layer neighbours that are adjacent in their own layer), then
+//! deduplicates. It is lossy (`lossy_faces`): round trips compare the edge graph.
+//!
+//! **`common` protocol**: the shared preprocessing (AABB centre, longest side 2·0.95, 128 levels
+//! round-half-to-even, weld, drop repeated-index/duplicate faces and unreferenced vertices) gives
+//! the grid mesh; Silksong's own processing (collinear faces, non-manifold split, orientation
+//! repair, components of < 3 faces) and ordering then run on it unchanged. Silksong's grid has the
+//! same 128 levels, so only the rounding (half-to-even instead of truncation), the absence of the
+//! PyMeshLab merge and the bounding box differ from `reference`.
+
+use mesh::prep::{PrepError, Prepared};
+use mesh::{Mesh, QuantizedMesh};
+
+use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, Token, Tokenizer};
+
+pub mod nonmanifold;
+pub mod pyorder;
+pub mod reference;
+pub mod structure;
+pub mod vcg_dedup;
+
+use structure::Processed;
+
+/// Grid levels (`discrete_bins`).
+pub const LEVELS: u32 = 128;
+/// Control tokens.
+pub const TOK_C: Token = 0;
+pub const TOK_U: Token = 1;
+pub const TOK_E: Token = 2;
+const OP_NUM: u32 = 3;
+/// `layer_vertex_limit`: the most vertices in a layer, and the number of self-layer index tokens.
+pub const LAYER_VERTEX_LIMIT: usize = 200;
+/// `layer_number_limit`.
+pub const LAYER_NUMBER_LIMIT: usize = 200;
+const IN_WINDOW: usize = 8;
+const OUT_WINDOW: usize = 5;
+/// `inlayer_emb_num = 200 + 2^8`.
+const INLAYER_EMB_NUM: u32 = 456;
+/// Between-layer window patterns.
+const SITUATIONS: u32 = 26;
+/// `topology_num = 456 + 200·26`.
+pub const TOPOLOGY_NUM: u32 = 5656;
+/// First vertex token id (`OP_NUM + topology_num`).
+pub const VERTEX_BASE: u32 = OP_NUM + TOPOLOGY_NUM;
+/// `num_word_table` (vocabulary without EOS/PAD).
+pub const VOCAB: u32 = 10267;
+/// The model's EOS id.
+pub const EOS: i64 = 10267;
+/// `max_seq_length` of the training loader: sequences this long or longer are skipped.
+pub const MAX_SEQ_LENGTH: usize = 10240;
+/// `max_face_num_p`: more processed faces raise in the encoder.
+pub const MAX_FACE_NUM_P: usize = 12000;
+
+/// One symbolic token of the reference (`C`, `U`, `E`, a raw topology value, a vertex id).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Symbol {
+    C,
+    U,
+    E,
+    Topology(u32),
+    Vertex(u32),
+}
+
+/// Everything the encoder produced, for tests and reports.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    pub processed: Processed,
+    /// Per valid component, its layers (vertex ids).
+    pub layers: Vec<Vec<Vec<u32>>>,
+    pub symbols: Vec<Symbol>,
+    /// Edges of the processed faces that span two or more layers (absent from the tokens).
+    pub edges_lost: usize,
+}
+
+pub struct Silksong;
+
+impl Silksong {
+    pub fn boxed(_: &Options) -> Box<dyn Tokenizer> {
+        Box::new(Silksong)
+    }
+}
+
+impl Tokenizer for Silksong {
+    fn name(&self) -> &'static str {
+        "silksong"
+    }
+    fn description(&self) -> &'static str {
+        "Mesh Silksong (gaochao-s/Mesh-Silksong): vertex-once layered adjacency, 128 levels, after its PyMeshLab cleanup"
+    }
+    fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
+        reference::prepare(mesh)
+    }
+    fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
+        encode_with_trace(mesh).map(|(e, _)| e)
+    }
+    fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
+        decode(tokens, levels)
+    }
+    fn keeps_orientation(&self) -> bool {
+        false
+    }
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        let mut ids: Vec<i64> = enc.tokens.iter().map(|&t| i64::from(t)).collect();
+        ids.push(EOS);
+        Some(ids)
+    }
+    fn over_limit(&self, enc: &Encoding) -> bool {
+        enc.tokens.len() >= MAX_SEQ_LENGTH
+    }
+    fn repo_ratio(&self, enc: &Encoding) -> Option<f64> {
+        let n = enc.faces_encoded();
+        (n > 0).then(|| enc.tokens.len() as f64 / (9.0 * n as f64))
+    }
+    fn lossy_faces(&self) -> bool {
+        true
+    }
+    fn vertex_once(&self) -> bool {
+        true
+    }
+}
+
+/// `(block, offset)` of a grid vertex (`to_BO`; offset already includes the 512 blocks).
+pub fn to_bo(v: [u32; 3]) -> (u32, u32) {
+    let b = (v[0] / 16) * 64 + (v[1] / 16) * 8 + v[2] / 16;
+    let o = (v[0] % 16) * 256 + (v[1] % 16) * 16 + v[2] % 16 + 512;
+    (b, o)
+}
+
+fn from_bo(block: u32, offset: u32) -> [u32; 3] {
+    let o = offset - 512;
+    [(block / 64) * 16 + o / 256, ((block / 8) % 8) * 16 + (o / 16) % 16, (block % 8) * 16 + o % 16]
+}
+
+/// Encodes a 128-level grid mesh and returns the trace as well.
+pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), EncodeError> {
+    if mesh.levels != LEVELS {
+        return Err(EncodeError::Levels { got: mesh.levels, need: "128".into() });
+    }
+    if mesh.faces.is_empty() {
+        return Err(EncodeError::Empty);
+    }
+    let processed = structure::process(&mesh.vertices, &mesh.faces).map_err(EncodeError::Rejected)?;
+    if processed.meta.face_num_p > MAX_FACE_NUM_P {
+        return Err(EncodeError::Rejected(format!(
+            "[E] too many faces_p {} > 12k!",
+            processed.meta.face_num_p
+        )));
+    }
+    let rings = rings(&processed).map_err(EncodeError::Rejected)?;
+    let (layers, symbols) = layer_and_tokens(&processed, &rings).map_err(EncodeError::Rejected)?;
+    let mut tokens = Vec::new();
+    let mut occurrences = Vec::new();
+    for s in &symbols {
+        match *s {
+            Symbol::C => tokens.push(TOK_C),
+            Symbol::U => tokens.push(TOK_U),
+            Symbol::E => tokens.push(TOK_E),
+            Symbol::Topology(raw) => tokens.push(raw + OP_NUM),
+            Symbol::Vertex(v) => {
+                let (b, o) = to_bo(processed.coords[v as usize]);
+                let start = tokens.len() as u32;
+                tokens.push(VERTEX_BASE + b);
+                tokens.push(VERTEX_BASE + o);
+                occurrences.push(Occurrence { vertex: v, start, end: start + 2 });
+            }
+        }
+    }
+    let faces: Vec<[u32; 3]> = processed
+        .face_order
+        .iter()
+        .filter(|&&f| processed.cc_valid[processed.face_cc[f]])
+        .map(|&f| processed.created[f])
+        .collect();
+    if faces.is_empty() {
+        return Err(EncodeError::Empty);
+    }
+    let out = QuantizedMesh { levels: LEVELS, vertices: processed.coords.clone(), faces };
+    let edges_lost = count_lost_edges(&out, &layers);
+    let enc = Encoding { tokens, occurrences, mesh: out };
+    Ok((enc, Trace { processed, layers, symbols, edges_lost }))
+}
+
+fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
+    let mut layer_of = vec![None; mesh.vertices.len()];
+    for comp in layers {
+        for (l, layer) in comp.iter().enumerate() {
+            for &v in layer {
+                layer_of[v as usize] = Some(l as i64);
+            }
+        }
+    }
+    let mut edges = std::collections::HashSet::new();
+    for f in &mesh.faces {
+        for j in 0..3 {
+            let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
+            edges.insert((a, b));
+        }
+    }
+    edges
+        .into_iter()
+        .filter(|&(a, b)| match (layer_of[a as usize], layer_of[b as usize]) {
+            (Some(x), Some(y)) => (x - y).abs() >= 2,
+            _ => true,
+        })
+        .count()
+}
+
+/// `Vertex.set_bound_info` for every vertex of a valid component: its neighbour ring.
+fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
+    let nv = p.coords.len();
+    let mut start: Vec<Vec<usize>> = vec![Vec::new(); nv];
+    let mut end: Vec<Vec<usize>> = vec![Vec::new(); nv];
+    for (c, hes) in p.cc_half_edges.iter().enumerate() {
+        if !p.cc_valid[c] {
+            continue;
+        }
+        for &h in hes {
+            start[p.he[h].s as usize].push(h);
+            end[p.he[h].e as usize].push(h);
+        }
+    }
+    let he = &p.he;
+    let mut rings = vec![Vec::new(); nv];
+    for v in 0..nv {
+        if p.repeat_mask[v] {
+            continue;
+        }
+        let Some(c) = p.cc_id[v] else { continue };
+        if !p.cc_valid[c] {
+            continue;
+        }
+        if start[v].is_empty() || end[v].is_empty() {
+            return Err("[E] this vertex is lonely".into());
+        }
+        let vi = v as u32;
+        // triangle check: `he.o.p.p` starts at v and ends at the last neighbour
+        let tri_ok = |h: usize, last: u32| {
+            let x = he[he[he[h].o.expect("twin")].p].p;
+            he[x].s == vi && he[x].e == last
+        };
+        let h0 = start[v][0];
+        let mut nb = vec![he[h0].e];
+        let mut cur = h0;
+        let mut bound = false;
+        let mut cnt = 0;
+        loop {
+            cnt += 1;
+            if cnt > 100 {
+                return Err("[E] vertex neighbor exceed limit 100".into());
+            }
+            match he[he[cur].p].o {
+                Some(o) => {
+                    cur = o;
+                    let last = *nb.last().unwrap();
+                    if he[cur].e == he[h0].e {
+                        if !tri_ok(cur, last) {
+                            return Err("[E] wrong for neighbor checking 1".into());
+                        }
+                        break;
+                    }
+                    if !tri_ok(cur, last) {
+                        return Err("[E] wrong for neighbor checking 2".into());
+                    }
+                    nb.push(he[cur].e);
+                }
+                None => {
+                    bound = true;
+                    break;
+                }
+            }
+        }
+        if bound {
+            let free: Vec<usize> = start[v].iter().copied().filter(|&h| he[h].o.is_none()).collect();
+            if free.len() != 1 {
+                return Err("[E] nonmanifold, pls checking preprocess".into());
+            }
+            let mut can = free[0];
+            nb = vec![he[can].e];
+            let mut cnt = 0;
+            loop {
+                cnt += 1;
+                if cnt > 100 {
+                    return Err("[E] bound vertex neighbor exceed limit 100".into());
+                }
+                match he[he[can].p].o {
+                    Some(o) => {
+                        can = o;
+                        if !tri_ok(can, *nb.last().unwrap()) {
+                            return Err("[E] bound is not triangle or square".into());
+                        }
+                        nb.push(he[can].e);
+                    }
+                    None => {
+                        if he[he[he[can].n].n].e != vi {
+                            return Err("[E] bound last is not triangle or square".into());
+                        }
+                        nb.push(he[he[can].p].s);
+                        break;
+                    }
+                }
+            }
+        }
+        rings[v] = nb;
+    }
+    Ok(rings)
+}
+
+/// `get_next_layer_vertex`.
+fn next_layer_run(ring: &[u32], layered: &[bool]) -> Vec<u32> {
+    let mask: Vec<bool> = ring.iter().map(|&v| !layered[v as usize]).collect();
+    if !mask.contains(&true) {
+        return Vec::new();
+    }
+    if !mask.contains(&false) {
+        return ring.to_vec();
+    }
+    let n = ring.len();
+    let i0 = mask.iter().position(|&m| !m).unwrap();
+    let mut out = Vec::new();
+    let mut i = i0;
+    loop {
+        i += 1;
+        if i % n == i0 {
+            break;
+        }
+        let v = ring[i % n];
+        if layered[v as usize] {
+            if out.is_empty() {
+                continue;
+            }
+            break;
+        }
+        out.push(v);
+    }
+    out
+}
+
+fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<(Vec<Vec<Vec<u32>>>, Vec<Symbol>), String> {
+    let mut layered = vec![false; p.coords.len()];
+    let mut all_layers = Vec::new();
+    let mut max_lv = 0usize;
+    for (c, faces) in p.cc_faces.iter().enumerate() {
+        if !p.cc_valid[c] {
+            continue;
+        }
+        // start half-edge: of the first face's half-edges, least start in (y, z, x) (stable)
+        let f = faces[0];
+        let key = |h: usize| {
+            let v = p.coords[p.he[h].s as usize];
+            (v[1], v[2], v[0])
+        };
+        let mut hs = [3 * f, 3 * f + 1, 3 * f + 2];
+        hs.sort_by_key(|&h| key(h));
+        let s = p.he[hs[0]].s;
+        layered[s as usize] = true;
+        let mut layers: Vec<Vec<u32>> = vec![vec![s]];
+        let mut current = 1usize;
+        loop {
+            if current > LAYER_NUMBER_LIMIT {
+                return Err(format!("[E] reach layer limit {LAYER_NUMBER_LIMIT}"));
+            }
+            let mut next: Vec<u32> = Vec::new();
+            for &v in layers.last().unwrap() {
+                for u in next_layer_run(&rings[v as usize], &layered) {
+                    if !next.contains(&u) {
+                        next.push(u);
+                    }
+                }
+            }
+            if next.is_empty() {
+                break;
+            }
+            max_lv = max_lv.max(next.len());
+            for &u in &next {
+                layered[u as usize] = true;
+            }
+            layers.push(next);
+            current += 1;
+        }
+        all_layers.push(layers);
+    }
+    if max_lv > LAYER_VERTEX_LIMIT {
+        return Err(format!("[Encoder] max lv {max_lv} > {LAYER_VERTEX_LIMIT}"));
+    }
+    let mut symbols = Vec::new();
+    for layers in &all_layers {
+        symbols.extend([Symbol::C, Symbol::Vertex(layers[0][0]), Symbol::U]);
+        let max_layer = layers.len() - 1;
+        for l in 1..=max_layer {
+            let (last, this) = (&layers[l - 1], &layers[l]);
+            let inm = inlayer_matrix(this, rings)?;
+            let outm = outlayer_matrix(last, this, rings);
+            let ins = compress_inlayer(&inm);
+            let outs = compress_outlayer(&outm, last.len());
+            for (k, &v) in this.iter().enumerate() {
+                symbols.push(Symbol::Vertex(v));
+                symbols.extend(ins[k].iter().map(|&t| Symbol::Topology(t)));
+                symbols.extend(outs[k].iter().map(|&t| Symbol::Topology(t)));
+            }
+            symbols.push(if l == max_layer { Symbol::E } else { Symbol::U });
+        }
+    }
+    Ok((all_layers, symbols))
+}
+
+fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>]) -> Result<Vec<Vec<bool>>, String> {
+    let m = layer.len();
+    let mut a = vec![vec![false; m]; m];
+    for (i, &v) in layer.iter().enumerate() {
+        a[i][i] = true;
+        for u in &rings[v as usize] {
+            if let Some(j) = layer.iter().position(|x| x == u) {
+                a[i][j] = true;
+            }
+        }
+    }
+    for i in 0..m {
+        for j in 0..m {
+            if a[i][j] != a[j][i] {
+                return Err("in-layer matrix not symmetrix".into());
+            }
+        }
+    }
+    Ok(a)
+}
+
+fn outlayer_matrix(last: &[u32], this: &[u32], rings: &[Vec<u32>]) -> Vec<Vec<bool>> {
+    this.iter()
+        .map(|&v| {
+            let mut row = vec![false; last.len()];
+            for u in &rings[v as usize] {
+                if let Some(j) = last.iter().position(|x| x == u) {
+                    row[j] = true;
+                }
+            }
+            row
+        })
+        .collect()
+}
+
+/// `compress_inlayer_matrix`: per row, the byte over the first 8 cyclic successors (+200), then
+/// the extra set indices `8 ≤ k < M−1−8` when the layer has more than 17 vertices.
+fn compress_inlayer(a: &[Vec<bool>]) -> Vec<Vec<u32>> {
+    let n = a.len();
+    let m = n.saturating_sub(1);
+    (0..n)
+        .map(|i| {
+            let bits: Vec<bool> = (0..m).map(|k| a[i][(i + 1 + k) % n]).collect();
+            let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits[k]) << k).sum();
+            let mut out = vec![byte + LAYER_VERTEX_LIMIT as u32];
+            if m >= IN_WINDOW && 2 * IN_WINDOW < m {
+                out.extend((IN_WINDOW..m - IN_WINDOW).filter(|&k| bits[k]).map(|k| k as u32));
+            }
+            out
+        })
+        .collect()
+}
+
+/// Combination index of `b` (ascending values in 1..=4) among the k-subsets of {1..4}
+/// (`mathutils.combination_to_index`).
+fn comb_index(b: &[usize]) -> u32 {
+    fn binom(n: usize, k: usize) -> usize {
+        if k > n {
+            return 0;
+        }
+        (0..k).fold(1, |acc, i| acc * (n - i) / (i + 1))
+    }
+    let (n, k) = (OUT_WINDOW - 1, b.len());
+    let mut idx = 0;
+    for i in 0..k {
+        let prev = if i > 0 { b[i - 1] } else { 0 };
+        for j in prev + 1..b[i] {
+            idx += binom(n - j, k - i - 1);
+        }
+    }
+    idx as u32
+}
+
+/// `judge_situation` of a 5-bit window: (situation 1..7, boundaries, first index of a further
+/// run that the pattern cannot hold).
+fn judge(w: &[bool]) -> (u32, Vec<usize>, Option<usize>) {
+    if w.iter().all(|&x| x) {
+        return (1, vec![], None);
+    }
+    if w.iter().all(|&x| !x) {
+        return (2, vec![], None);
+    }
+    // The reference tests boundaries with `not b` (0 and None are both "unset"; b1 = -1 marks a
+    // leading 0 and counts as set). Boundaries are ≥ 1 here, so Option models it.
+    let (mut b1, mut b2, mut b3): (Option<i64>, Option<usize>, Option<usize>) = (None, None, None);
+    let mut runs: Vec<bool> = Vec::new();
+    let mut novalid = None;
+    for (i, &x) in w.iter().enumerate() {
+        if x {
+            match runs.last() {
+                None => runs.push(true),
+                Some(true) => continue,
+                Some(false) => {
+                    if b2.is_none() {
+                        b2 = Some(i);
+                        runs.push(true);
+                    } else {
+                        novalid = Some(i);
+                        break;
+                    }
+                }
+            }
+        } else {
+            match runs.last() {
+                None => {
+                    b1 = Some(-1);
+                    runs.push(false);
+                }
+                Some(false) => continue,
+                Some(true) => {
+                    runs.push(false);
+                    if b1.is_none() {
+                        b1 = Some(i as i64);
+                    } else {
+                        b3 = Some(i);
+                    }
+                }
+            }
+        }
+    }
+    let b1u = b1.map(|b| b as usize);
+    match (runs.len(), runs[0]) {
+        (2, false) => (6, vec![b2.unwrap()], novalid),
+        (2, true) => (3, vec![b1u.unwrap()], novalid),
+        (3, false) => (7, vec![b2.unwrap(), b3.unwrap()], novalid),
+        (3, true) => (4, vec![b1u.unwrap(), b2.unwrap()], novalid),
+        _ => (5, vec![b1u.unwrap(), b2.unwrap(), b3.unwrap()], novalid),
+    }
+}
+
+const SITUATION_BASES: [u32; 7] = [0, 1, 2, 6, 12, 16, 20];
+
+/// `compress_outlayer_matrix`: per row, one token per run start (see module docs).
+fn compress_outlayer(rows: &[Vec<bool>], n: usize) -> Vec<Vec<u32>> {
+    rows.iter()
+        .map(|row| {
+            let mut r: Vec<bool> = row.clone();
+            r.extend([false; OUT_WINDOW]);
+            let mut out = Vec::new();
+            for fi in 0..n {
+                if !r[fi] {
+                    continue;
+                }
+                let win: Vec<bool> = r[fi + 1..fi + 1 + OUT_WINDOW].to_vec();
+                let (sit, b, novalid) = judge(&win);
+                let cleared = novalid.unwrap_or(OUT_WINDOW);
+                for x in r.iter_mut().skip(fi + 1).take(cleared) {
+                    *x = false;
+                }
+                let off = if sit <= 2 { 0 } else { comb_index(&b) };
+                let comb = SITUATION_BASES[sit as usize - 1] + off;
+                out.push(fi as u32 * SITUATIONS + comb + INLAYER_EMB_NUM);
+            }
+            out
+        })
+        .collect()
+}
+
+/// `b_list_to_window` of a pattern index 0..26.
+fn pattern_window(comb: u32) -> [bool; OUT_WINDOW] {
+    let mut w = [false; OUT_WINDOW];
+    let set = |w: &mut [bool; OUT_WINDOW], a: usize, b: usize| {
+        for x in w.iter_mut().take(b).skip(a) {
+            *x = true;
+        }
+    };
+    // enumerate k-subsets of {1..4} in lexicographic order
+    let subsets = |k: usize| -> Vec<Vec<usize>> {
+        let mut out = Vec::new();
+        let mut cur = Vec::new();
+        fn rec(start: usize, k: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+            if cur.len() == k {
+                out.push(cur.clone());
+                return;
+            }
+            for j in start..=4 {
+                cur.push(j);
+                rec(j + 1, k, cur, out);
+                cur.pop();
+            }
+        }
+        rec(1, k, &mut cur, &mut out);
+        out
+    };
+    let sit = SITUATION_BASES.iter().rposition(|&b| b <= comb).unwrap() + 1;
+    let off = (comb - SITUATION_BASES[sit - 1]) as usize;
+    match sit {
+        1 => set(&mut w, 0, OUT_WINDOW),
+        2 => {}
+        3 => set(&mut w, 0, subsets(1)[off][0]),
+        4 => {
+            let b = &subsets(2)[off];
+            set(&mut w, 0, b[0]);
+            set(&mut w, b[1], OUT_WINDOW);
+        }
+        5 => {
+            let b = &subsets(3)[off];
+            set(&mut w, 0, b[0]);
+            set(&mut w, b[1], b[2]);
+        }
+        6 => set(&mut w, subsets(1)[off][0], OUT_WINDOW),
+        _ => {
+            let b = &subsets(2)[off];
+            set(&mut w, b[0], b[1]);
+        }
+    }
+    w
+}
+
+/// `decompress_inlayer_matrix` (symmetrised).
+fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
+    let n = embs.len();
+    let m = n.saturating_sub(1);
+    let mut homo = vec![vec![false; m.max(IN_WINDOW)]; n];
+    for (i, e) in embs.iter().enumerate() {
+        // A first value below 200 is used as is (the reference warns and keeps it).
+        let first = e.first().copied().unwrap_or(LAYER_VERTEX_LIMIT as u32);
+        let byte = if first >= LAYER_VERTEX_LIMIT as u32 { first - LAYER_VERTEX_LIMIT as u32 } else { first };
+        for k in 0..IN_WINDOW {
+            homo[i][k] = (byte >> k) & 1 == 1;
+        }
+        if m >= IN_WINDOW {
+            for &ind in &e[1..] {
+                if (ind as usize) < homo[i].len() {
+                    homo[i][ind as usize] = true;
+                }
+            }
+        }
+    }
+    let mut a = vec![vec![false; n]; n];
+    for i in 0..n {
+        for k in 0..m {
+            if homo[i][k] {
+                a[i][(i + 1 + k) % n] = true;
+            }
+        }
+    }
+    let mut s = vec![vec![false; n]; n];
+    for i in 0..n {
+        for j in 0..n {
+            s[i][j] = i != j && (a[i][j] || a[j][i]);
+        }
+    }
+    s
+}
+
+/// `decompress_outlayer_matrix`: rows of `n` columns; tokens whose column is ≥ n are skipped.
+fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
+    embs.iter()
+        .map(|row| {
+            let mut r = vec![false; n + OUT_WINDOW];
+            for &e in row {
+                let e = e - INLAYER_EMB_NUM;
+                let (fi, comb) = ((e / SITUATIONS) as usize, e % SITUATIONS);
+                if fi + 1 > n {
+                    continue;
+                }
+                r[fi] = true;
+                let w = pattern_window(comb);
+                for k in 0..OUT_WINDOW {
+                    r[fi + 1 + k] = w[k];
+                }
+            }
+            r.truncate(n);
+            r
+        })
+        .collect()
+}
+
+/// `nx.cycle_basis` of the self-layer graph, keeping 3-cycles (as sorted index triples).
+fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
+    let m = a.len();
+    // G.add_edges_from((i, j) for i < j): node order by first appearance, adjacency by insertion.
+    let mut nodes: Vec<usize> = Vec::new();
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); m];
+    for i in 0..m {
+        for j in i + 1..m {
+            if a[i][j] {
+                for x in [i, j] {
+                    if !nodes.contains(&x) {
+                        nodes.push(x);
+                    }
+                }
+                adj[i].push(j);
+                adj[j].push(i);
+            }
+        }
+    }
+    let mut gnodes = nodes.clone();
+    let mut cycles = Vec::new();
+    while let Some(root) = gnodes.pop() {
+        let mut stack = vec![root];
+        let mut pred: Vec<(usize, usize)> = vec![(root, root)];
+        let mut used: Vec<(usize, Vec<usize>)> = vec![(root, Vec::new())];
+        let get_pred = |p: &Vec<(usize, usize)>, x: usize| p.iter().find(|e| e.0 == x).unwrap().1;
+        while let Some(z) = stack.pop() {
+            let zused = used.iter().find(|e| e.0 == z).unwrap().1.clone();
+            for &nbr in &adj[z] {
+                if !used.iter().any(|e| e.0 == nbr) {
+                    pred.push((nbr, z));
+                    stack.push(nbr);
+                    used.push((nbr, vec![z]));
+                } else if !zused.contains(&nbr) {
+                    let pn = used.iter().find(|e| e.0 == nbr).unwrap().1.clone();
+                    let mut cycle = vec![nbr, z];
+                    let mut q = get_pred(&pred, z);
+                    while !pn.contains(&q) {
+                        cycle.push(q);
+                        q = get_pred(&pred, q);
+                    }
+                    cycle.push(q);
+                    cycles.push(cycle);
+                    used.iter_mut().find(|e| e.0 == nbr).unwrap().1.push(z);
+                }
+            }
+        }
+        gnodes.retain(|x| !pred.iter().any(|e| e.0 == *x));
+    }
+    cycles
+        .into_iter()
+        .filter(|c| c.len() == 3)
+        .map(|c| {
+            let mut t = [c[0], c[1], c[2]];
+            t.sort_unstable();
+            t
+        })
+        .collect()
+}
+
+/// `decode_layer_face`: faces between two layers.
+fn layer_faces(
+    in_last: Option<&Vec<Vec<bool>>>,
+    in_cur: &[Vec<bool>],
+    out: &[Vec<bool>],
+    last: &[usize],
+    cur: &[usize],
+) -> Vec<[usize; 3]> {
+    let m = out.len();
+    let n = last.len();
+    let check = |mat: Option<&Vec<Vec<bool>>>, a: usize, b: usize| mat.is_none_or(|x| x[a][b]);
+    let mut faces = Vec::new();
+    for i in 0..m {
+        let down: Vec<usize> = (0..n).filter(|&j| out[i][j]).collect();
+        let nd = down.len();
+        if nd == 1 {
+            continue;
+        }
+        if nd == 2 {
+            let (i1, i2) = (down[0] as i64, down[1] as i64);
+            let nn = n as i64;
+            let (d1, d2) =
+                if (i2 - i1).rem_euclid(nn) > (i1 - i2).rem_euclid(nn) { (i2, i1) } else { (i1, i2) };
+            if check(in_last, d1 as usize, d2 as usize) {
+                faces.push([cur[i], last[d2 as usize], last[d1 as usize]]);
+            }
+            continue;
+        }
+        for k in 0..nd {
+            let (d1, d2) = (down[k], down[(k + 1) % nd]);
+            if check(in_last, d1, d2) {
+                faces.push([cur[i], last[d2], last[d1]]);
+            }
+        }
+    }
+    let in_cur = Some(&in_cur.to_vec()).cloned();
+    for j in 0..n {
+        let up: Vec<usize> = (0..m).filter(|&i| out[i][j]).collect();
+        let nu = up.len();
+        if nu == 1 {
+            continue;
+        }
+        if nu == 2 {
+            let (i1, i2) = (up[0] as i64, up[1] as i64);
+            let mm = m as i64;
+            let (u1, u2) =
+                if (i2 - i1).rem_euclid(mm) > (i1 - i2).rem_euclid(mm) { (i2, i1) } else { (i1, i2) };
+            if check(in_cur.as_ref(), u1 as usize, u2 as usize) {
+                faces.push([last[j], cur[u1 as usize], cur[u2 as usize]]);
+            }
+            continue;
+        }
+        for k in 0..nu {
+            let (u1, u2) = (up[k], up[(k + 1) % nu]);
+            if check(in_cur.as_ref(), u1, u2) {
+                faces.push([last[j], cur[u1], cur[u2]]);
+            }
+        }
+    }
+    faces
+}
+
+/// What [`decode_full`] recovers: vertices in decode order, faces (deduplicated) and the edges the
+/// two matrices encode.
+#[derive(Clone, Debug, Default)]
+pub struct DecodedFull {
+    pub vertices: Vec<[u32; 3]>,
+    pub faces: Vec<[usize; 3]>,
+    pub edges: Vec<[usize; 2]>,
+    pub invalid_tokens: usize,
+    pub ignored_tokens: usize,
+}
+
+/// `Engine.decode` (mode 4) on any token stream: it stops at the first id outside the vocabulary
+/// (the reference breaks there), at a malformed vertex or matrix; never panics.
+pub fn decode_full(tokens: &[Token]) -> DecodedFull {
+    let mut out = DecodedFull::default();
+    let mut cc_in: Vec<Vec<Vec<bool>>> = Vec::new(); // self-layer matrix of the previous layer
+    let mut have_cc = false;
+    let mut current_layer = 0usize;
+    let mut cur_verts: Vec<usize> = Vec::new();
+    let mut last_verts: Vec<usize> = Vec::new();
+    let mut in_embs: Vec<Vec<u32>> = Vec::new();
+    let mut out_embs: Vec<Vec<u32>> = Vec::new();
+    let mut prev_in: Option<Vec<Vec<bool>>> = None;
+    let mut block: Option<u32> = None;
+    let mut i = 0usize;
+    let mut used = 0usize;
+    while i < tokens.len() {
+        let t = tokens[i];
+        if t >= VOCAB {
+            out.invalid_tokens += tokens.len() - i;
+            break;
+        }
+        if t == TOK_C {
+            have_cc = true;
+            current_layer = 0;
+            prev_in = None;
+            cc_in.clear();
+            i += 1;
+            used = i;
+            continue;
+        }
+        if t == TOK_U || t == TOK_E {
+            if current_layer == 0 {
+                last_verts = std::mem::take(&mut cur_verts);
+                in_embs.clear();
+                out_embs.clear();
+                current_layer += 1;
+                prev_in = None;
+                i += 1;
+                used = i;
+                continue;
+            }
+            if cur_verts.len() != in_embs.len() || in_embs.iter().any(|e| e.is_empty()) {
+                // '[Decoding] matrix dim wrong' / an empty self-layer row: the reference stops.
+                break;
+            }
+            let inm = decompress_inlayer(&in_embs);
+            let outm = decompress_outlayer(&out_embs, last_verts.len());
+            for a in 0..cur_verts.len() {
+                for b in a + 1..cur_verts.len() {
+                    if inm[a][b] {
+                        out.edges.push([cur_verts[a], cur_verts[b]]);
+                    }
+                }
+            }
+            for (a, row) in outm.iter().enumerate() {
+                for (b, &x) in row.iter().enumerate() {
+                    if x {
+                        out.edges.push([cur_verts[a], last_verts[b]]);
+                    }
+                }
+            }
+            for [a, b, c] in triangle_cycles(&inm) {
+                out.faces.push([cur_verts[a], cur_verts[c], cur_verts[b]]);
+            }
+            out.faces.extend(layer_faces(prev_in.as_ref(), &inm, &outm, &last_verts, &cur_verts));
+            prev_in = Some(inm);
+            last_verts = std::mem::take(&mut cur_verts);
+            in_embs.clear();
+            out_embs.clear();
+            current_layer += 1;
+            i += 1;
+            used = i;
+            continue;
+        }
+        let raw = t - OP_NUM;
+        if raw < TOPOLOGY_NUM {
+            // a topology token attaches to the last vertex of the layer; without one the reference
+            // indexes the list at -1 (the last element of an empty list raises): stop
+            let Some(k) = cur_verts.len().checked_sub(1) else { break };
+            if raw < INLAYER_EMB_NUM {
+                in_embs[k].push(raw);
+            } else {
+                out_embs[k].push(raw);
+            }
+            i += 1;
+            used = i;
+            continue;
+        }
+        let first = raw - TOPOLOGY_NUM;
+        let v = if first < 512 {
+            let Some(&second) = tokens.get(i + 1) else { break };
+            if second >= VOCAB || second < VERTEX_BASE + 512 {
+                break; // '[Decoder] bolck_id block_id situation' (or a control/topology id)
+            }
+            block = Some(first);
+            i += 1;
+            from_bo(first, second - VERTEX_BASE)
+        } else {
+            // offset-only vertex: reuses the current block (the reference fails without one)
+            let Some(b) = block else { break };
+            from_bo(b, first)
+        };
+        if !have_cc {
+            // the reference indexes its component lists at -1 here; nothing to attach to
+            break;
+        }
+        let _ = &cc_in;
+        out.vertices.push(v);
+        cur_verts.push(out.vertices.len() - 1);
+        in_embs.push(Vec::new());
+        out_embs.push(Vec::new());
+        i += 1;
+        used = i;
+    }
+    out.ignored_tokens = tokens.len() - used - out.invalid_tokens.min(tokens.len() - used);
+    // deduplicate faces by vertex set, first kept
+    let mut seen = std::collections::HashSet::new();
+    out.faces.retain(|f| {
+        let mut s = *f;
+        s.sort_unstable();
+        seen.insert(s)
+    });
+    out
+}
+
+/// The [`Tokenizer::decode`] view of [`decode_full`]: vertices welded by grid coordinate.
+pub fn decode(tokens: &[Token], levels: u32) -> Decoded {
+    let full = decode_full(tokens);
+    let mut map = std::collections::HashMap::new();
+    let mut vertices = Vec::new();
+    let ids: Vec<u32> = full
+        .vertices
+        .iter()
+        .map(|v| {
+            *map.entry(*v).or_insert_with(|| {
+                vertices.push(*v);
+                (vertices.len() - 1) as u32
+            })
+        })
+        .collect();
+    let faces = full
+        .faces
+        .iter()
+        .map(|f| f.map(|x| ids[x]))
+        .filter(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2])
+        .collect();
+    Decoded {
+        mesh: QuantizedMesh { levels, vertices, faces },
+        invalid_tokens: full.invalid_tokens,
+        ignored_tokens: full.ignored_tokens,
+    }
+}
+
+/// The undirected edges of a mesh as grid-coordinate pairs (a multiset, sorted), for the
+/// `roundtrip_edges_match` comparison.
+pub fn edge_multiset_mesh(m: &QuantizedMesh) -> Vec<([u32; 3], [u32; 3])> {
+    let mut set = std::collections::HashSet::new();
+    for f in &m.faces {
+        for j in 0..3 {
+            let (a, b) = (f[j], f[(j + 1) % 3]);
+            set.insert((a.min(b), a.max(b)));
+        }
+    }
+    let mut out: Vec<_> = set
+        .into_iter()
+        .map(|(a, b)| {
+            let (p, q) = (m.vertices[a as usize], m.vertices[b as usize]);
+            (p.min(q), p.max(q))
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// The decoded edges as grid-coordinate pairs (a multiset, sorted).
+pub fn edge_multiset_decoded(d: &DecodedFull) -> Vec<([u32; 3], [u32; 3])> {
+    let mut out: Vec<_> = d
+        .edges
+        .iter()
+        .map(|&[a, b]| {
+            let (p, q) = (d.vertices[a], d.vertices[b]);
+            (p.min(q), p.max(q))
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}

@@ -1,0 +1,583 @@
+//! Mesh Silksong's non-manifold splitting (`silkutils/meshdata/mesh_structure.py`:
+//! `pre_process_NM`, `first_process_NM`, `post_process_NM` and their helpers), reproduced step
+//! for step, including its iteration orders (see [`super::pyorder`]).
+//!
+//! Per vertex the "link graph" has one node per opposite-edge endpoint and one edge per incident
+//! face (`nx.Graph` built from the dict of opposite edges, in face order).
+//! * pre: a vertex whose link has ≥ 2 connected components gets a copy per extra component
+//!   (networkx component order; the faces of a component are listed by `G.edges(component_set)`,
+//!   i.e. in the component *set's* CPython order). The per-vertex dicts are built once, before
+//!   any split, exactly as the reference does (so later vertices see the ids of the input).
+//! * first: every vertex whose link is not one simple cycle or path is split into groups: longest
+//!   simple cycle (2-cycles skipped; with several, the one touching the fewest existing face
+//!   groups, then the longest), else the longest BFS path, repeatedly; leftover edges become
+//!   singleton groups (their order is that of a CPython `set` of edge tuples). Processing order:
+//!   first NM vertex with a cycle, then the most recently influenced neighbour (LIFO over
+//!   `list(set(neighbours))`), else the next in the list. A union-find tracks face groups.
+//! * post: the "pre" split again on the result, every link checked to be a chain or a cycle.
+//!
+//! Exceptions of the reference become `Err(reason)` with its message.
+
+use super::pyorder::{set_order_ints, set_order_pairs, PyGraph, View};
+
+/// The reference's `UnionFind` (union by rank, path compression; ties attach b under a).
+#[derive(Clone, Debug, Default)]
+pub struct UnionFind {
+    pub parent: Vec<usize>,
+    rank: Vec<usize>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind { parent: (0..n).collect(), rank: vec![1; n] }
+    }
+    pub fn find(&mut self, a: usize) -> usize {
+        if self.parent[a] != a {
+            let r = self.find(self.parent[a]);
+            self.parent[a] = r;
+        }
+        self.parent[a]
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            if self.rank[ra] > self.rank[rb] {
+                self.parent[rb] = ra;
+            } else if self.rank[ra] < self.rank[rb] {
+                self.parent[ra] = rb;
+            } else {
+                self.parent[rb] = ra;
+                self.rank[ra] += 1;
+            }
+        }
+    }
+    fn extend(&mut self) -> usize {
+        let n = self.parent.len();
+        self.parent.push(n);
+        self.rank.push(1);
+        n
+    }
+    fn group_num(&mut self, cc: &[usize]) -> usize {
+        let roots: Vec<u32> = cc.iter().map(|&x| self.find(x) as u32).collect();
+        set_order_ints(roots).len()
+    }
+    fn union_group(&mut self, cc: &[usize]) -> usize {
+        for w in cc.windows(2) {
+            self.union(w[0], w[1]);
+        }
+        self.find(cc[0])
+    }
+}
+
+fn edge_key(a: u32, b: u32) -> (u32, u32) {
+    if a < b {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
+/// An insertion-ordered dict `edge_key → face` (a vertex's opposite edges).
+type EdgeFaces = Vec<((u32, u32), usize)>;
+
+fn dict_set(d: &mut EdgeFaces, k: (u32, u32), f: usize) {
+    match d.iter_mut().find(|(key, _)| *key == k) {
+        Some(e) => e.1 = f,
+        None => d.push((k, f)),
+    }
+}
+
+fn dict_get(d: &EdgeFaces, k: (u32, u32)) -> usize {
+    d.iter().find(|(key, _)| *key == k).map(|e| e.1).expect("edge of the link graph")
+}
+
+/// State and counters of the non-manifold processing.
+#[derive(Clone, Debug, Default)]
+pub struct NmState {
+    /// Vertex coordinates; copies are appended.
+    pub coords: Vec<[u32; 3]>,
+    /// Which original vertex each entry copies (itself for originals).
+    pub copy_of: Vec<u32>,
+    neighbor_faces: Vec<Vec<usize>>,
+    neighbor_points: Vec<Option<Vec<u32>>>,
+    pure_faces: Vec<Vec<usize>>,
+    nm_vert: Vec<Option<bool>>,
+    pre_cc: Vec<Option<usize>>,
+    nm_processed: Vec<bool>,
+    pub uf: UnionFind,
+    pub triangle_cc: Vec<i64>,
+    pub non_manifold_vertex_cnt: usize,
+    pub non_manifold_born_vert_num: usize,
+    pub max_edge_num: usize,
+    pub non_manifold: bool,
+}
+
+/// Limits of the reference (`structure_limit` defaults of `Engine_SilkSong`).
+pub const NM_MAX_EDGE_GRAPH: usize = 50;
+pub const NM_MAX_NONMANI_VERTS: usize = 300;
+
+impl NmState {
+    pub fn new(coords: Vec<[u32; 3]>) -> Self {
+        let n = coords.len();
+        NmState {
+            copy_of: (0..n as u32).collect(),
+            coords,
+            neighbor_faces: vec![Vec::new(); n],
+            neighbor_points: vec![None; n],
+            pure_faces: vec![Vec::new(); n],
+            nm_vert: vec![None; n],
+            pre_cc: vec![None; n],
+            nm_processed: vec![false; n],
+            ..NmState::default()
+        }
+    }
+
+    fn push_copy(&mut self, of: usize, neighbor_faces: Vec<usize>) -> u32 {
+        let id = self.coords.len() as u32;
+        self.coords.push(self.coords[of]);
+        self.copy_of.push(self.copy_of[of]);
+        self.neighbor_faces.push(neighbor_faces);
+        self.neighbor_points.push(None);
+        self.pure_faces.push(Vec::new());
+        self.nm_vert.push(None);
+        self.pre_cc.push(None);
+        self.nm_processed.push(false);
+        self.non_manifold_born_vert_num += 1;
+        id
+    }
+
+    /// Runs pre, first and post processing on `triangles` (modified in place).
+    pub fn run(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
+        self.pre_or_post(triangles, false)?;
+        self.first(triangles)?;
+        self.pre_or_post(triangles, true)?;
+        if self.triangle_cc.contains(&-1) {
+            return Err("all face should find their CC".into());
+        }
+        Ok(())
+    }
+
+    /// The per-vertex opposite-edge dicts, built from `triangles` as they are now.
+    fn face_groups(&self, triangles: &[[u32; 3]]) -> Vec<EdgeFaces> {
+        let mut g: Vec<EdgeFaces> = vec![Vec::new(); self.coords.len()];
+        for (fi, f) in triangles.iter().enumerate() {
+            dict_set(&mut g[f[0] as usize], edge_key(f[1], f[2]), fi);
+            dict_set(&mut g[f[1] as usize], edge_key(f[2], f[0]), fi);
+            dict_set(&mut g[f[2] as usize], edge_key(f[0], f[1]), fi);
+        }
+        g
+    }
+
+    /// `NM_oneCC` / `NM_oneCC_post`: the face groups of a vertex's link components.
+    fn one_cc(d: &EdgeFaces, post: bool) -> Result<Vec<Vec<usize>>, String> {
+        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
+        let graph = PyGraph::from_edges(&keys);
+        let mut out = Vec::new();
+        let mut n_all = 0;
+        for comp in graph.connected_components() {
+            if comp.len() < 2 {
+                return Err("[NM] graph single node, why".into());
+            }
+            let order = comp.order();
+            let edges = graph.edges_of(&order);
+            let faces: Vec<usize> = edges.iter().map(|&(a, b)| dict_get(d, edge_key(a, b))).collect();
+            n_all += faces.len();
+            if post {
+                let is_tree = order.len() == edges.len() + 1;
+                if !is_tree && order.len() != edges.len() {
+                    return Err("[NM] post not manifold".into());
+                }
+            }
+            out.push(faces);
+        }
+        if n_all != d.len() {
+            return Err("[NM] not equal, why".into());
+        }
+        Ok(out)
+    }
+
+    fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool) -> Result<(), String> {
+        let groups = self.face_groups(triangles);
+        for (v, d) in groups.iter().enumerate() {
+            if d.is_empty() {
+                continue;
+            }
+            let classes = Self::one_cc(d, post)?;
+            let roots = if post { Some(self.union_f_cc(&classes)) } else { None };
+            if classes.len() == 1 {
+                continue;
+            }
+            self.non_manifold = true;
+            self.non_manifold_vertex_cnt += 1;
+            self.generate_new_vertex(&classes, v as u32, triangles);
+            if let Some(roots) = roots {
+                self.update_face_cc(&classes, &roots);
+            }
+        }
+        Ok(())
+    }
+
+    /// `generate_new_vertex_for_NM`; returns `list(set(influenced_neighbor))`.
+    fn generate_new_vertex(&mut self, classes: &[Vec<usize>], v: u32, triangles: &mut [[u32; 3]]) -> Vec<u32> {
+        let mut face_new: Vec<(usize, u32)> = Vec::new();
+        for group in &classes[1..] {
+            let id = self.push_copy(v as usize, group.clone());
+            for &f in group {
+                match face_new.iter_mut().find(|e| e.0 == f) {
+                    Some(e) => e.1 = id,
+                    None => face_new.push((f, id)),
+                }
+            }
+        }
+        let mut influenced = Vec::new();
+        for &(f, target) in &face_new {
+            influenced.extend(triangles[f].iter().copied().filter(|&x| x != v));
+            triangles[f] = triangles[f].map(|x| if x == v { target } else { x });
+        }
+        self.neighbor_faces[v as usize] = classes[0].clone();
+        set_order_ints(influenced)
+    }
+
+    fn edge_to_face(&self, v: u32, triangles: &[[u32; 3]]) -> EdgeFaces {
+        let mut d = EdgeFaces::new();
+        for &f in &self.neighbor_faces[v as usize] {
+            let e: Vec<u32> = triangles[f].iter().copied().filter(|&x| x != v).collect();
+            dict_set(&mut d, edge_key(e[0], e[1]), f);
+        }
+        d
+    }
+
+    fn first(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
+        for (fi, f) in triangles.iter().enumerate() {
+            for &x in f {
+                self.neighbor_faces[x as usize].push(fi);
+            }
+        }
+        let mut nm_verts: Vec<u32> = Vec::new();
+        let mut mani_verts: Vec<u32> = Vec::new();
+        let mut nm_cycle: Vec<u32> = Vec::new();
+        for v in 0..self.coords.len() {
+            let n = self.neighbor_faces[v].len();
+            if n == 0 {
+                continue;
+            }
+            self.max_edge_num = self.max_edge_num.max(n);
+            if n > NM_MAX_EDGE_GRAPH {
+                return Err(format!("[NM] edge graph edges exceed limit: {n} > {NM_MAX_EDGE_GRAPH}"));
+            }
+            let d = self.edge_to_face(v as u32, triangles);
+            let (nonmani, is_cycle) = self.init_edge_graph(v, &d)?;
+            if nonmani {
+                nm_verts.push(v as u32);
+                if is_cycle {
+                    nm_cycle.push(v as u32);
+                }
+            } else {
+                mani_verts.push(v as u32);
+            }
+        }
+        self.non_manifold_vertex_cnt += nm_verts.len();
+        if !nm_verts.is_empty() {
+            self.non_manifold = true;
+        }
+        if nm_verts.len() > NM_MAX_NONMANI_VERTS {
+            return Err(format!("[NM] NM_verts exceed limit: {} > {NM_MAX_NONMANI_VERTS}", nm_verts.len()));
+        }
+        // Pre-components over manifold vertices (BFS through neighbour points).
+        let is_nm = |x: u32, nm: &[u32]| nm.contains(&x);
+        let mut temp_cc: i64 = -1;
+        for &m in &mani_verts {
+            if self.pre_cc[m as usize].is_some() {
+                continue;
+            }
+            temp_cc += 1;
+            let t = temp_cc as usize;
+            self.pre_cc[m as usize] = Some(t);
+            let mut queue: std::collections::VecDeque<u32> = self.neighbor_points[m as usize]
+                .clone()
+                .unwrap_or_default()
+                .into_iter()
+                .filter(|&e| !is_nm(e, &nm_verts) && self.pre_cc[e as usize].is_none())
+                .collect();
+            while let Some(first) = queue.pop_front() {
+                let fu = first as usize;
+                if let Some(c) = self.pre_cc[fu] {
+                    if c != t {
+                        return Err("[NM] pre_CC_id wrong".into());
+                    }
+                    continue;
+                }
+                if self.nm_vert[fu] == Some(true) {
+                    continue;
+                }
+                self.pre_cc[fu] = Some(t);
+                let all: Vec<u32> = self.neighbor_points[fu]
+                    .clone()
+                    .unwrap_or_default()
+                    .into_iter()
+                    .filter(|&e| !is_nm(e, &nm_verts))
+                    .collect();
+                let seen: Vec<u32> = all.iter().filter_map(|&e| self.pre_cc[e as usize].map(|c| c as u32)).collect();
+                if set_order_ints(seen).len() >= 2 {
+                    return Err("[NM] pre_CC_id wrong".into());
+                }
+                queue.extend(all.into_iter().filter(|&e| self.pre_cc[e as usize].is_none()));
+            }
+        }
+        self.uf = UnionFind::new((temp_cc + 1) as usize);
+        self.triangle_cc = vec![-1; triangles.len()];
+        for &m in &mani_verts {
+            let c = self.pre_cc[m as usize].unwrap() as i64;
+            for &f in &self.pure_faces[m as usize] {
+                if self.triangle_cc[f] != -1 && self.triangle_cc[f] != c {
+                    return Err("[NM] face cc wrong".into());
+                }
+                self.triangle_cc[f] = c;
+            }
+        }
+        let mut next = nm_cycle.first().or(nm_verts.first()).copied();
+        let mut influenced_queue: Vec<u32> = Vec::new();
+        while !nm_verts.is_empty() {
+            let v = next.expect("next non-manifold vertex");
+            let groups = self.process_one(v, triangles)?;
+            let roots = self.union_f_cc(&groups);
+            let influenced = self.generate_new_vertex(&groups, v, triangles);
+            influenced_queue.extend(influenced);
+            self.update_face_cc(&groups, &roots);
+            // find_next_nonmanivert
+            nm_verts.retain(|&x| x != v);
+            next = None;
+            if nm_verts.is_empty() {
+                break;
+            }
+            while let Some(c) = influenced_queue.pop() {
+                if self.nm_processed[c as usize] || !nm_verts.contains(&c) {
+                    continue;
+                }
+                next = Some(c);
+                break;
+            }
+            if next.is_none() {
+                next = Some(nm_verts[0]);
+            }
+        }
+        Ok(())
+    }
+
+    /// `NM_init_edge_graph` + `find_cycle_or_chain`: (non-manifold?, the link's best is a cycle?).
+    fn init_edge_graph(&mut self, v: usize, d: &EdgeFaces) -> Result<(bool, bool), String> {
+        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
+        let graph = PyGraph::from_edges(&keys);
+        if graph.connected_components().len() != 1 {
+            return Err("[NM] still meet 1v2cc situation, why".into());
+        }
+        let view = View { graph: &graph, order: graph.nodes.clone() };
+        let (path, is_cycle) = if !view.is_tree() {
+            let cycles = view.simple_cycles();
+            let mut best: Option<&Vec<u32>> = None;
+            for c in &cycles {
+                if best.is_none_or(|b| c.len() > b.len()) {
+                    best = Some(c);
+                }
+            }
+            match best {
+                Some(c) => (c.clone(), true),
+                None => return Err("can not find cycle ?".into()),
+            }
+        } else {
+            (longest_path(&view), false)
+        };
+        let edges: Vec<(u32, u32)> = if is_cycle {
+            (0..path.len()).map(|i| edge_key(path[i], path[(i + 1) % path.len()])).collect()
+        } else {
+            path.windows(2).map(|w| edge_key(w[0], w[1])).collect()
+        };
+        let pure: Vec<usize> = edges.iter().map(|&e| dict_get(d, e)).collect();
+        let nonmani = pure.len() != d.len();
+        self.nm_vert[v] = Some(nonmani);
+        self.neighbor_points[v] = Some(graph.nodes.clone());
+        self.pure_faces[v] = pure;
+        Ok((nonmani, is_cycle))
+    }
+
+    /// `max_cycle_rule` on one link component.
+    fn max_cycle_rule(&mut self, view: &View, d: &EdgeFaces) -> Result<(Vec<u32>, bool), String> {
+        if view.is_tree() {
+            return Ok((longest_path(view), false));
+        }
+        let cycles: Vec<Vec<u32>> = view.simple_cycles().into_iter().filter(|c| c.len() != 2).collect();
+        if cycles.is_empty() {
+            return Err("can not find cycle ?".into());
+        }
+        if cycles.len() == 1 {
+            return Ok((cycles[0].clone(), true));
+        }
+        let mut final_idx = 0usize;
+        let mut min_cc = 1000usize;
+        let mut max_len = 0usize;
+        for (idx, cycle) in cycles.iter().enumerate() {
+            let ccs: Vec<usize> = (0..cycle.len())
+                .map(|i| dict_get(d, edge_key(cycle[i], cycle[(i + 1) % cycle.len()])))
+                .filter_map(|f| (self.triangle_cc[f] != -1).then_some(self.triangle_cc[f] as usize))
+                .collect();
+            let cnt = self.uf.group_num(&ccs);
+            if cnt < min_cc {
+                min_cc = cnt;
+                final_idx = idx;
+                max_len = cycle.len();
+            }
+            if cnt == min_cc && cycle.len() > max_len {
+                final_idx = idx;
+                max_len = cycle.len();
+            }
+        }
+        Ok((cycles[final_idx].clone(), true))
+    }
+
+    /// `NM_process_one`: the face groups of a non-manifold vertex.
+    fn process_one(&mut self, v: u32, triangles: &[[u32; 3]]) -> Result<Vec<Vec<usize>>, String> {
+        self.nm_processed[v as usize] = true;
+        let d = self.edge_to_face(v, triangles);
+        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
+        let mut graph = PyGraph::from_edges(&keys);
+        let origraph = graph.py_copy();
+        let mut cycle_list: Vec<Vec<u32>> = Vec::new();
+        let mut chain_list: Vec<Vec<u32>> = Vec::new();
+        loop {
+            let comps = graph.connected_components();
+            if comps.is_empty() {
+                break;
+            }
+            for comp in comps {
+                let nodes = comp.order();
+                if nodes.len() == 1 {
+                    graph.remove_nodes(&nodes);
+                    continue;
+                }
+                let order = graph.subgraph_order(&nodes);
+                let (found, is_cycle) = {
+                    let view = View { graph: &graph, order };
+                    self.max_cycle_rule(&view, &d)?
+                };
+                if !found.is_empty() {
+                    graph.remove_nodes(&found);
+                    if is_cycle {
+                        cycle_list.push(found);
+                    } else {
+                        chain_list.push(found);
+                    }
+                }
+            }
+        }
+        let key_edges = |nb: &[u32]| -> Vec<(u32, u32)> {
+            origraph.edges_of(nb).into_iter().map(|(a, b)| edge_key(a, b)).collect()
+        };
+        let mut f_cycle: Vec<Vec<usize>> = Vec::new();
+        let mut out_cycle: Vec<(u32, u32)> = Vec::new();
+        for cycle in &cycle_list {
+            let all = key_edges(cycle);
+            if all.len() != cycle.len() {
+                let ce: Vec<(u32, u32)> =
+                    (0..cycle.len()).map(|i| edge_key(cycle[i], cycle[(i + 1) % cycle.len()])).collect();
+                f_cycle.push(ce.iter().map(|&e| dict_get(&d, e)).collect());
+                for e in all {
+                    if ce.contains(&e) {
+                        continue;
+                    }
+                    if cycle.contains(&e.0) && cycle.contains(&e.1) {
+                        f_cycle.push(vec![dict_get(&d, e)]);
+                    } else {
+                        out_cycle.push(e);
+                    }
+                }
+            } else {
+                f_cycle.push(all.iter().map(|&e| dict_get(&d, e)).collect());
+            }
+        }
+        let mut out_chain: Vec<(u32, u32)> = Vec::new();
+        for chain in &chain_list {
+            let ce: Vec<(u32, u32)> = chain.windows(2).map(|w| edge_key(w[0], w[1])).collect();
+            out_chain.extend(key_edges(chain).into_iter().filter(|e| !ce.contains(e)));
+        }
+        let mut f_chain: Vec<Vec<usize>> = Vec::new();
+        for chain in &chain_list {
+            let mut ce: Vec<(u32, u32)> = chain.windows(2).map(|w| edge_key(w[0], w[1])).collect();
+            let base = ce.clone();
+            let start: Vec<(u32, u32)> = key_edges(&chain[..1]).into_iter().filter(|e| !base.contains(e)).collect();
+            let end: Vec<(u32, u32)> =
+                key_edges(&chain[chain.len() - 1..]).into_iter().filter(|e| !base.contains(e)).collect();
+            ce.extend(start.iter().take(1));
+            if let Some(s0) = start.first() {
+                out_chain.retain(|x| x != s0);
+                out_cycle.retain(|x| x != s0);
+            }
+            ce.extend(end.iter().take(1));
+            if let Some(e0) = end.first() {
+                out_chain.retain(|x| x != e0);
+                out_cycle.retain(|x| x != e0);
+            }
+            f_chain.push(ce.iter().map(|&e| dict_get(&d, e)).collect());
+        }
+        let mut all_groups = f_cycle;
+        all_groups.extend(f_chain);
+        let out_all: Vec<(u32, u32)> = out_cycle.into_iter().chain(out_chain).collect();
+        if !out_all.is_empty() {
+            for e in set_order_pairs(out_all) {
+                all_groups.push(vec![dict_get(&d, e)]);
+            }
+        }
+        let flat: Vec<usize> = all_groups.iter().flatten().copied().collect();
+        let distinct = set_order_ints(flat.iter().map(|&f| f as u32)).len();
+        if distinct != d.len() || distinct != flat.len() || all_groups.is_empty() {
+            return Err("non-manifold wrong".into());
+        }
+        Ok(all_groups)
+    }
+
+    fn union_f_cc(&mut self, groups: &[Vec<usize>]) -> Vec<i64> {
+        groups
+            .iter()
+            .map(|g| {
+                let ccs: Vec<usize> = g
+                    .iter()
+                    .filter_map(|&f| (self.triangle_cc[f] != -1).then_some(self.triangle_cc[f] as usize))
+                    .collect();
+                if ccs.is_empty() {
+                    -1
+                } else {
+                    self.uf.union_group(&ccs) as i64
+                }
+            })
+            .collect()
+    }
+
+    fn update_face_cc(&mut self, groups: &[Vec<usize>], roots: &[i64]) {
+        for (g, &root) in groups.iter().zip(roots) {
+            if root == -1 {
+                let id = self.uf.extend() as i64;
+                for &f in g {
+                    self.triangle_cc[f] = id;
+                }
+            } else {
+                for &f in g {
+                    if self.triangle_cc[f] == -1 {
+                        self.triangle_cc[f] = root;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The longest BFS path over every start node in view order (first strictly longer wins).
+fn longest_path(view: &View) -> Vec<u32> {
+    let mut best: Vec<u32> = Vec::new();
+    for &n in &view.order {
+        for p in view.dijkstra_paths(n) {
+            if p.len() > best.len() {
+                best = p;
+            }
+        }
+    }
+    best
+}
