@@ -770,7 +770,7 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
 
 /// `decode_layer_face`: faces between two layers.
 fn layer_faces(
-    in_last: Option<&Vec<Vec<bool>>>,
+    in_last: Option<&[Vec<bool>]>,
     in_cur: &[Vec<bool>],
     out: &[Vec<bool>],
     last: &[usize],
@@ -778,7 +778,7 @@ fn layer_faces(
 ) -> Vec<[usize; 3]> {
     let m = out.len();
     let n = last.len();
-    let check = |mat: Option<&Vec<Vec<bool>>>, a: usize, b: usize| mat.is_none_or(|x| x[a][b]);
+    let check = |mat: Option<&[Vec<bool>]>, a: usize, b: usize| mat.is_none_or(|x| x[a][b]);
     let mut faces = Vec::new();
     for i in 0..m {
         let down: Vec<usize> = (0..n).filter(|&j| out[i][j]).collect();
@@ -803,7 +803,6 @@ fn layer_faces(
             }
         }
     }
-    let in_cur = Some(&in_cur.to_vec()).cloned();
     for j in 0..n {
         let up: Vec<usize> = (0..m).filter(|&i| out[i][j]).collect();
         let nu = up.len();
@@ -815,14 +814,14 @@ fn layer_faces(
             let mm = m as i64;
             let (u1, u2) =
                 if (i2 - i1).rem_euclid(mm) > (i1 - i2).rem_euclid(mm) { (i2, i1) } else { (i1, i2) };
-            if check(in_cur.as_ref(), u1 as usize, u2 as usize) {
+            if check(Some(in_cur), u1 as usize, u2 as usize) {
                 faces.push([last[j], cur[u1 as usize], cur[u2 as usize]]);
             }
             continue;
         }
         for k in 0..nu {
             let (u1, u2) = (up[k], up[(k + 1) % nu]);
-            if check(in_cur.as_ref(), u1, u2) {
+            if check(Some(in_cur), u1, u2) {
                 faces.push([last[j], cur[u1], cur[u2]]);
             }
         }
@@ -841,11 +840,14 @@ pub struct DecodedFull {
     pub ignored_tokens: usize,
 }
 
-/// `Engine.decode` (mode 4) on any token stream: it stops at the first id outside the vocabulary
-/// (the reference breaks there), at a malformed vertex or matrix; never panics.
+/// `Engine.decode` (mode 4) on any token stream; never panics. Where the reference stops (an id
+/// outside the vocabulary, a block id not followed by an offset id, an offset id with no block
+/// yet, a topology token with no vertex, a layer whose rows do not match its vertices, an extra
+/// self-layer index beyond the row), this decoder stops too: that token counts as invalid, and
+/// the tokens of the unfinished layer plus everything after the stop as ignored. (The reference
+/// raises on the topology-token and no-`C` cases instead of stopping.)
 pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut out = DecodedFull::default();
-    let mut cc_in: Vec<Vec<Vec<bool>>> = Vec::new(); // self-layer matrix of the previous layer
     let mut have_cc = false;
     let mut current_layer = 0usize;
     let mut cur_verts: Vec<usize> = Vec::new();
@@ -854,24 +856,29 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut out_embs: Vec<Vec<u32>> = Vec::new();
     let mut prev_in: Option<Vec<Vec<bool>>> = None;
     let mut block: Option<u32> = None;
+    // tokens before `done` produced their effect (a finished layer or a control token)
+    let mut done = 0usize;
     let mut i = 0usize;
-    let mut used = 0usize;
+    let mut stopped = false;
     while i < tokens.len() {
         let t = tokens[i];
         if t >= VOCAB {
-            out.invalid_tokens += tokens.len() - i;
+            stopped = true;
             break;
         }
         if t == TOK_C {
             have_cc = true;
             current_layer = 0;
             prev_in = None;
-            cc_in.clear();
             i += 1;
-            used = i;
+            done = i;
             continue;
         }
         if t == TOK_U || t == TOK_E {
+            if !have_cc {
+                stopped = true; // the reference indexes its empty component lists here
+                break;
+            }
             if current_layer == 0 {
                 last_verts = std::mem::take(&mut cur_verts);
                 in_embs.clear();
@@ -879,17 +886,21 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
                 current_layer += 1;
                 prev_in = None;
                 i += 1;
-                used = i;
+                done = i;
                 continue;
             }
-            if cur_verts.len() != in_embs.len() || in_embs.iter().any(|e| e.is_empty()) {
-                // '[Decoding] matrix dim wrong' / an empty self-layer row: the reference stops.
+            let m = cur_verts.len();
+            let bad_row = in_embs.iter().any(|e| {
+                e.is_empty() || (m > IN_WINDOW && e[1..].iter().any(|&k| k as usize >= m - 1))
+            });
+            if m != in_embs.len() || bad_row {
+                stopped = true; // '[Decoding] matrix dim wrong' or an IndexError in the reference
                 break;
             }
             let inm = decompress_inlayer(&in_embs);
             let outm = decompress_outlayer(&out_embs, last_verts.len());
-            for a in 0..cur_verts.len() {
-                for b in a + 1..cur_verts.len() {
+            for a in 0..m {
+                for b in a + 1..m {
                     if inm[a][b] {
                         out.edges.push([cur_verts[a], cur_verts[b]]);
                     }
@@ -905,57 +916,58 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
             for [a, b, c] in triangle_cycles(&inm) {
                 out.faces.push([cur_verts[a], cur_verts[c], cur_verts[b]]);
             }
-            out.faces.extend(layer_faces(prev_in.as_ref(), &inm, &outm, &last_verts, &cur_verts));
+            out.faces.extend(layer_faces(prev_in.as_deref(), &inm, &outm, &last_verts, &cur_verts));
             prev_in = Some(inm);
             last_verts = std::mem::take(&mut cur_verts);
             in_embs.clear();
             out_embs.clear();
             current_layer += 1;
             i += 1;
-            used = i;
+            done = i;
             continue;
         }
         let raw = t - OP_NUM;
         if raw < TOPOLOGY_NUM {
-            // a topology token attaches to the last vertex of the layer; without one the reference
-            // indexes the list at -1 (the last element of an empty list raises): stop
-            let Some(k) = cur_verts.len().checked_sub(1) else { break };
+            let Some(k) = cur_verts.len().checked_sub(1) else {
+                stopped = true;
+                break;
+            };
             if raw < INLAYER_EMB_NUM {
                 in_embs[k].push(raw);
             } else {
                 out_embs[k].push(raw);
             }
             i += 1;
-            used = i;
             continue;
         }
         let first = raw - TOPOLOGY_NUM;
         let v = if first < 512 {
-            let Some(&second) = tokens.get(i + 1) else { break };
-            if second >= VOCAB || second < VERTEX_BASE + 512 {
-                break; // '[Decoder] bolck_id block_id situation' (or a control/topology id)
+            match tokens.get(i + 1) {
+                Some(&second) if (VERTEX_BASE + 512..VOCAB).contains(&second) => {
+                    block = Some(first);
+                    i += 1;
+                    from_bo(first, second - VERTEX_BASE)
+                }
+                _ => {
+                    stopped = true; // '[Decoder] bolck_id block_id situation' / stream ends
+                    break;
+                }
             }
-            block = Some(first);
-            i += 1;
-            from_bo(first, second - VERTEX_BASE)
         } else {
-            // offset-only vertex: reuses the current block (the reference fails without one)
-            let Some(b) = block else { break };
+            let Some(b) = block else {
+                stopped = true;
+                break;
+            };
             from_bo(b, first)
         };
-        if !have_cc {
-            // the reference indexes its component lists at -1 here; nothing to attach to
-            break;
-        }
-        let _ = &cc_in;
         out.vertices.push(v);
         cur_verts.push(out.vertices.len() - 1);
         in_embs.push(Vec::new());
         out_embs.push(Vec::new());
         i += 1;
-        used = i;
     }
-    out.ignored_tokens = tokens.len() - used - out.invalid_tokens.min(tokens.len() - used);
+    out.invalid_tokens = usize::from(stopped && i < tokens.len());
+    out.ignored_tokens = tokens.len() - done - out.invalid_tokens;
     // deduplicate faces by vertex set, first kept
     let mut seen = std::collections::HashSet::new();
     out.faces.retain(|f| {
