@@ -274,7 +274,9 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
     let out = dir.path().join("t1");
     let json = dir.path().join("t1.json");
     let args = |threads: &'static str| {
-        vec!["--threads", threads, "table1", "--out", out.to_str().unwrap().to_string().leak(), "--json", json.to_str().unwrap().to_string().leak()]
+        // the nine schemes of Table 1 (later schemes may reject meshes and decode lossily)
+        let nine = "naive,amt,amt-comp,edgerunner,nautilus,nautilus-release,nautilus-rep-only,nautilus-comp-only,bpt";
+        vec!["--threads", threads, "table1", "--out", out.to_str().unwrap().to_string().leak(), "--json", json.to_str().unwrap().to_string().leak(), "--tokenizers", nine]
     };
     let text = ok(&meshbench(&args("1")), "table1 --threads 1");
     assert!(text.contains("| nautilus | reference |"), "{text}");

@@ -19,7 +19,9 @@ use tokenizers::silksong::{self, Silksong};
 use tokenizers::{EncodeError, Tokenizer};
 
 fn main() {
-    let dir = std::env::args().nth(1).unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/obj").into());
+    let dir = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/obj").into());
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{dir}: {e}"))
         .map(|e| e.unwrap().path())
@@ -50,7 +52,8 @@ fn main() {
                 sum_ratio += n / (9.0 * enc.faces_encoded() as f64);
                 sum_ratio_input += n / (9.0 * mesh.faces.len() as f64);
                 let dec = silksong::decode_full(&enc.tokens);
-                if silksong::edge_multiset_decoded(&dec) == silksong::edge_multiset_mesh(&enc.mesh) {
+                if silksong::edge_multiset_decoded(&dec) == silksong::edge_multiset_mesh(&enc.mesh)
+                {
                     edges_ok += 1;
                 }
                 let key = |v: &[[u32; 3]], f: &[usize; 3]| {
@@ -60,15 +63,30 @@ fn main() {
                 };
                 let mut got: Vec<_> = dec.faces.iter().map(|f| key(&dec.vertices, f)).collect();
                 let verts = &enc.mesh.vertices;
-                let mut want: Vec<_> =
-                    enc.mesh.faces.iter().map(|f| key(verts, &f.map(|x| x as usize))).collect();
+                let mut want: Vec<_> = enc
+                    .mesh
+                    .faces
+                    .iter()
+                    .map(|f| key(verts, &f.map(|x| x as usize)))
+                    .collect();
                 got.sort_unstable();
                 want.sort_unstable();
                 faces_ok += usize::from(got == want);
             }
             Err(EncodeError::Rejected(r)) => {
-                let cause = r.split(':').next().unwrap_or(&r).split(" > ").next().unwrap().to_string();
-                let cause = if cause.starts_with("[Encoder] max lv") { "[Encoder] max lv".into() } else { cause };
+                let cause = r
+                    .split(':')
+                    .next()
+                    .unwrap_or(&r)
+                    .split(" > ")
+                    .next()
+                    .unwrap()
+                    .to_string();
+                let cause = if cause.starts_with("[Encoder] max lv") {
+                    "[Encoder] max lv".into()
+                } else {
+                    cause
+                };
                 *reasons.entry(cause).or_default() += 1;
                 rejected.push(format!("{}: rejected: {r}", path.display()));
             }
@@ -78,13 +96,27 @@ fn main() {
             }
         }
     }
-    println!("files {}, ok {ok} (over the {}-token limit {over}), rejected {}", files.len(), silksong::MAX_SEQ_LENGTH, files.len() - ok);
+    println!(
+        "files {}, ok {ok} (over the {}-token limit {over}), rejected {}",
+        files.len(),
+        silksong::MAX_SEQ_LENGTH,
+        files.len() - ok
+    );
     for (r, n) in &reasons {
         println!("  {n:5}  {r}");
     }
-    println!("mean ratio (N = faces after processing) {:.4}", sum_ratio / ok as f64);
-    println!("mean ratio (N = input faces)            {:.4}", sum_ratio_input / ok as f64);
-    println!("round trip: edges {edges_ok}/{ok}, faces (reference decoder) {faces_ok}/{ok} = {:.1} %", 100.0 * faces_ok as f64 / ok as f64);
+    println!(
+        "mean ratio (N = faces after processing) {:.4}",
+        sum_ratio / ok as f64
+    );
+    println!(
+        "mean ratio (N = input faces)            {:.4}",
+        sum_ratio_input / ok as f64
+    );
+    println!(
+        "round trip: edges {edges_ok}/{ok}, faces (reference decoder) {faces_ok}/{ok} = {:.1} %",
+        100.0 * faces_ok as f64 / ok as f64
+    );
     println!("time {:.1} s", started.elapsed().as_secs_f64());
     for r in rejected {
         println!("{r}");

@@ -12,14 +12,17 @@ use std::path::{Path, PathBuf};
 use mesh::Mesh;
 use serde_json::Value;
 use test_support::{golden_files, load_mesh, obj_for, read_json, shared, triples, u32s};
-use tokenizers::silksong::{self, reference, Symbol, Silksong};
+use tokenizers::silksong::{self, reference, Silksong, Symbol};
 use tokenizers::{EncodeError, Tokenizer};
 
 fn goldens(root: &Path) -> Vec<(PathBuf, Value)> {
-    golden_files(root, "silksong").into_iter().map(|f| {
-        let v = read_json(&f);
-        (f, v)
-    }).collect()
+    golden_files(root, "silksong")
+        .into_iter()
+        .map(|f| {
+            let v = read_json(&f);
+            (f, v)
+        })
+        .collect()
 }
 
 fn golden_input(g: &Value) -> Mesh {
@@ -33,7 +36,10 @@ fn golden_input(g: &Value) -> Mesh {
             [0, 1, 2].map(|k| r[k].as_f64().unwrap())
         })
         .collect();
-    Mesh { positions, faces: triples(&ti["faces"]) }
+    Mesh {
+        positions,
+        faces: triples(&ti["faces"]),
+    }
 }
 
 fn symbolic(g: &Value) -> Vec<Symbol> {
@@ -78,14 +84,27 @@ fn compare(name: &str, g: &Value, prepared: &mesh::QuantizedMesh) -> Vec<String>
         Ok(x) => x,
     };
     let tok = Silksong;
-    let got_status = if tok.over_limit(&enc) { "ok_over_limit" } else { "ok" };
+    let got_status = if tok.over_limit(&enc) {
+        "ok_over_limit"
+    } else {
+        "ok"
+    };
     if got_status != status {
         bad.push(format!("{name}: status {got_status}, golden {status}"));
     }
     let want = u32s(&g["tokens"]);
     if enc.tokens != want {
-        let first = enc.tokens.iter().zip(&want).position(|(a, b)| a != b).unwrap_or(enc.tokens.len().min(want.len()));
-        bad.push(format!("{name}: tokens differ at {first} (ours {}, golden {})", enc.tokens.len(), want.len()));
+        let first = enc
+            .tokens
+            .iter()
+            .zip(&want)
+            .position(|(a, b)| a != b)
+            .unwrap_or(enc.tokens.len().min(want.len()));
+        bad.push(format!(
+            "{name}: tokens differ at {first} (ours {}, golden {})",
+            enc.tokens.len(),
+            want.len()
+        ));
     }
     if trace.symbols != symbolic(g) {
         bad.push(format!("{name}: symbolic tokens differ"));
@@ -105,15 +124,37 @@ fn compare(name: &str, g: &Value, prepared: &mesh::QuantizedMesh) -> Vec<String>
     }
     let pm = &g["processed_mesh"];
     if enc.mesh.vertices != triples(&pm["vertices_q"]) {
-        bad.push(format!("{name}: processed vertices differ ({} vs {})", enc.mesh.vertices.len(), triples(&pm["vertices_q"]).len()));
+        bad.push(format!(
+            "{name}: processed vertices differ ({} vs {})",
+            enc.mesh.vertices.len(),
+            triples(&pm["vertices_q"]).len()
+        ));
     }
     if enc.mesh.faces != triples(&pm["faces"]) {
         let want = triples(&pm["faces"]);
-        let diffs: Vec<String> = enc.mesh.faces.iter().zip(&want).enumerate().filter(|(_, (a, b))| a != b).take(4).map(|(i, (a, b))| format!("#{i} {a:?}/{b:?}")).collect();
-        bad.push(format!("{name}: processed faces differ ({} vs {}; {})", enc.mesh.faces.len(), want.len(), diffs.join(" ")));
+        let diffs: Vec<String> = enc
+            .mesh
+            .faces
+            .iter()
+            .zip(&want)
+            .enumerate()
+            .filter(|(_, (a, b))| a != b)
+            .take(4)
+            .map(|(i, (a, b))| format!("#{i} {a:?}/{b:?}"))
+            .collect();
+        bad.push(format!(
+            "{name}: processed faces differ ({} vs {}; {})",
+            enc.mesh.faces.len(),
+            want.len(),
+            diffs.join(" ")
+        ));
     }
     if enc.faces_encoded() as u64 != g["n_faces"].as_u64().unwrap() {
-        bad.push(format!("{name}: n_faces {} vs {}", enc.faces_encoded(), g["n_faces"]));
+        bad.push(format!(
+            "{name}: n_faces {} vs {}",
+            enc.faces_encoded(),
+            g["n_faces"]
+        ));
     }
     let m = &g["meta"];
     let meta = &trace.processed.meta;
@@ -143,13 +184,26 @@ fn compare(name: &str, g: &Value, prepared: &mesh::QuantizedMesh) -> Vec<String>
         bad.push(format!("{name}: model input ids"));
     }
     let dec = silksong::decode_full(&enc.tokens);
-    let edges_match = silksong::edge_multiset_decoded(&dec) == silksong::edge_multiset_mesh(&enc.mesh);
+    let edges_match =
+        silksong::edge_multiset_decoded(&dec) == silksong::edge_multiset_mesh(&enc.mesh);
     if Some(edges_match) != g["roundtrip_edges_match"].as_bool() {
-        bad.push(format!("{name}: roundtrip_edges_match {edges_match}, golden {}", g["roundtrip_edges_match"]));
+        bad.push(format!(
+            "{name}: roundtrip_edges_match {edges_match}, golden {}",
+            g["roundtrip_edges_match"]
+        ));
+    }
+    if silksong::edge_graph_round_trips(&enc) != edges_match {
+        bad.push(format!("{name}: edge_graph_round_trips disagrees"));
+    }
+    if Some(silksong::faces_recovered(&enc)) != g["roundtrip_faces_match"].as_bool() {
+        bad.push(format!("{name}: roundtrip_faces_match {}, golden {}", silksong::faces_recovered(&enc), g["roundtrip_faces_match"]));
     }
     if let Some(n) = g["roundtrip_decoded_faces"].as_u64() {
         if dec.faces.len() as u64 != n {
-            bad.push(format!("{name}: decoded faces {} vs golden {n}", dec.faces.len()));
+            bad.push(format!(
+                "{name}: decoded faces {} vs golden {n}",
+                dec.faces.len()
+            ));
         }
     }
     bad
@@ -159,15 +213,25 @@ fn compare(name: &str, g: &Value, prepared: &mesh::QuantizedMesh) -> Vec<String>
 fn tokenizer_stage_matches_goldens() {
     let Some(root) = shared("golden") else { return };
     let files = goldens(&root);
-    assert!(files.len() >= 30, "expected 30 Silksong goldens, found {}", files.len());
+    assert!(
+        files.len() >= 30,
+        "expected 30 Silksong goldens, found {}",
+        files.len()
+    );
     let mut failures = vec![];
     for (path, g) in &files {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let input = golden_input(g);
-        let prepared = reference::prepare_from_input(&input, g["n_faces_input"].as_u64().unwrap() as usize);
+        let prepared =
+            reference::prepare_from_input(&input, g["n_faces_input"].as_u64().unwrap() as usize);
         failures.extend(compare(&name, g, &prepared.mesh));
     }
-    assert!(failures.is_empty(), "{} mismatches:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} mismatches:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -186,17 +250,34 @@ fn full_pipeline_matches_goldens() {
         };
         let want = golden_input(g);
         if input.faces != want.faces {
-            failures.push(format!("{name}: tokenizer_input faces differ ({} vs {})", input.faces.len(), want.faces.len()));
+            failures.push(format!(
+                "{name}: tokenizer_input faces differ ({} vs {})",
+                input.faces.len(),
+                want.faces.len()
+            ));
             continue;
         }
         if input.positions.len() != want.positions.len()
-            || input.positions.iter().zip(&want.positions).any(|(a, b)| a.map(f64::to_bits) != b.map(f64::to_bits))
+            || input
+                .positions
+                .iter()
+                .zip(&want.positions)
+                .any(|(a, b)| a.map(f64::to_bits) != b.map(f64::to_bits))
         {
-            failures.push(format!("{name}: tokenizer_input vertices differ ({} vs {})", input.positions.len(), want.positions.len()));
+            failures.push(format!(
+                "{name}: tokenizer_input vertices differ ({} vs {})",
+                input.positions.len(),
+                want.positions.len()
+            ));
             continue;
         }
         let prepared = Silksong.prepare_reference(&mesh).unwrap();
         failures.extend(compare(&name, g, &prepared.mesh));
     }
-    assert!(failures.is_empty(), "{} mismatches:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} mismatches:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }

@@ -26,13 +26,19 @@ fn check(m: &QuantizedMesh) -> Result<Option<bool>, String> {
     };
     let tok = Silksong;
     for o in &enc.occurrences {
-        if o.end != o.start + 2 || o.end as usize > enc.tokens.len() || o.vertex as usize >= enc.mesh.vertices.len() {
+        if o.end != o.start + 2
+            || o.end as usize > enc.tokens.len()
+            || o.vertex as usize >= enc.mesh.vertices.len()
+        {
             return Err(format!("bad occurrence {o:?}"));
         }
     }
     let dec = silksong::decode_full(&enc.tokens);
     if dec.invalid_tokens != 0 || dec.ignored_tokens != 0 {
-        return Err(format!("clean encoding decoded with {} invalid / {} ignored", dec.invalid_tokens, dec.ignored_tokens));
+        return Err(format!(
+            "clean encoding decoded with {} invalid / {} ignored",
+            dec.invalid_tokens, dec.ignored_tokens
+        ));
     }
     let got = silksong::edge_multiset_decoded(&dec);
     let want = silksong::edge_multiset_mesh(&enc.mesh);
@@ -46,13 +52,24 @@ fn check(m: &QuantizedMesh) -> Result<Option<bool>, String> {
         }
     }
     if (got == want) != (trace.edges_lost == 0) {
-        return Err(format!("edges equal = {}, but {} edges span >= 2 layers", got == want, trace.edges_lost));
+        return Err(format!(
+            "edges equal = {}, but {} edges span >= 2 layers",
+            got == want,
+            trace.edges_lost
+        ));
     }
     if got.len() + trace.edges_lost != want.len() {
-        return Err(format!("{} decoded + {} lost != {} processed edges", got.len(), trace.edges_lost, want.len()));
+        return Err(format!(
+            "{} decoded + {} lost != {} processed edges",
+            got.len(),
+            trace.edges_lost,
+            want.len()
+        ));
     }
     let vertices = enc.mesh.vertices.len();
-    if dec.vertices.len() != trace.layers.iter().flatten().map(Vec::len).sum::<usize>() || vertices == 0 {
+    if dec.vertices.len() != trace.layers.iter().flatten().map(Vec::len).sum::<usize>()
+        || vertices == 0
+    {
         return Err("decoded vertex count differs from the layered vertices".into());
     }
     let decoded = tok.decode(&enc.tokens, 128);
@@ -69,7 +86,10 @@ fn check(m: &QuantizedMesh) -> Result<Option<bool>, String> {
 }
 
 fn builtin_meshes() -> Vec<(String, Mesh)> {
-    mesh::builtin::corpus().into_iter().map(|b| (b.name.to_string(), b.mesh)).collect()
+    mesh::builtin::corpus()
+        .into_iter()
+        .map(|b| (b.name.to_string(), b.mesh))
+        .collect()
 }
 
 #[test]
@@ -78,7 +98,10 @@ fn builtin_corpus_round_trips_both_protocols() {
     let (mut encoded, mut recovered, mut rejected) = (0, 0, 0);
     let mut failures = vec![];
     for (name, m) in builtin_meshes() {
-        for (protocol, prepared) in [("reference", tok.prepare_reference(&m)), ("common", tok.prepare_common(&m))] {
+        for (protocol, prepared) in [
+            ("reference", tok.prepare_reference(&m)),
+            ("common", tok.prepare_common(&m)),
+        ] {
             let Ok(p) = prepared else { continue };
             match check(&p.mesh) {
                 Ok(Some(faces)) => {
@@ -97,14 +120,18 @@ fn builtin_corpus_round_trips_both_protocols() {
 
 #[test]
 fn shared_corpus_round_trips() {
-    let Some(files) = test_support::corpus_objs() else { return };
+    let Some(files) = test_support::corpus_objs() else {
+        return;
+    };
     let tok = Silksong;
     let (mut encoded, mut recovered) = (0, 0);
     let mut failures = vec![];
     // every 5th file keeps the test at ~30 s; the silksong_corpus example runs all 1,500
     for path in files.iter().step_by(5) {
         let m = test_support::load_mesh(path);
-        let Ok(p) = tok.prepare_reference(&m) else { continue };
+        let Ok(p) = tok.prepare_reference(&m) else {
+            continue;
+        };
         match check(&p.mesh) {
             Ok(Some(f)) => {
                 encoded += 1;
@@ -120,7 +147,12 @@ fn shared_corpus_round_trips() {
 
 /// Random grid meshes: a jittered triangulated patch plus extra fan / duplicate / collapsed faces.
 fn random_mesh() -> impl Strategy<Value = QuantizedMesh> {
-    (2usize..7, 2usize..7, prop::collection::vec(0u32..128, 3..60), prop::collection::vec((0usize..64, 0usize..64, 0usize..64), 0..8))
+    (
+        2usize..7,
+        2usize..7,
+        prop::collection::vec(0u32..128, 3..60),
+        prop::collection::vec((0usize..64, 0usize..64, 0usize..64), 0..8),
+    )
         .prop_map(|(nx, ny, jitter, extra)| {
             let mut vertices = Vec::new();
             for j in 0..=ny {
@@ -142,7 +174,11 @@ fn random_mesh() -> impl Strategy<Value = QuantizedMesh> {
             for (a, b, c) in extra {
                 faces.push([(a % n) as u32, (b % n) as u32, (c % n) as u32]);
             }
-            QuantizedMesh { levels: 128, vertices, faces }
+            QuantizedMesh {
+                levels: 128,
+                vertices,
+                faces,
+            }
         })
 }
 

@@ -211,7 +211,12 @@ mod tests {
             let tok = by_name(name, &Options::default()).unwrap();
             for b in corpus.iter().step_by(3) {
                 let prepared = prepare(tok.as_ref(), &b.mesh, Protocol::Common).unwrap();
-                let enc = encode(tok.as_ref(), &prepared).unwrap();
+                let enc = match encode(tok.as_ref(), &prepared) {
+                    Ok(e) => e,
+                    // the reference refuses this mesh (e.g. Silksong's structure limits)
+                    Err(e) if e.contains(": rejected: ") => continue,
+                    Err(e) => panic!("{e}"),
+                };
                 let m = measure(tok.as_ref(), &enc, b.mesh.faces.len());
                 assert_eq!(m.local, sequence::local_ratio_variants(&enc, DEFAULT_WINDOW), "{name} {}", b.name);
                 let mut want: Vec<u32> = sequence::locality_profile(&enc).into_iter().map(|d| d.unwrap_or(0)).collect();

@@ -29,7 +29,10 @@ pub struct UnionFind {
 
 impl UnionFind {
     fn new(n: usize) -> Self {
-        UnionFind { parent: (0..n).collect(), rank: vec![1; n] }
+        UnionFind {
+            parent: (0..n).collect(),
+            rank: vec![1; n],
+        }
     }
     pub fn find(&mut self, a: usize) -> usize {
         if self.parent[a] != a {
@@ -88,7 +91,10 @@ fn dict_set(d: &mut EdgeFaces, k: (u32, u32), f: usize) {
 }
 
 fn dict_get(d: &EdgeFaces, k: (u32, u32)) -> usize {
-    d.iter().find(|(key, _)| *key == k).map(|e| e.1).expect("edge of the link graph")
+    d.iter()
+        .find(|(key, _)| *key == k)
+        .map(|e| e.1)
+        .expect("edge of the link graph")
 }
 
 /// State and counters of the non-manifold processing.
@@ -180,7 +186,10 @@ impl NmState {
             }
             let order = comp.order();
             let edges = graph.edges_of(&order);
-            let faces: Vec<usize> = edges.iter().map(|&(a, b)| dict_get(d, edge_key(a, b))).collect();
+            let faces: Vec<usize> = edges
+                .iter()
+                .map(|&(a, b)| dict_get(d, edge_key(a, b)))
+                .collect();
             n_all += faces.len();
             if post {
                 let is_tree = order.len() == edges.len() + 1;
@@ -203,7 +212,11 @@ impl NmState {
                 continue;
             }
             let classes = Self::one_cc(d, post)?;
-            let roots = if post { Some(self.union_f_cc(&classes)) } else { None };
+            let roots = if post {
+                Some(self.union_f_cc(&classes))
+            } else {
+                None
+            };
             if classes.len() == 1 {
                 continue;
             }
@@ -218,7 +231,12 @@ impl NmState {
     }
 
     /// `generate_new_vertex_for_NM`; returns `list(set(influenced_neighbor))`.
-    fn generate_new_vertex(&mut self, classes: &[Vec<usize>], v: u32, triangles: &mut [[u32; 3]]) -> Vec<u32> {
+    fn generate_new_vertex(
+        &mut self,
+        classes: &[Vec<usize>],
+        v: u32,
+        triangles: &mut [[u32; 3]],
+    ) -> Vec<u32> {
         let mut face_new: Vec<(usize, u32)> = Vec::new();
         for group in &classes[1..] {
             let id = self.push_copy(v as usize, group.clone());
@@ -263,7 +281,9 @@ impl NmState {
             }
             self.max_edge_num = self.max_edge_num.max(n);
             if n > NM_MAX_EDGE_GRAPH {
-                return Err(format!("[NM] edge graph edges exceed limit: {n} > {NM_MAX_EDGE_GRAPH}"));
+                return Err(format!(
+                    "[NM] edge graph edges exceed limit: {n} > {NM_MAX_EDGE_GRAPH}"
+                ));
             }
             let d = self.edge_to_face(v as u32, triangles);
             let (nonmani, is_cycle) = self.init_edge_graph(v, &d)?;
@@ -281,7 +301,10 @@ impl NmState {
             self.non_manifold = true;
         }
         if nm_verts.len() > NM_MAX_NONMANI_VERTS {
-            return Err(format!("[NM] NM_verts exceed limit: {} > {NM_MAX_NONMANI_VERTS}", nm_verts.len()));
+            return Err(format!(
+                "[NM] NM_verts exceed limit: {} > {NM_MAX_NONMANI_VERTS}",
+                nm_verts.len()
+            ));
         }
         // Pre-components over manifold vertices (BFS through neighbour points).
         let is_nm = |x: u32, nm: &[u32]| nm.contains(&x);
@@ -317,11 +340,17 @@ impl NmState {
                     .into_iter()
                     .filter(|&e| !is_nm(e, &nm_verts))
                     .collect();
-                let seen: Vec<u32> = all.iter().filter_map(|&e| self.pre_cc[e as usize].map(|c| c as u32)).collect();
+                let seen: Vec<u32> = all
+                    .iter()
+                    .filter_map(|&e| self.pre_cc[e as usize].map(|c| c as u32))
+                    .collect();
                 if set_order_ints(seen).len() >= 2 {
                     return Err("[NM] pre_CC_id wrong".into());
                 }
-                queue.extend(all.into_iter().filter(|&e| self.pre_cc[e as usize].is_none()));
+                queue.extend(
+                    all.into_iter()
+                        .filter(|&e| self.pre_cc[e as usize].is_none()),
+                );
             }
         }
         self.uf = UnionFind::new((temp_cc + 1) as usize);
@@ -371,7 +400,10 @@ impl NmState {
         if graph.connected_components().len() != 1 {
             return Err("[NM] still meet 1v2cc situation, why".into());
         }
-        let view = View { graph: &graph, order: graph.nodes.clone() };
+        let view = View {
+            graph: &graph,
+            order: graph.nodes.clone(),
+        };
         let (path, is_cycle) = if !view.is_tree() {
             let cycles = view.simple_cycles();
             let mut best: Option<&Vec<u32>> = None;
@@ -388,7 +420,9 @@ impl NmState {
             (longest_path(&view), false)
         };
         let edges: Vec<(u32, u32)> = if is_cycle {
-            (0..path.len()).map(|i| edge_key(path[i], path[(i + 1) % path.len()])).collect()
+            (0..path.len())
+                .map(|i| edge_key(path[i], path[(i + 1) % path.len()]))
+                .collect()
         } else {
             path.windows(2).map(|w| edge_key(w[0], w[1])).collect()
         };
@@ -405,7 +439,11 @@ impl NmState {
         if view.is_tree() {
             return Ok((longest_path(view), false));
         }
-        let cycles: Vec<Vec<u32>> = view.simple_cycles().into_iter().filter(|c| c.len() != 2).collect();
+        let cycles: Vec<Vec<u32>> = view
+            .simple_cycles()
+            .into_iter()
+            .filter(|c| c.len() != 2)
+            .collect();
         if cycles.is_empty() {
             return Err("can not find cycle ?".into());
         }
@@ -456,7 +494,10 @@ impl NmState {
                 }
                 let order = graph.subgraph_order(&nodes);
                 let (found, is_cycle) = {
-                    let view = View { graph: &graph, order };
+                    let view = View {
+                        graph: &graph,
+                        order,
+                    };
                     self.max_cycle_rule(&view, &d)?
                 };
                 if !found.is_empty() {
@@ -470,15 +511,20 @@ impl NmState {
             }
         }
         let key_edges = |nb: &[u32]| -> Vec<(u32, u32)> {
-            origraph.edges_of(nb).into_iter().map(|(a, b)| edge_key(a, b)).collect()
+            origraph
+                .edges_of(nb)
+                .into_iter()
+                .map(|(a, b)| edge_key(a, b))
+                .collect()
         };
         let mut f_cycle: Vec<Vec<usize>> = Vec::new();
         let mut out_cycle: Vec<(u32, u32)> = Vec::new();
         for cycle in &cycle_list {
             let all = key_edges(cycle);
             if all.len() != cycle.len() {
-                let ce: Vec<(u32, u32)> =
-                    (0..cycle.len()).map(|i| edge_key(cycle[i], cycle[(i + 1) % cycle.len()])).collect();
+                let ce: Vec<(u32, u32)> = (0..cycle.len())
+                    .map(|i| edge_key(cycle[i], cycle[(i + 1) % cycle.len()]))
+                    .collect();
                 f_cycle.push(ce.iter().map(|&e| dict_get(&d, e)).collect());
                 for e in all {
                     if ce.contains(&e) {
@@ -503,9 +549,14 @@ impl NmState {
         for chain in &chain_list {
             let mut ce: Vec<(u32, u32)> = chain.windows(2).map(|w| edge_key(w[0], w[1])).collect();
             let base = ce.clone();
-            let start: Vec<(u32, u32)> = key_edges(&chain[..1]).into_iter().filter(|e| !base.contains(e)).collect();
-            let end: Vec<(u32, u32)> =
-                key_edges(&chain[chain.len() - 1..]).into_iter().filter(|e| !base.contains(e)).collect();
+            let start: Vec<(u32, u32)> = key_edges(&chain[..1])
+                .into_iter()
+                .filter(|e| !base.contains(e))
+                .collect();
+            let end: Vec<(u32, u32)> = key_edges(&chain[chain.len() - 1..])
+                .into_iter()
+                .filter(|e| !base.contains(e))
+                .collect();
             ce.extend(start.iter().take(1));
             if let Some(s0) = start.first() {
                 out_chain.retain(|x| x != s0);
@@ -540,7 +591,9 @@ impl NmState {
             .map(|g| {
                 let ccs: Vec<usize> = g
                     .iter()
-                    .filter_map(|&f| (self.triangle_cc[f] != -1).then_some(self.triangle_cc[f] as usize))
+                    .filter_map(|&f| {
+                        (self.triangle_cc[f] != -1).then_some(self.triangle_cc[f] as usize)
+                    })
                     .collect();
                 if ccs.is_empty() {
                     -1

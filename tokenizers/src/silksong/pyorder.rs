@@ -46,7 +46,10 @@ pub struct PySet<K: Copy + PartialEq> {
 
 impl<K: Copy + PartialEq> Default for PySet<K> {
     fn default() -> Self {
-        PySet { table: vec![None; 8], fill: 0 }
+        PySet {
+            table: vec![None; 8],
+            fill: 0,
+        }
     }
 }
 
@@ -63,7 +66,9 @@ impl<K: Copy + PartialEq> PySet<K> {
         self.fill == 0
     }
     pub fn contains(&self, key: K) -> bool {
-        self.table.iter().any(|e| matches!(e, Some((_, k)) if *k == key))
+        self.table
+            .iter()
+            .any(|e| matches!(e, Some((_, k)) if *k == key))
     }
     /// `set.add` (set_add_entry).
     pub fn add(&mut self, hash: u64, key: K) {
@@ -71,7 +76,11 @@ impl<K: Copy + PartialEq> PySet<K> {
         let mut i = (hash as usize) & mask;
         let mut perturb = hash;
         loop {
-            let probes = if i + LINEAR_PROBES <= mask { LINEAR_PROBES } else { 0 };
+            let probes = if i + LINEAR_PROBES <= mask {
+                LINEAR_PROBES
+            } else {
+                0
+            };
             let mut j = i;
             for _ in 0..=probes {
                 match self.table[j] {
@@ -89,7 +98,11 @@ impl<K: Copy + PartialEq> PySet<K> {
                 j += 1;
             }
             perturb >>= 5;
-            i = (i.wrapping_mul(5).wrapping_add(1).wrapping_add(perturb as usize)) & mask;
+            i = (i
+                .wrapping_mul(5)
+                .wrapping_add(1)
+                .wrapping_add(perturb as usize))
+                & mask;
         }
     }
     fn resize(&mut self, minused: usize) {
@@ -117,7 +130,11 @@ impl<K: Copy + PartialEq> PySet<K> {
                     }
                 }
                 perturb >>= 5;
-                i = (i.wrapping_mul(5).wrapping_add(1).wrapping_add(perturb as usize)) & mask;
+                i = (i
+                    .wrapping_mul(5)
+                    .wrapping_add(1)
+                    .wrapping_add(perturb as usize))
+                    & mask;
             }
         }
     }
@@ -294,10 +311,18 @@ impl PyGraph {
 /// `FilterAtlas.__iter__`: the filter set's order when `2·|filter| < |atlas|`, else atlas order.
 fn view_order(filter: &IntSet, atlas: &[u32]) -> Vec<u32> {
     if 2 * filter.len() < atlas.len() {
-        filter.order().into_iter().filter(|n| atlas.contains(n)).collect()
+        filter
+            .order()
+            .into_iter()
+            .filter(|n| atlas.contains(n))
+            .collect()
     } else {
         let members = filter.order();
-        atlas.iter().copied().filter(|n| members.contains(n)).collect()
+        atlas
+            .iter()
+            .copied()
+            .filter(|n| members.contains(n))
+            .collect()
     }
 }
 
@@ -309,10 +334,19 @@ pub struct View<'a> {
 
 impl View<'_> {
     pub fn neighbors(&self, n: u32) -> Vec<u32> {
-        self.graph.neighbors(n).iter().copied().filter(|x| self.order.contains(x)).collect()
+        self.graph
+            .neighbors(n)
+            .iter()
+            .copied()
+            .filter(|x| self.order.contains(x))
+            .collect()
     }
     pub fn edge_count(&self) -> usize {
-        self.order.iter().map(|&n| self.neighbors(n).len()).sum::<usize>() / 2
+        self.order
+            .iter()
+            .map(|&n| self.neighbors(n).len())
+            .sum::<usize>()
+            / 2
     }
     /// `nx.is_tree` of a connected view.
     pub fn is_tree(&self) -> bool {
@@ -349,7 +383,8 @@ impl View<'_> {
         }
         let mut cycles = Vec::new();
         let all: Vec<u32> = dg.nodes.clone();
-        let mut components: Vec<IntSet> = dg.scc(&all).into_iter().filter(|c| c.len() >= 2).collect();
+        let mut components: Vec<IntSet> =
+            dg.scc(&all).into_iter().filter(|c| c.len() >= 2).collect();
         while let Some(c) = components.pop() {
             // Gc = G.subgraph(c): filter set rebuilt from c's iteration order.
             let filter = IntSet::from_ints(c.order().into_iter().filter(|n| dg.nodes.contains(n)));
@@ -397,7 +432,12 @@ impl PyDiGraph {
     }
     /// Successors of `n` restricted to the nodes in `members` (a view's adjacency).
     fn succ_in(&self, n: u32, members: &[u32]) -> Vec<u32> {
-        self.succ[self.slot(n).unwrap()].1.iter().copied().filter(|x| members.contains(x)).collect()
+        self.succ[self.slot(n).unwrap()]
+            .1
+            .iter()
+            .copied()
+            .filter(|x| members.contains(x))
+            .collect()
     }
     /// `nx.strongly_connected_components` over the (view) nodes `order` (Tarjan, iterative, as
     /// networkx writes it); each component as the set it builds.
@@ -407,8 +447,10 @@ impl PyDiGraph {
         let mut found: Vec<u32> = Vec::new();
         let mut scc_queue: Vec<u32> = Vec::new();
         let mut counter = 0usize;
-        let mut iters: Vec<(u32, Vec<u32>, usize)> =
-            order.iter().map(|&v| (v, self.succ_in(v, order), 0usize)).collect();
+        let mut iters: Vec<(u32, Vec<u32>, usize)> = order
+            .iter()
+            .map(|&v| (v, self.succ_in(v, order), 0usize))
+            .collect();
         let pre = |p: &Vec<(u32, usize)>, v: u32| p.iter().find(|(k, _)| *k == v).map(|x| x.1);
         let mut out = Vec::new();
         for &source in order {
@@ -471,7 +513,11 @@ impl PyDiGraph {
     }
     /// `_johnson_cycle_search(G.subgraph(filter), [start])`, appending every cycle found.
     fn johnson(&self, filter: &IntSet, start: u32, cycles: &mut Vec<Vec<u32>>) {
-        let members: Vec<u32> = filter.order().into_iter().filter(|n| self.nodes.contains(n)).collect();
+        let members: Vec<u32> = filter
+            .order()
+            .into_iter()
+            .filter(|n| self.nodes.contains(n))
+            .collect();
         let nbrs = |v: u32| self.succ_in(v, &members);
         let mut path = vec![start];
         let mut blocked: Vec<u32> = vec![start];
@@ -543,36 +589,86 @@ mod tests {
     }
 
     fn ints(v: &serde_json::Value) -> Vec<u32> {
-        v.as_array().unwrap().iter().map(|x| x.as_u64().unwrap() as u32).collect()
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_u64().unwrap() as u32)
+            .collect()
     }
 
     #[test]
     fn orders_match_cpython_and_networkx_vectors() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/silksong_pyorder.json");
-        let data: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/silksong_pyorder.json"
+        );
+        let data: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         for case in data["sets"].as_array().unwrap() {
-            assert_eq!(set_order_ints(ints(&case["items"])), ints(&case["order"]), "{case}");
+            assert_eq!(
+                set_order_ints(ints(&case["items"])),
+                ints(&case["order"]),
+                "{case}"
+            );
         }
         for case in data["pair_sets"].as_array().unwrap() {
             let pairs = |v: &serde_json::Value| -> Vec<(u32, u32)> {
-                v.as_array().unwrap().iter().map(|p| { let p = ints(p); (p[0], p[1]) }).collect()
+                v.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|p| {
+                        let p = ints(p);
+                        (p[0], p[1])
+                    })
+                    .collect()
             };
-            assert_eq!(set_order_pairs(pairs(&case["items"])), pairs(&case["order"]));
+            assert_eq!(
+                set_order_pairs(pairs(&case["items"])),
+                pairs(&case["order"])
+            );
         }
         let mut cycles_checked = 0;
         for (gi, case) in data["graphs"].as_array().unwrap().iter().enumerate() {
-            let edges: Vec<(u32, u32)> =
-                case["edges"].as_array().unwrap().iter().map(|p| { let p = ints(p); (p[0], p[1]) }).collect();
+            let edges: Vec<(u32, u32)> = case["edges"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    let p = ints(p);
+                    (p[0], p[1])
+                })
+                .collect();
             let g = PyGraph::from_edges(&edges);
             let comps = g.connected_components();
-            let want: Vec<Vec<u32>> = case["components"].as_array().unwrap().iter().map(ints).collect();
-            assert_eq!(comps.iter().map(|c| c.order()).collect::<Vec<_>>(), want, "graph {gi} components");
+            let want: Vec<Vec<u32>> = case["components"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(ints)
+                .collect();
+            assert_eq!(
+                comps.iter().map(|c| c.order()).collect::<Vec<_>>(),
+                want,
+                "graph {gi} components"
+            );
             for (ci, c) in comps.iter().enumerate() {
-                let eo: Vec<Vec<u32>> = case["edges_of"][ci].as_array().unwrap().iter().map(ints).collect();
-                let got: Vec<Vec<u32>> = g.edges_of(&c.order()).into_iter().map(|(a, b)| vec![a, b]).collect();
+                let eo: Vec<Vec<u32>> = case["edges_of"][ci]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(ints)
+                    .collect();
+                let got: Vec<Vec<u32>> = g
+                    .edges_of(&c.order())
+                    .into_iter()
+                    .map(|(a, b)| vec![a, b])
+                    .collect();
                 assert_eq!(got, eo, "graph {gi} edges_of {ci}");
                 let vw = &case["views"][ci];
-                let view = View { graph: &g, order: g.subgraph_order(&c.order()) };
+                let view = View {
+                    graph: &g,
+                    order: g.subgraph_order(&c.order()),
+                };
                 assert_eq!(view.order, ints(&vw["order"]), "graph {gi} view order {ci}");
                 assert_eq!(view.is_tree(), vw["is_tree"].as_bool().unwrap());
                 if let Some(cy) = vw.get("cycles") {
@@ -581,23 +677,41 @@ mod tests {
                     cycles_checked += 1;
                 }
                 for (si, &s) in view.order.iter().enumerate() {
-                    let want: Vec<Vec<u32>> = vw["paths"][si].as_array().unwrap().iter().map(ints).collect();
+                    let want: Vec<Vec<u32>> = vw["paths"][si]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(ints)
+                        .collect();
                     assert_eq!(view.dijkstra_paths(s), want, "graph {gi} paths from {s}");
                 }
             }
             let cp = g.py_copy();
             for row in case["copy_adj"].as_array().unwrap() {
                 let n = row[0].as_u64().unwrap() as u32;
-                assert_eq!(cp.neighbors(n), ints(&row[1]).as_slice(), "graph {gi} copy adj {n}");
+                assert_eq!(
+                    cp.neighbors(n),
+                    ints(&row[1]).as_slice(),
+                    "graph {gi} copy adj {n}"
+                );
             }
             if let Some(ar) = case.get("after_remove") {
                 let mut g2 = g.clone();
                 g2.remove_nodes(&ints(&ar["removed"]));
                 let comps = g2.connected_components();
-                let want: Vec<Vec<u32>> = ar["components"].as_array().unwrap().iter().map(ints).collect();
+                let want: Vec<Vec<u32>> = ar["components"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(ints)
+                    .collect();
                 assert_eq!(comps.iter().map(|c| c.order()).collect::<Vec<_>>(), want);
-                let orders: Vec<Vec<u32>> = ar["orders"].as_array().unwrap().iter().map(ints).collect();
-                let got: Vec<Vec<u32>> = comps.iter().map(|c| g2.subgraph_order(&c.order())).collect();
+                let orders: Vec<Vec<u32>> =
+                    ar["orders"].as_array().unwrap().iter().map(ints).collect();
+                let got: Vec<Vec<u32>> = comps
+                    .iter()
+                    .map(|c| g2.subgraph_order(&c.order()))
+                    .collect();
                 assert_eq!(got, orders, "graph {gi} orders after removal");
             }
         }

@@ -32,7 +32,14 @@ pub fn tokenizer_input(mesh: &Mesh) -> Result<Mesh, PrepError> {
             positions.push(*p);
         }
     }
-    let m = Mesh { positions, faces: mesh.faces.iter().map(|f| f.map(|x| remap[x as usize])).collect() };
+    let m = Mesh {
+        positions,
+        faces: mesh
+            .faces
+            .iter()
+            .map(|f| f.map(|x| remap[x as usize]))
+            .collect(),
+    };
     // meshing_merge_close_vertices(threshold = PercentageValue(1))
     let merged = merge_close_vertices(&m, default_threshold(&m));
     // meshing_remove_duplicate_faces: same vertex set; the survivor is vcglib's (libstdc++ sort)
@@ -43,7 +50,11 @@ pub fn tokenizer_input(mesh: &Mesh) -> Result<Mesh, PrepError> {
         let [a, b, c] = f.map(|i| pos[i as usize]);
         let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-        let x = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        let x = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
         (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt() != 0.0
     });
     if faces.is_empty() {
@@ -57,7 +68,10 @@ pub fn tokenizer_input(mesh: &Mesh) -> Result<Mesh, PrepError> {
         return Err(PrepError::ZeroExtent);
     }
     let ori_scale = 2.0 * 0.95 / scale;
-    let positions = pos.iter().map(|p| [0, 1, 2].map(|k| (p[k] - centre[k]) * ori_scale)).collect();
+    let positions = pos
+        .iter()
+        .map(|p| [0, 1, 2].map(|k| (p[k] - centre[k]) * ori_scale))
+        .collect();
     Ok(Mesh { positions, faces })
 }
 
@@ -79,7 +93,11 @@ pub fn prepare(mesh: &Mesh) -> Result<Prepared, PrepError> {
 pub fn prepare_from_input(input: &Mesh, faces_input: usize) -> Prepared {
     let vertices = input.positions.iter().map(|p| p.map(quantize)).collect();
     Prepared {
-        mesh: QuantizedMesh { levels: super::LEVELS, vertices, faces: input.faces.clone() },
+        mesh: QuantizedMesh {
+            levels: super::LEVELS,
+            vertices,
+            faces: input.faces.clone(),
+        },
         faces_input,
         clean: CleanReport::default(),
     }

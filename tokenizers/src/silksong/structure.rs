@@ -75,7 +75,11 @@ fn collinear(a: [u32; 3], b: [u32; 3], c: [u32; 3]) -> bool {
     // has area ≥ 1.2e-4 there, so this is exactly the integer collinearity test.
     let d = |p: [u32; 3], q: [u32; 3]| [0, 1, 2].map(|k| i64::from(q[k]) - i64::from(p[k]));
     let (u, v) = (d(a, b), d(a, c));
-    let x = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let x = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
     x == [0, 0, 0]
 }
 
@@ -112,7 +116,11 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
             degraded += 1;
             continue;
         }
-        if collinear(vertices[g[0] as usize], vertices[g[1] as usize], vertices[g[2] as usize]) {
+        if collinear(
+            vertices[g[0] as usize],
+            vertices[g[1] as usize],
+            vertices[g[2] as usize],
+        ) {
             degraded += 1;
             continue;
         }
@@ -155,13 +163,22 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     let unique_roots = set_order_ints(roots);
     let reindex: Vec<Option<usize>> = cc_of_triangle
         .iter()
-        .map(|c| c.map(|c| unique_roots.iter().position(|&r| r as usize == c).expect("root listed") + 1))
+        .map(|c| {
+            c.map(|c| {
+                unique_roots
+                    .iter()
+                    .position(|&r| r as usize == c)
+                    .expect("root listed")
+                    + 1
+            })
+        })
         .collect();
     // [step 4] half-edges and twins.
     let nf = triangles.len();
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); unique_roots.len()];
     let mut he: Vec<HalfEdge> = Vec::with_capacity(3 * nf);
-    let mut pending: std::collections::HashMap<(u32, u32), Option<usize>> = std::collections::HashMap::new();
+    let mut pending: std::collections::HashMap<(u32, u32), Option<usize>> =
+        std::collections::HashMap::new();
     for (i, t) in triangles.iter().enumerate() {
         let g = reindex[t[0] as usize].expect("coloured vertex");
         groups[g - 1].push(i);
@@ -171,10 +188,19 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
             }
             let (s, e) = (t[(j + 1) % 3], t[(j + 2) % 3]);
             let id = 3 * i + j;
-            he.push(HalfEdge { s, e, t: i, n: 3 * i + (j + 1) % 3, p: 3 * i + (j + 2) % 3, o: None });
+            he.push(HalfEdge {
+                s,
+                e,
+                t: i,
+                n: 3 * i + (j + 1) % 3,
+                p: 3 * i + (j + 2) % 3,
+                o: None,
+            });
             let key = if s < e { (s, e) } else { (e, s) };
             match pending.get(&key) {
-                Some(None) => return Err("[E] if nonmainfold pre process: True, meet non-manifold".into()),
+                Some(None) => {
+                    return Err("[E] if nonmainfold pre process: True, meet non-manifold".into())
+                }
                 Some(Some(other)) => {
                     let other = *other;
                     he[id].o = Some(other);
@@ -223,7 +249,9 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
         }
     }
     if not_success != 0 {
-        return Err(format!("mobius cycle topology: {not_success} faces flip fixing wrong"));
+        return Err(format!(
+            "mobius cycle topology: {not_success} faces flip fixing wrong"
+        ));
     }
     {
         let mut s = flipped_list.clone();
@@ -360,7 +388,11 @@ fn triangles_before_flip(triangles: &[[u32; 3]], flipped: &[usize], f: usize) ->
 
 /// `check_flip(f)`: (flipped?, unfixed twin faces, success?). Flipping swaps start/end and
 /// next/prev of the face's half-edges.
-fn check_flip(f: usize, he: &mut [HalfEdge], fixed: &[bool]) -> Result<(bool, Vec<usize>, bool), String> {
+fn check_flip(
+    f: usize,
+    he: &mut [HalfEdge],
+    fixed: &[bool],
+) -> Result<(bool, Vec<usize>, bool), String> {
     let mut right = [false; 3];
     let mut fix = [false; 3];
     let mut next = Vec::new();

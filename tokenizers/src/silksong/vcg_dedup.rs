@@ -37,7 +37,12 @@ pub fn remove_duplicate_faces(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
             deleted[v[i].1] = true;
         }
     }
-    faces.iter().enumerate().filter(|(i, _)| !deleted[*i]).map(|(_, f)| *f).collect()
+    faces
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !deleted[*i])
+        .map(|(_, f)| *f)
+        .collect()
 }
 
 const THRESHOLD: usize = 16;
@@ -222,7 +227,9 @@ mod tests {
         let mut keys: Vec<Key> = faces.iter().enumerate().map(|(i, f)| (*f, i)).collect();
         std_sort(&mut keys);
         assert!(keys.windows(2).all(|w| !less(&w[1], &w[0])));
-        let mut big: Vec<Key> = (0..5000u32).map(|i| ([0, 0, (i * 7919) % 5000], i as usize)).collect();
+        let mut big: Vec<Key> = (0..5000u32)
+            .map(|i| ([0, 0, (i * 7919) % 5000], i as usize))
+            .collect();
         heap_sort(&mut big);
         assert!(big.windows(2).all(|w| !less(&w[1], &w[0])));
     }
