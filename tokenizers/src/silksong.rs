@@ -419,10 +419,10 @@ fn next_layer_run(ring: &[u32], layered: &[bool]) -> Vec<u32> {
     out
 }
 
-fn layer_and_tokens(
-    p: &Processed,
-    rings: &[Vec<u32>],
-) -> Result<(Vec<Vec<Vec<u32>>>, Vec<Symbol>), String> {
+/// Per valid component its layers, and the symbolic token stream.
+type Layered = (Vec<Vec<Vec<u32>>>, Vec<Symbol>);
+
+fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String> {
     let mut layered = vec![false; p.coords.len()];
     let mut all_layers = Vec::new();
     let mut max_lv = 0usize;
@@ -501,12 +501,8 @@ fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>]) -> Result<Vec<Vec<bool>>, S
             }
         }
     }
-    for i in 0..m {
-        for j in 0..m {
-            if a[i][j] != a[j][i] {
-                return Err("in-layer matrix not symmetrix".into());
-            }
-        }
+    if (0..m).any(|i| (0..m).any(|j| a[i][j] != a[j][i])) {
+        return Err("in-layer matrix not symmetrix".into());
     }
     Ok(a)
 }
@@ -535,7 +531,7 @@ fn compress_inlayer(a: &[Vec<bool>]) -> Vec<Vec<u32>> {
             let bits: Vec<bool> = (0..m).map(|k| a[i][(i + 1 + k) % n]).collect();
             let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits[k]) << k).sum();
             let mut out = vec![byte + LAYER_VERTEX_LIMIT as u32];
-            if m >= IN_WINDOW && 2 * IN_WINDOW < m {
+            if 2 * IN_WINDOW < m {
                 out.extend(
                     (IN_WINDOW..m - IN_WINDOW)
                         .filter(|&k| bits[k])
@@ -716,8 +712,8 @@ fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
         } else {
             first
         };
-        for k in 0..IN_WINDOW {
-            homo[i][k] = (byte >> k) & 1 == 1;
+        for (k, bit) in homo[i].iter_mut().take(IN_WINDOW).enumerate() {
+            *bit = (byte >> k) & 1 == 1;
         }
         if m >= IN_WINDOW {
             for &ind in &e[1..] {

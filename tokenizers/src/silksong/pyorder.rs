@@ -81,8 +81,7 @@ impl<K: Copy + PartialEq> PySet<K> {
             } else {
                 0
             };
-            let mut j = i;
-            for _ in 0..=probes {
+            for j in i..=i + probes {
                 match self.table[j] {
                     None => {
                         self.table[j] = Some((hash, key));
@@ -95,7 +94,6 @@ impl<K: Copy + PartialEq> PySet<K> {
                     Some((h, k)) if h == hash && k == key => return,
                     _ => {}
                 }
-                j += 1;
             }
             perturb >>= 5;
             i = (i

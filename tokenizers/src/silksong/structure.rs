@@ -140,7 +140,6 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     nm.run(&mut triangles)?;
     num_vertices_p += nm.non_manifold_born_vert_num;
     let mut coords = nm.coords.clone();
-    let mut repeat_mask = repeat_mask;
     repeat_mask.resize(coords.len(), false);
     // Colour vertices by the root of their faces' group (quirk: a root 0 counts as unset).
     let nverts = coords.len();

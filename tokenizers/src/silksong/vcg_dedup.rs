@@ -13,10 +13,7 @@ type Key = ([u32; 3], usize);
 
 fn less(a: &Key, b: &Key) -> bool {
     let (x, y) = (a.0, b.0);
-    match x[2].cmp(&y[2]).then(x[1].cmp(&y[1])).then(x[0].cmp(&y[0])) {
-        Ordering::Less => true,
-        _ => false,
-    }
+    x[2].cmp(&y[2]).then(x[1].cmp(&y[1])).then(x[0].cmp(&y[0])) == Ordering::Less
 }
 
 /// The faces PyMeshLab keeps, in their original order.
