@@ -22,6 +22,7 @@ pub mod nautilus;
 pub mod nautilus_rep_only;
 pub mod nautilus_comp_only;
 pub mod bpt;
+pub mod silksong;
 pub mod treemeshgpt;
 
 /// One token id. Vocabularies are small; ids are whatever the reference code emits.
@@ -165,6 +166,7 @@ pub fn registry() -> &'static [(&'static str, Constructor)] {
         ("nautilus-rep-only", nautilus_rep_only::new),
         ("nautilus-comp-only", nautilus_comp_only::new),
         ("bpt", bpt::new),
+        ("silksong", silksong::Silksong::boxed),
         ("treemeshgpt", treemeshgpt::TreeMeshGpt::boxed),
     ]
 }
