@@ -7,7 +7,9 @@
 //! [`LoadError`] naming the file and, where known, the line or byte offset.
 //!
 //! Readers: `obj` (own streaming parser; see `obj.rs` for why not tobj), `gltf`/`glb` (gltf crate
-//! for the JSON, buffers read here), `ply` (own reader), `stl` (own reader), `npy` (own reader).
+//! for the JSON, buffers read here), `ply` (own reader), `stl` (own reader), `npy` (own reader),
+//! `npz` (zip crate, members through the npy reader) and point-cloud text `xyz`/`txt`/`pts` (own
+//! reader). [`load_with`] takes the options a format needs ([`LoadOptions::npz_key`]).
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -19,10 +21,12 @@ use crate::{Geometry, Mesh};
 
 mod gltf;
 mod npy;
+mod npz;
 mod obj;
 mod ply;
 mod stl;
 mod write;
+mod xyz;
 
 pub use write::{write_obj, write_ply_ascii};
 
@@ -43,6 +47,9 @@ pub enum Format {
     Ply,
     Stl,
     Npy,
+    Npz,
+    /// Point-cloud text: `.xyz`, `.txt`, `.pts`.
+    Xyz,
 }
 
 impl fmt::Display for Format {
@@ -54,6 +61,8 @@ impl fmt::Display for Format {
             Format::Ply => "ply",
             Format::Stl => "stl",
             Format::Npy => "npy",
+            Format::Npz => "npz",
+            Format::Xyz => "xyz",
         };
         f.write_str(s)
     }
@@ -81,6 +90,9 @@ pub struct LoadReport {
     pub vertices_welded: bool,
     /// glTF: number of mesh instances (node × mesh) merged; 1 for single-mesh formats.
     pub instances: usize,
+    /// Point files (`xyz`/`txt`/`pts`, `npy`, `npz`): columns per point beyond x y z (normals,
+    /// colours, ...), read past and not used. Zero for every other format.
+    pub ignored_columns: usize,
     pub warnings: Vec<String>,
 }
 
@@ -96,6 +108,7 @@ impl LoadReport {
             non_triangle_primitives_skipped: 0,
             vertices_welded: false,
             instances: 1,
+            ignored_columns: 0,
             warnings: Vec::new(),
         }
     }
@@ -129,7 +142,7 @@ pub enum LoadError {
     Unreadable { path: PathBuf, message: String },
     #[error("{path}: file is empty")]
     Empty { path: PathBuf },
-    #[error("{path}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl or npy)")]
+    #[error("{path}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl, npy, npz, xyz, txt or pts)")]
     UnsupportedExtension { path: PathBuf, extension: String },
     #[error("{path}: not a {format} mesh: {reason}")]
     NotAMesh { path: PathBuf, format: Format, reason: String },
@@ -163,7 +176,15 @@ impl LoadError {
 }
 
 /// The extensions [`load`] accepts (lower case, without the dot).
-pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", "npy"];
+pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", "npy", "npz", "xyz", "txt", "pts"];
+
+/// What some formats need to know beyond the path.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// `.npz`: the member array to load (`points` or `points.npy`); default: the first member of
+    /// shape `(N, 3..9)` in archive order.
+    pub npz_key: Option<String>,
+}
 
 /// Loads one mesh or point file, choosing the reader by extension (case-insensitive).
 ///
@@ -172,6 +193,11 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", 
 /// A file without faces but with vertices (PLY, OBJ, NPY) gives `Geometry::Points`. Never panics on
 /// malformed input; every error names `path`.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// [`load`] with format options (see [`LoadOptions`]).
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -193,6 +219,8 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
         "ply" => ply::load(path)?,
         "stl" => stl::load(path)?,
         "npy" => npy::load(path)?,
+        "npz" => npz::load(path, options.npz_key.as_deref())?,
+        "xyz" | "txt" | "pts" => xyz::load(path)?,
         _ => unreachable!("extension checked above"),
     };
     debug_assert!(match &loaded.geometry {
