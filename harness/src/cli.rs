@@ -300,13 +300,8 @@ pub struct CheckArgs {
     /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
     #[arg(long, value_name = "MODE", default_value = "meshlab")]
     pub si_mode: metrics::intersection::SiMode,
-    /// Load like PyMeshLab's OBJ loader: drop faces that repeat a vertex index (reported as
-    /// faces_dropped_repeated_index) and do not weld.
-    #[arg(long)]
-    pub pymeshlab_compat: bool,
-    /// Count by the file's own vertex indices, without merging exact-equal positions first.
-    #[arg(long)]
-    pub no_weld: bool,
+    #[command(flatten)]
+    pub weld: WeldArgs,
     /// One JSON object per mesh (JSON Lines, in order) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -315,6 +310,36 @@ pub struct CheckArgs {
     pub pairs: bool,
     #[command(flatten)]
     pub batch: BatchArgs,
+}
+
+/// How meshes are prepared before the defect checks (`check`, `eval`).
+#[derive(Debug, Args, Clone, Default)]
+pub struct WeldArgs {
+    /// Vertex merging before counting: exact (merge bit-identical positions, keep every face) or
+    /// none (the file's own indices).
+    #[arg(long, value_name = "MODE", value_parser = ["exact", "none"], conflicts_with_all = ["no_weld", "pymeshlab_compat"])]
+    pub weld: Option<String>,
+    /// Same as --weld none.
+    #[arg(long)]
+    pub no_weld: bool,
+    /// Load like PyMeshLab's OBJ loader: drop faces that repeat a vertex index (reported as
+    /// faces_dropped_repeated_index) and do not weld.
+    #[arg(long, conflicts_with = "no_weld")]
+    pub pymeshlab_compat: bool,
+}
+
+impl WeldArgs {
+    /// The mode these flags select (default exact).
+    pub fn mode(&self) -> metrics::topology::WeldMode {
+        use metrics::topology::WeldMode;
+        if self.pymeshlab_compat {
+            WeldMode::PymeshlabCompat
+        } else if self.no_weld {
+            WeldMode::None
+        } else {
+            self.weld.as_deref().map_or(WeldMode::Exact, |w| w.parse().expect("clap restricts the values"))
+        }
+    }
 }
 
 /// The corpus a batch command runs on.

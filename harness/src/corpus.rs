@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use mesh::builtin::BuiltinMesh;
-use mesh::io::LoadReport;
+use mesh::io::{LoadOptions, LoadReport};
 use mesh::Geometry;
 
 /// One mesh of a corpus.
@@ -45,9 +45,14 @@ impl CorpusItem {
     /// Loads the item. Files go through [`mesh::io::load`] (error messages name the file and the
     /// line or byte offset); builtin meshes are cloned from the generated corpus and have no report.
     pub fn load(&self) -> Result<LoadedItem, String> {
+        self.load_with(&LoadOptions::default())
+    }
+
+    /// [`CorpusItem::load`] with format options (`.npz` member).
+    pub fn load_with(&self, options: &LoadOptions) -> Result<LoadedItem, String> {
         match &self.source {
             ItemSource::File(path) => {
-                let loaded = mesh::io::load(path).map_err(|e| e.to_string())?;
+                let loaded = mesh::io::load_with(path, options).map_err(|e| e.to_string())?;
                 Ok(LoadedItem {
                     format: loaded.report.format.to_string(),
                     geometry: loaded.geometry,

@@ -43,6 +43,7 @@ pub fn options_json(suite: &Suite) -> serde_json::Value {
             "samples": e.samples,
             "seed": e.seed,
             "si_mode": format!("{:?}", e.si_mode).to_lowercase(),
+            "weld": e.weld.name(),
             "methods": e.methods.iter().map(|m| match &m.source {
                 MethodSource::Dir { dir, tokenizer } => serde_json::json!({"name": m.name, "dir": dir.display().to_string(), "tokenizer": tokenizer}),
                 MethodSource::Perturb { kind, seed } => serde_json::json!({"name": m.name, "perturb": kind.name(), "seed": seed}),
@@ -228,7 +229,7 @@ struct EvalPlan<'a> {
 
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
-        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, ..EvalOptions::default() };
+        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, ..EvalOptions::default() };
         let dir_inputs: Vec<MethodInput> = e
             .methods
             .iter()
@@ -239,8 +240,8 @@ impl<'a> EvalPlan<'a> {
             .collect();
         let mut dir_plans = BTreeMap::new();
         if !dir_inputs.is_empty() {
-            let plan = crate::eval::pairing::plan(&suite.corpus, &dir_inputs, None).map_err(RecordError::Other)?;
-            for mp in plan.methods {
+            let (_, plans, _) = crate::eval::pairing::method_plans_for_suite(&suite.corpus, &dir_inputs).map_err(RecordError::Other)?;
+            for mp in plans {
                 dir_plans.insert(mp.input.name.clone(), mp);
             }
         }

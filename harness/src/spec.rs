@@ -115,8 +115,9 @@ impl Default for Preprocess {
 /// Why a spec could not be read or resolved. Every message names the spec (or path) at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
-    #[error("{path}: cannot read corpus spec: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
+    #[error("{path}: cannot read corpus spec: {message}")]
+    // The reason is kept as text, not as an error source: `{:#}` chains would print it twice.
+    Read { path: PathBuf, message: String },
     #[error("{origin}: invalid corpus spec: {message}")]
     Invalid { origin: String, message: String },
     #[error("{path}: {message}")]
@@ -222,7 +223,7 @@ impl CorpusSpec {
 
     /// Reads and validates a spec file.
     pub fn from_file(path: &Path) -> Result<CorpusSpec, SpecError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SpecError::Read { path: path.to_path_buf(), message: e.to_string() })?;
         let base = path.parent().unwrap_or(Path::new("."));
         let base = if base.as_os_str().is_empty() { Path::new(".") } else { base };
         let default_name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use mesh::perturb::Perturbation;
 use metrics::intersection::SiMode;
+use metrics::topology::WeldMode;
 use serde::{Deserialize, Serialize};
 use tokenizers::Options;
 
@@ -110,6 +111,8 @@ pub struct EvalSuite {
     pub samples: usize,
     pub seed: u64,
     pub si_mode: SiMode,
+    /// Preparation before the defect checks (`weld = "exact" | "none" | "pymeshlab-compat"`).
+    pub weld: WeldMode,
     /// Evaluate only the first N meshes of the suite's corpus (corpus order).
     pub limit: Option<usize>,
 }
@@ -177,8 +180,9 @@ impl Suite {
 
 #[derive(Debug, thiserror::Error)]
 pub enum SuiteError {
-    #[error("cannot read suite {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
+    #[error("cannot read suite {path}: {message}")]
+    // The reason is kept as text, not as an error source: `{:#}` chains would print it twice.
+    Read { path: PathBuf, message: String },
     #[error("suite {origin}: {message}")]
     Invalid { origin: String, message: String },
     #[error(transparent)]
@@ -215,6 +219,7 @@ struct RawEval {
     samples: Option<usize>,
     seed: Option<u64>,
     si_mode: Option<String>,
+    weld: Option<String>,
     #[serde(default)]
     method: Vec<RawMethod>,
 }
@@ -248,7 +253,7 @@ struct RawMethod {
 impl Suite {
     /// Reads and validates a suite file (relative paths are relative to its folder).
     pub fn from_file(path: &Path) -> Result<Suite, SuiteError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SuiteError::Read { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SuiteError::Read { path: path.to_path_buf(), message: e.to_string() })?;
         let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let default_name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let mut suite = Suite::parse(&text, base, &path.display().to_string(), &default_name)?;
@@ -361,7 +366,11 @@ impl Suite {
                 if samples == 0 || e.limit == Some(0) {
                     return Err(invalid("[eval] samples and limit must be positive".into()));
                 }
-                Some(EvalSuite { methods, samples, seed: e.seed.unwrap_or(0), si_mode, limit: e.limit })
+                let weld = match e.weld {
+                    Some(w) => w.parse::<WeldMode>().map_err(|e| invalid(format!("weld: {e}")))?,
+                    None => WeldMode::Exact,
+                };
+                Some(EvalSuite { methods, samples, seed: e.seed.unwrap_or(0), si_mode, weld, limit: e.limit })
             }
         };
         if table1.is_none() && eval.is_none() {

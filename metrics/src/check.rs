@@ -61,7 +61,10 @@ pub struct CheckReport {
     pub two_manifold: bool,
     // extras
     pub si_mode: SiMode,
-    pub welded_vertices: usize,
+    /// Vertices after the weld (the input count less `vertices_merged`).
+    pub vertices_after_weld: usize,
+    /// Vertices merged away by the weld (0 without one).
+    pub vertices_merged: usize,
     pub faces_dropped_repeated_index: usize,
     pub components_vertex: usize,
     pub pymeshlab_holes: i64,
@@ -117,7 +120,8 @@ pub fn check_mesh_with(mesh: &Mesh, opts: &CheckOptions) -> CheckReport {
         self_intersecting_faces: si.faces,
         two_manifold: t.two_manifold,
         si_mode: opts.mode,
-        welded_vertices: merged,
+        vertices_after_weld: m.positions.len(),
+        vertices_merged: merged,
         faces_dropped_repeated_index: dropped,
         components_vertex: t.components_vertex,
         pymeshlab_holes: t.pymeshlab_holes(),

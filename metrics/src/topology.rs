@@ -62,6 +62,69 @@ impl TopologyOptions {
     };
 }
 
+/// The preparation before the defect checks, as `check`, `eval` and suites name it (`--weld`,
+/// `--no-weld`, `--pymeshlab-compat`, a suite's `weld`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeldMode {
+    /// Merge bit-identical positions; keep every face (the default).
+    #[default]
+    Exact,
+    /// Count by the file's own vertex indices.
+    None,
+    /// PyMeshLab's OBJ loader: drop faces that repeat a vertex index, no weld.
+    PymeshlabCompat,
+}
+
+impl WeldMode {
+    /// The names the command line and suites accept.
+    pub const NAMES: [&'static str; 3] = ["exact", "none", "pymeshlab-compat"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            WeldMode::Exact => "exact",
+            WeldMode::None => "none",
+            WeldMode::PymeshlabCompat => "pymeshlab-compat",
+        }
+    }
+
+    /// The topology options of this mode.
+    pub fn topology(self) -> TopologyOptions {
+        match self {
+            WeldMode::Exact => TopologyOptions::default(),
+            WeldMode::None => TopologyOptions { weld: false, drop_repeated_index_faces: false },
+            WeldMode::PymeshlabCompat => TopologyOptions::PYMESHLAB,
+        }
+    }
+
+    /// What a report says about the preparation.
+    pub fn describe(self) -> &'static str {
+        match self {
+            WeldMode::Exact => "exact-position weld",
+            WeldMode::None => "no weld",
+            WeldMode::PymeshlabCompat => "PyMeshLab-compatible load (repeated-index faces dropped, no weld)",
+        }
+    }
+}
+
+impl std::str::FromStr for WeldMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<WeldMode, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "exact" => Ok(WeldMode::Exact),
+            "none" => Ok(WeldMode::None),
+            "pymeshlab-compat" => Ok(WeldMode::PymeshlabCompat),
+            _ => Err(format!("unknown weld mode {s:?} (expected {})", WeldMode::NAMES.join(", "))),
+        }
+    }
+}
+
+impl std::fmt::Display for WeldMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// All topological figures of one mesh (after the preparation in [`TopologyOptions`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Topology {

@@ -28,7 +28,7 @@ use metrics::topology::{analyze, TopologyOptions};
 use rayon::prelude::*;
 
 use crate::batch::BatchOptions;
-use crate::eval::pairing::{plan, MethodInput};
+use crate::eval::pairing::{plan, MethodInput, Source};
 use crate::eval::perturb::perturb_corpus;
 use crate::eval::report::{write_all, EvalOutput};
 use crate::eval::rows::EvalOptions;
@@ -277,7 +277,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     let opts = EvalOptions::default();
     let out_dir = tmp.join("report");
     let t = Instant::now();
-    let p = plan(&gt_spec, &methods, None).map_err(anyhow::Error::msg)?;
+    let p = plan(&Source::Corpus(gt_spec.clone()), &methods, None).map_err(anyhow::Error::msg)?;
     let rows = crate::eval::run(&p, &opts);
     let summaries = summarize(&rows, 0, None);
     let noise = noise_floor(&rows, 0);

@@ -18,7 +18,7 @@ use std::process::ExitCode;
 
 use metrics::check::{check_mesh_with, CheckOptions, CheckReport};
 use metrics::intersection::SiMode;
-use metrics::topology::TopologyOptions;
+use metrics::topology::WeldMode;
 use serde::Serialize;
 
 use crate::batch::{self, BatchOptions, ItemOutcome};
@@ -27,14 +27,10 @@ use crate::corpus::CorpusItem;
 use crate::report::{markdown, Kind, Table, Value};
 use crate::spec::{resolve, CorpusSpec};
 
-/// The check options the command line asks for (`--pymeshlab-compat` = [`TopologyOptions::PYMESHLAB`]).
+/// The check options the command line asks for ([`WeldMode`] from `--weld`, `--no-weld`,
+/// `--pymeshlab-compat`).
 pub fn options_from_args(args: &CheckArgs) -> CheckOptions {
-    let topology = if args.pymeshlab_compat {
-        TopologyOptions::PYMESHLAB
-    } else {
-        TopologyOptions { weld: !args.no_weld, drop_repeated_index_faces: false }
-    };
-    CheckOptions { mode: args.si_mode, topology }
+    CheckOptions { mode: args.si_mode, topology: args.weld.mode().topology() }
 }
 
 /// Loads `item` and checks it. Point clouds are an error (no faces to check).
@@ -55,18 +51,18 @@ pub struct CheckRecord<'a> {
 }
 
 /// The report of a mesh that was checked: [`CheckReport`]'s fields in its order (the eleven stable
-/// columns, then the extras), then whether the mesh was welded.
+/// columns, then the extras), then the preparation mode.
 #[derive(Serialize)]
 pub struct ReportFields<'a> {
     #[serde(flatten)]
     pub report: Cow<'a, CheckReport>,
-    /// Whether exact-equal positions were merged before counting.
-    pub weld: bool,
+    /// The `--weld` mode: `exact`, `none` or `pymeshlab-compat`.
+    pub weld: &'static str,
 }
 
 /// The JSON record of one outcome; the intersecting pairs are included only when `with_pairs`
 /// (and there are some).
-pub fn record<'a>(o: &'a ItemOutcome<CheckReport>, opts: &CheckOptions, with_pairs: bool) -> CheckRecord<'a> {
+pub fn record<'a>(o: &'a ItemOutcome<CheckReport>, weld: WeldMode, with_pairs: bool) -> CheckRecord<'a> {
     CheckRecord {
         file: &o.source,
         status: o.status(),
@@ -76,7 +72,7 @@ pub fn record<'a>(o: &'a ItemOutcome<CheckReport>, opts: &CheckOptions, with_pai
             } else {
                 Cow::Owned(CheckReport { self_intersecting_pairs: Vec::new(), ..r.clone() })
             },
-            weld: opts.topology.weld,
+            weld: weld.name(),
         }),
     }
 }
@@ -134,6 +130,7 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("nothing to check: give MESH files or --corpus SPEC|DIR|builtin");
     }
     let opts = options_from_args(args);
+    let weld = args.weld.mode();
     let mut options = BatchOptions::from_args(&args.batch, "check");
     options.progress &= items.len() > 1;
     let outcomes = batch::run(&items, &options, |item| check_item(item, &opts));
@@ -141,20 +138,14 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     let mut out = std::io::stdout().lock();
     if args.json {
         for o in &outcomes {
-            writeln!(out, "{}", serde_json::to_string(&record(o, &opts, args.pairs))?)?;
+            writeln!(out, "{}", serde_json::to_string(&record(o, weld, args.pairs))?)?;
         }
     } else {
         let mode = match opts.mode {
             SiMode::Meshlab => "meshlab",
             SiMode::Exact => "exact",
         };
-        let prep = if args.pymeshlab_compat {
-            "PyMeshLab-compatible (repeated-index faces dropped, no weld)"
-        } else if opts.topology.weld {
-            "exact-position weld"
-        } else {
-            "no weld"
-        };
+        let prep = weld.describe();
         writeln!(out, "{} meshes ({} ok, {failed} failed); self-intersection mode {mode}; {prep}\n", outcomes.len(), outcomes.len() - failed)?;
         write!(out, "{}", markdown::render(&text_table(&outcomes)))?;
     }

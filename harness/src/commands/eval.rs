@@ -1,4 +1,5 @@
-//! `meshbench eval`: Tables 2, S1 and S2 from ground truth and predictions ([`crate::eval`]).
+//! `meshbench eval`: Tables 2, S1 and S2 from ground truth and predictions ([`crate::eval`]),
+//! paired by stem (`--gt` + `--pred`) or by a pair list (`--pairs`).
 //!
 //! With neither `--gt` nor `--pred` it runs the embedded demo: the builtin corpus against its own
 //! perturbations (`meshbench perturb`, one method per perturbation kind), generated into a
@@ -14,22 +15,32 @@ use metrics::distance::Normalization;
 use metrics::intersection::SiMode;
 use metrics::parts::MissingPartsOptions;
 
+use mesh::io::LoadOptions;
+
 use crate::batch::{BatchOptions, Shard};
-use crate::eval::pairing::{plan, MethodInput};
+use crate::cli::WeldArgs;
+use crate::eval::pairing::{plan, MethodInput, Source};
+use crate::eval::pairlist::read_pairs;
 use crate::eval::perturb::perturb_corpus;
 use crate::eval::report::{json_doc, write_all, EvalOutput};
-use crate::eval::rows::EvalOptions;
+use crate::eval::rows::{AlignMode, EvalOptions, GtSamples, NormFrame, SCALE_RATIO_RANGE};
 use crate::eval::summary::{noise_floor, read_user_study, summarize};
 use crate::spec::{resolve, CorpusSpec};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Ground truth: a spec file (.toml), a directory of mesh or point-cloud files, or `builtin`.
-    #[arg(long, value_name = "SPEC|DIR")]
+    /// Ground truth: a spec file (.toml), a directory of mesh or point-cloud files, a single mesh
+    /// or cloud file (a one-item corpus), or `builtin`.
+    #[arg(long, value_name = "SPEC|DIR|FILE")]
     pub gt: Option<String>,
-    /// A method's predictions, paired with the ground truth by file stem (repeatable).
-    #[arg(long = "pred", value_name = "NAME=DIR")]
+    /// A method's predictions (a folder, or one file), paired with the ground truth by file stem
+    /// (repeatable).
+    #[arg(long = "pred", value_name = "NAME=DIR|FILE")]
     pub preds: Vec<String>,
+    /// Pair list instead of --gt/--pred: CSV with columns method,pred,gt and optionally transform
+    /// (9 numbers row-major, or axis letters like xzy, -x) and stem; paths relative to the CSV.
+    #[arg(long, value_name = "PAIRS.csv", conflicts_with_all = ["gt", "preds", "shard"])]
+    pub pairs: Option<PathBuf>,
     /// The predictions are token files (.json) of this tokenizer; they are decoded first.
     #[arg(long, value_name = "NAME")]
     pub tokenizer: Option<String>,
@@ -40,10 +51,14 @@ pub struct EvalArgs {
     /// Also write the machine summary: {"methods":[…],"noise_floor":{…},"rows":[…]}.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Surface samples per mesh.
+    /// Surface samples per prediction (and per mesh ground truth unless --gt-samples).
     #[arg(long, value_name = "N", default_value_t = 1024, value_parser = clap::value_parser!(u64).range(1..))]
     pub samples: u64,
-    /// Global seed; each pair's seed is seed_for(seed, stem).
+    /// Ground-truth points: N (a denser cloud is subsampled, seeded and independent of point
+    /// order) or all [default: --samples, the paper's 1,024-vs-1,024 protocol].
+    #[arg(long, value_name = "N|all", value_parser = GtSamples::parse)]
+    pub gt_samples: Option<GtSamples>,
+    /// Global seed; each pair's seed is seed_for(seed, ground-truth stem).
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,
     /// Average CD/HD over K seeds (spread in rows.csv: cd_std, hd_std).
@@ -52,9 +67,26 @@ pub struct EvalArgs {
     /// Per-mesh normalisation: longest AABB side → 2·0.95 (0.95), 2·0.5 (0.5), 2·1 (1.0), or none.
     #[arg(long, value_name = "0.95|0.5|1.0|none", default_value = "0.95")]
     pub norm: String,
+    /// Box the prediction is normalised on: each (its own, the paper's protocol) or gt (the
+    /// ground truth's, so a truncated prediction is not stretched).
+    #[arg(long, value_enum, value_name = "each|gt", default_value = "each")]
+    pub norm_frame: NormFrame,
+    /// Axis alignment: none, or search (apply the lowest-CD of the 48 signed axis permutations,
+    /// found on a coarse seeded sample; recorded in the `align` column).
+    #[arg(long, value_enum, value_name = "none|search", default_value = "none")]
+    pub align: AlignMode,
     /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
     #[arg(long, value_name = "MODE", default_value = "meshlab")]
     pub si_mode: SiMode,
+    #[command(flatten)]
+    pub weld: WeldArgs,
+    /// Member array of .npz files [default: the first array of shape (N, 3..9)].
+    #[arg(long, value_name = "NAME")]
+    pub npz_key: Option<String>,
+    /// Append a paper's published rows to the tables: nautilus or none [default: none, or
+    /// nautilus for the no-argument demo].
+    #[arg(long, value_name = "nautilus|none", value_parser = ["nautilus", "none"])]
+    pub paper_rows: Option<String>,
     /// Missing-parts τ as a fraction of the normalised longest side.
     #[arg(long, value_name = "F", default_value_t = 0.05)]
     pub tau: f64,
@@ -89,11 +121,12 @@ fn command_line() -> String {
     format!("meshbench {}", args.join(" ")).trim_end().to_string()
 }
 
-pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
+/// The evaluation options the command line asks for (`demo`: the no-argument run).
+pub fn options_from_args(args: &EvalArgs, demo: bool) -> anyhow::Result<EvalOptions> {
     if !(args.tau > 0.0 && args.tau.is_finite()) || !(0.0..1.0).contains(&args.missing_threshold) {
         bail!("--tau must be positive and --missing-threshold in [0, 1)");
     }
-    let opts = EvalOptions {
+    Ok(EvalOptions {
         samples: args.samples as usize,
         seed: args.seed,
         repeats: args.repeats as usize,
@@ -101,38 +134,51 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         si_mode: args.si_mode,
         missing: MissingPartsOptions { tau_fraction: args.tau, threshold: args.missing_threshold },
         dump_samples: args.dump_samples.clone(),
-    };
-    let demo = args.gt.is_none() && args.preds.is_empty();
-    if !demo && (args.gt.is_none() || args.preds.is_empty()) {
-        bail!("eval needs both --gt and at least one --pred (or neither, for the builtin demo)");
+        gt_samples: args.gt_samples.unwrap_or_default(),
+        norm_frame: args.norm_frame,
+        align: args.align,
+        weld: args.weld.mode(),
+        load: LoadOptions { npz_key: args.npz_key.clone() },
+        paper_rows: args.paper_rows.as_deref().map_or(demo, |p| p == "nautilus"),
+    })
+}
+
+pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
+    let demo = args.gt.is_none() && args.preds.is_empty() && args.pairs.is_none();
+    let opts = options_from_args(args, demo)?;
+    if !demo && args.pairs.is_none() && (args.gt.is_none() || args.preds.is_empty()) {
+        bail!("eval needs --pairs PAIRS.csv, or both --gt and at least one --pred (or none of them, for the builtin demo)");
     }
     let mut temp: Option<PathBuf> = None;
-    let (gt_spec, methods) = if demo {
-        let gt = CorpusSpec::builtin();
-        let dir = std::env::temp_dir().join(format!("meshbench-eval-demo-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        temp = Some(dir.clone());
-        let items = resolve(&gt)?;
-        let ledger = perturb_corpus(&items, &dir, args.seed, &BatchOptions { progress: false, ..Default::default() });
-        for r in ledger.iter().filter(|r| r.status != "ok") {
-            eprintln!("perturb {} {}: {}", r.stem, r.kind.name(), r.status);
-        }
-        let methods: Vec<MethodInput> =
-            Perturbation::ALL.iter().map(|k| MethodInput { name: k.name().into(), dir: dir.join(k.name()), tokenizer: None }).collect();
-        (gt, methods)
-    } else {
-        let gt = CorpusSpec::from_cli_arg(args.gt.as_deref())?;
-        let methods = args
-            .preds
-            .iter()
-            .map(|p| MethodInput::parse(p, args.tokenizer.as_deref()))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(anyhow::Error::msg)?;
-        (gt, methods)
-    };
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from(if demo { "reports/eval-builtin" } else { "reports/eval" }));
     let result = (|| -> anyhow::Result<ExitCode> {
-        let plan = plan(&gt_spec, &methods, args.shard).map_err(anyhow::Error::msg)?;
+        let (plan, gt_source) = if demo {
+            let gt = CorpusSpec::builtin();
+            let dir = std::env::temp_dir().join(format!("meshbench-eval-demo-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+            temp = Some(dir.clone());
+            let items = resolve(&gt)?;
+            let ledger = perturb_corpus(&items, &dir, args.seed, &BatchOptions { progress: false, ..Default::default() });
+            for r in ledger.iter().filter(|r| r.status != "ok") {
+                eprintln!("perturb {} {}: {}", r.stem, r.kind.name(), r.status);
+            }
+            let methods: Vec<MethodInput> =
+                Perturbation::ALL.iter().map(|k| MethodInput { name: k.name().into(), dir: dir.join(k.name()), tokenizer: None }).collect();
+            let plan = plan(&Source::Corpus(gt), &methods, args.shard).map_err(anyhow::Error::msg)?;
+            (plan, "builtin corpus (demo: predictions = its meshbench perturb outputs)".to_string())
+        } else if let Some(pairs) = &args.pairs {
+            (read_pairs(pairs, args.tokenizer.as_deref()).map_err(anyhow::Error::msg)?, format!("pair list {}", pairs.display()))
+        } else {
+            let gt = Source::from_cli_arg(args.gt.as_deref().expect("checked above")).map_err(anyhow::Error::msg)?;
+            let methods = args
+                .preds
+                .iter()
+                .map(|p| MethodInput::parse(p, args.tokenizer.as_deref()))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(anyhow::Error::msg)?;
+            let source = gt.display();
+            (plan(&gt, &methods, args.shard).map_err(anyhow::Error::msg)?, source)
+        };
         let user_study = args.user_study.as_deref().map(read_user_study).transpose().map_err(anyhow::Error::msg)?;
         let mut rows = crate::eval::run(&plan, &opts);
         let mut unpaired = plan.unpaired.clone();
@@ -151,18 +197,38 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         }
         let summaries = summarize(&rows, opts.seed, user_study.as_ref());
         let noise = noise_floor(&rows, opts.seed);
-        let gt_source = if demo { "builtin corpus (demo: predictions = its meshbench perturb outputs)".to_string() } else { gt_spec.origin_display() };
         let command = if demo { "meshbench eval".to_string() } else { command_line() };
         let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &unpaired, opts: &opts, gt_source: &gt_source, command: &command };
         write_all(&out, &out_dir)?;
         if let Some(j) = &args.json {
             std::fs::write(j, json_doc(&out)).with_context(|| format!("writing {}", j.display()))?;
         }
-        for u in &unpaired {
-            eprintln!("unpaired ({}): {}: {}", u.side, u.file, u.reason);
+        // Predictions without a ground truth are errors, one line each; ground truths nobody
+        // predicted are only counted (they are listed in unpaired.csv).
+        for u in unpaired.iter().filter(|u| u.side != "gt") {
+            eprintln!("error: {} prediction {}: {}", u.side, u.file, u.reason);
+        }
+        if plan.gt_without_prediction > 0 {
+            eprintln!(
+                "{} ground truth(s) without a prediction of every method (listed in {}, not scored)",
+                plan.gt_without_prediction,
+                out_dir.join("unpaired.csv").display()
+            );
         }
         for r in rows.iter().filter(|r| !r.is_ok()) {
             eprintln!("{} {}: {}", r.method, r.stem, r.status);
+        }
+        let axis = rows.iter().filter(|r| r.axis_mismatch == Some(true)).count();
+        if axis > 0 {
+            let hint = if opts.align == AlignMode::None { "; rerun with --align search, or give a transform in a pair list" } else { "; --align search applied it" };
+            eprintln!("{axis} pair(s) flagged axis_mismatch: a signed axis permutation scores a clearly lower CD than the file's own axes (align_best, cd_best_align in rows.csv){hint}");
+        }
+        let scale = rows.iter().filter(|r| r.scale_mismatch == Some(true)).count();
+        if scale > 0 {
+            eprintln!(
+                "{scale} pair(s) flagged scale_mismatch: prediction/ground-truth box diagonal outside [{}, {}] (scale_ratio in rows.csv)",
+                SCALE_RATIO_RANGE.0, SCALE_RATIO_RANGE.1
+            );
         }
         println!("{:<20} {:>6} {:>6} {:>9} {:>9} {:>7} {:>7} {:>7} {:>8}", "method", "pairs", "failed", "CD", "HD", "holes", "inters", "missing", "manifold");
         let pc = |r: &crate::eval::summary::Rate| r.rate.map_or("—".into(), |p| format!("{:.1}%", 100.0 * p));
@@ -188,7 +254,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             unpaired.len(),
             out_dir.display()
         );
-        let failed = rows.iter().filter(|r| !r.is_ok()).count();
+        let failed = rows.iter().filter(|r| !r.is_ok()).count() + plan.orphan_predictions;
         Ok(super::exit_for_failures(failed))
     })();
     if let Some(dir) = temp {

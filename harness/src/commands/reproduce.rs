@@ -87,7 +87,7 @@ pub fn paper_tables(suite: &crate::suite::Suite, run_dir: &Path) -> anyhow::Resu
         }
     }
     if let Some(e) = &suite.kind.eval {
-        use crate::eval::pairing::{plan, MethodInput};
+        use crate::eval::pairing::{plan, MethodInput, Source};
         use crate::suite::MethodSource;
         let methods: Vec<MethodInput> = e
             .methods
@@ -98,10 +98,11 @@ pub fn paper_tables(suite: &crate::suite::Suite, run_dir: &Path) -> anyhow::Resu
                 MethodSource::Perturb { .. } => MethodInput { name: m.name.clone(), dir: run_dir.join("predictions").join(&m.name), tokenizer: None },
             })
             .collect();
-        let mut p = plan(&suite.corpus, &methods, None).map_err(anyhow::Error::msg)?;
+        let mut p = plan(&Source::Corpus(suite.corpus.clone()), &methods, None).map_err(anyhow::Error::msg)?;
         let limit = e.limit.unwrap_or(usize::MAX).min(items.len());
-        p.gt.truncate(limit);
-        let opts = crate::eval::rows::EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, ..Default::default() };
+        p.truncate(limit);
+        // The reproduce suites compare with the paper: its rows go beside ours.
+        let opts = crate::eval::rows::EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, paper_rows: true, ..Default::default() };
         let rows = crate::eval::run(&p, &opts);
         let summaries = crate::eval::summary::summarize(&rows, opts.seed, None);
         let noise = crate::eval::summary::noise_floor(&rows, opts.seed);

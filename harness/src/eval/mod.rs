@@ -2,32 +2,41 @@
 //! known-defect predictions that prove the checks work.
 //!
 //! * [`pairing`] — ground truth ↔ predictions by stem; unpaired files listed.
-//! * [`rows`] — one [`rows::PairRow`] per (ground truth, method): CD/HD, defects, proxy.
+//! * [`pairlist`] — ground truth ↔ predictions from a pair list (`--pairs PAIRS.csv`).
+//! * [`rows`] — one [`rows::PairRow`] per (ground truth, prediction): CD/HD, defects, proxy, flags.
+//! * [`align`] — transforms and the 48 signed axis permutations (`--align`, `axis_mismatch`).
+//! * [`subsample`] — seeded order-independent cloud subsampling (`--gt-samples`).
 //! * [`summary`] — per-method means (bootstrap 95 %) and rates (Wilson 95 %), noise floor, user study.
 //! * [`intervals`] — the two interval estimators.
 //! * [`report`] — rows.csv/parquet, table2.md, tableS1.md, tableS2.md, JSON, plots.
 //! * [`perturb`] — `meshbench perturb`: predictions with injected defects and their ledger.
 
+pub mod align;
 pub mod intervals;
 pub mod pairing;
+pub mod pairlist;
 pub mod perturb;
 pub mod report;
 pub mod rows;
+pub mod subsample;
 pub mod summary;
 
 use rayon::prelude::*;
 
 use pairing::Plan;
-use rows::{evaluate_stem, EvalOptions, PairRow};
+use rows::{evaluate_group, EvalOptions, PairRow};
 
 /// Evaluates every pair of `plan`, ground truths in parallel (one at a time per worker: only the
-/// meshes of the pairs being scored are in memory). Rows come back method by method, ground
-/// truths in corpus order within a method — the same bytes for any thread count.
+/// meshes of the pairs being scored are in memory). Rows come back method by method (methods in
+/// plan order), ground truths in plan order within a method, then pair order — the same bytes for
+/// any thread count.
 pub fn run(plan: &Plan, opts: &EvalOptions) -> Vec<PairRow> {
-    let per_stem: Vec<Vec<PairRow>> = plan.gt.par_iter().map(|(stem, item)| evaluate_stem(stem, item, &plan.methods, opts)).collect();
-    let mut rows = Vec::with_capacity(per_stem.len() * plan.methods.len());
+    let per_group: Vec<Vec<PairRow>> = plan.groups.par_iter().map(|g| evaluate_group(g, &plan.methods, opts)).collect();
+    let mut rows = Vec::with_capacity(plan.pairs());
     for m in 0..plan.methods.len() {
-        rows.extend(per_stem.iter().map(|r| r[m].clone()));
+        for (g, group_rows) in plan.groups.iter().zip(&per_group) {
+            rows.extend(g.pairs.iter().zip(group_rows).filter(|(p, _)| p.method == m).map(|(_, r)| r.clone()));
+        }
     }
     rows
 }

@@ -1,6 +1,8 @@
 //! What `meshbench eval` writes: rows (CSV, Parquet), table2.md, tableS1.md, tableS2.md (two or
-//! more methods), unpaired.csv, the `--json` summary and the plots, each with the paper's figures
-//! beside ours (paper-tables.md) and the settings that produced them.
+//! more methods), unpaired.csv, the `--json` summary and the plots, each with the settings that
+//! produced them, the pairs flagged `axis_mismatch` / `scale_mismatch`, and — only with
+//! `EvalOptions::paper_rows` (`--paper-rows nautilus`, the reproduce suites, the demo) — the
+//! Nautilus paper's figures beside ours.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -9,7 +11,8 @@ use serde::Serialize;
 
 use crate::eval::intervals::Interval;
 use crate::eval::pairing::Unpaired;
-use crate::eval::rows::{EvalOptions, PairRow};
+use crate::eval::align::Mat3;
+use crate::eval::rows::{AlignMode, EvalOptions, NormFrame, PairRow};
 use crate::eval::summary::{Estimate, MethodSummary, NoiseFloor, Rate};
 use crate::report::{self, markdown, plot, Format, Kind, ReportError, Table, Value};
 
@@ -49,8 +52,10 @@ pub fn rows_table(rows: &[PairRow]) -> Result<Table, ReportError> {
     use Kind::*;
     let mut t = Table::new(&[
         ("method", Str), ("stem", Str), ("status", Str), ("gt_file", Str), ("pred_file", Str), ("gt_kind", Str), ("seed", Str),
-        ("pred_faces", I64), ("invalid_tokens", I64), ("cd", F64), ("hd", F64), ("cd_ab", F64), ("cd_ba", F64), ("hd_ab", F64),
-        ("hd_ba", F64), ("cd_std", F64), ("hd_std", F64), ("noise_cd", F64), ("noise_hd", F64), ("boundary_edges", I64),
+        ("gt_points", I64), ("gt_samples", I64), ("pred_faces", I64), ("invalid_tokens", I64), ("transform", Str), ("cd", F64),
+        ("hd", F64), ("cd_gt_to_pred", F64), ("cd_pred_to_gt", F64), ("hd_gt_to_pred", F64), ("hd_pred_to_gt", F64),
+        ("cd_std", F64), ("hd_std", F64), ("noise_cd", F64), ("noise_hd", F64), ("align", Str), ("align_best", Str),
+        ("cd_best_align", F64), ("axis_mismatch", Bool), ("scale_ratio", F64), ("scale_mismatch", Bool), ("boundary_edges", I64),
         ("boundary_loops", I64), ("non_manifold_edges", I64), ("non_manifold_vertices", I64), ("self_intersecting_faces", I64),
         ("missing_fraction", F64), ("missing_part", Bool), ("has_holes", Bool), ("has_self_intersections", Bool),
         ("manifold", Bool), ("two_manifold", Bool), ("gt_boundary_edges", I64), ("gt_self_intersecting_faces", I64), ("tau", F64),
@@ -58,13 +63,15 @@ pub fn rows_table(rows: &[PairRow]) -> Result<Table, ReportError> {
     for r in rows {
         t.push_row(vec![
             r.method.clone().into(), r.stem.clone().into(), r.status.clone().into(), r.gt_file.clone().into(),
-            r.pred_file.clone().into(), r.gt_kind.clone().into(), r.seed.to_string().into(), r.pred_faces.into(),
-            r.invalid_tokens.into(), r.cd.into(), r.hd.into(), r.cd_ab.into(), r.cd_ba.into(), r.hd_ab.into(), r.hd_ba.into(),
-            r.cd_std.into(), r.hd_std.into(), r.noise_cd.into(), r.noise_hd.into(), r.boundary_edges.into(),
-            r.boundary_loops.into(), r.non_manifold_edges.into(), r.non_manifold_vertices.into(),
-            r.self_intersecting_faces.into(), r.missing_fraction.into(), r.missing_part.into(), r.has_holes.into(),
-            r.has_self_intersections.into(), r.manifold.into(), r.two_manifold.into(), r.gt_boundary_edges.into(),
-            r.gt_self_intersecting_faces.into(), r.tau.into(),
+            r.pred_file.clone().into(), r.gt_kind.clone().into(), r.seed.to_string().into(), r.gt_points.into(),
+            r.gt_samples.into(), r.pred_faces.into(), r.invalid_tokens.into(), r.transform.clone().into(), r.cd.into(),
+            r.hd.into(), r.cd_gt_to_pred.into(), r.cd_pred_to_gt.into(), r.hd_gt_to_pred.into(), r.hd_pred_to_gt.into(),
+            r.cd_std.into(), r.hd_std.into(), r.noise_cd.into(), r.noise_hd.into(), r.align.clone().into(),
+            r.align_best.clone().into(), r.cd_best_align.into(), r.axis_mismatch.into(), r.scale_ratio.into(),
+            r.scale_mismatch.into(), r.boundary_edges.into(), r.boundary_loops.into(), r.non_manifold_edges.into(),
+            r.non_manifold_vertices.into(), r.self_intersecting_faces.into(), r.missing_fraction.into(), r.missing_part.into(),
+            r.has_holes.into(), r.has_self_intersections.into(), r.manifold.into(), r.two_manifold.into(),
+            r.gt_boundary_edges.into(), r.gt_self_intersecting_faces.into(), r.tau.into(),
         ])?;
     }
     Ok(t)
@@ -98,12 +105,51 @@ fn str_table(headers: &[&str], rows: Vec<Vec<String>>) -> String {
 
 fn settings(out: &EvalOutput) -> String {
     let o = out.opts;
+    let frame = match o.norm_frame {
+        NormFrame::Each => "each mesh on its own AABB",
+        NormFrame::Gt => "both on the ground truth's AABB",
+    };
+    let align = match o.align {
+        AlignMode::None => "none (best of 48 signed axis permutations recorded only)",
+        AlignMode::Search => "search (best of 48 signed axis permutations applied)",
+    };
     format!(
-        "Command: `{}`\n\nGround truth: {} · samples per mesh {} · seed {} · repeats {} · normalisation {:?} (each mesh on its own AABB) · \
-         SI mode {:?} · missing-parts τ = {} × normalised side, threshold {} · bootstrap 95 % intervals (2,000 resamples, fixed seed) · \
-         Wilson 95 % intervals for rates.\n",
-        out.command, out.gt_source, o.samples, o.seed, o.repeats, o.normalization, o.si_mode, o.missing.tau_fraction, o.missing.threshold
+        "Command: `{}`\n\nGround truth: {} · samples per prediction {} · ground-truth samples {} · seed {} · repeats {} · \
+         normalisation {:?} ({frame}) · alignment {align} · weld {} · SI mode {:?} · missing-parts τ = {} × normalised side, \
+         threshold {} · bootstrap 95 % intervals (2,000 resamples, fixed seed) · Wilson 95 % intervals for rates.\n",
+        out.command,
+        out.gt_source,
+        o.samples,
+        o.gt_samples.describe(o.samples),
+        o.seed,
+        o.repeats,
+        o.normalization,
+        o.weld,
+        o.si_mode,
+        o.missing.tau_fraction,
+        o.missing.threshold
     )
+}
+
+/// The flag counts per method, for the notes under the tables (empty when nothing is flagged).
+fn flag_notes(out: &EvalOutput) -> String {
+    let mut s = String::new();
+    for (flag, pick, what) in [
+        (
+            "axis_mismatch",
+            (|r: &PairRow| r.axis_mismatch) as fn(&PairRow) -> Option<bool>,
+            "a signed axis permutation (align_best) scores a clearly lower CD than the file's axes; rerun with `--align search` or give the pair list a `transform`",
+        ),
+        ("scale_mismatch", |r| r.scale_mismatch, "the box diagonals differ by more than a factor 2 (scale_ratio); check the units or use `--norm-frame each`"),
+    ] {
+        for m in out.summaries {
+            let n = out.rows.iter().filter(|r| r.method == m.name && pick(r) == Some(true)).count();
+            if n > 0 {
+                let _ = writeln!(s, "* **{flag}**: {n} of {} pairs of {} — {what}.", m.ok, m.name);
+            }
+        }
+    }
+    if s.is_empty() { s } else { format!("\n## Notes\n\n{s}") }
 }
 
 /// table2.md: CD, HD per method with intervals, the noise floor, the user study and the paper.
@@ -112,7 +158,11 @@ pub fn table2_md(out: &EvalOutput) -> String {
     s.push_str(&settings(out));
     s.push('\n');
     let has_us = out.summaries.iter().any(|m| m.user_study.is_some());
-    let mut headers = vec!["method", "pairs", "evaluated", "failed", "C.Dist. ↓ mean [95% CI]", "H.Dist. ↓ mean [95% CI]", "paper C.Dist.", "paper H.Dist."];
+    let paper = out.opts.paper_rows;
+    let mut headers = vec!["method", "pairs", "evaluated", "failed", "C.Dist. ↓ mean [95% CI]", "H.Dist. ↓ mean [95% CI]"];
+    if paper {
+        headers.extend(["paper C.Dist.", "paper H.Dist."]);
+    }
     if has_us {
         headers.push("user study ↑ [95% CI]");
     }
@@ -121,14 +171,20 @@ pub fn table2_md(out: &EvalOutput) -> String {
         .iter()
         .map(|m| {
             let p = paper_match(&m.name, PAPER_TABLE2.iter().map(|r| r.0)).map(|i| PAPER_TABLE2[i]);
-            let mut r = vec![m.name.clone(), m.pairs.to_string(), m.ok.to_string(), m.failed.to_string(), est(&m.cd), est(&m.hd), f3(p.map(|p| p.1)), f3(p.map(|p| p.2))];
+            let mut r = vec![m.name.clone(), m.pairs.to_string(), m.ok.to_string(), m.failed.to_string(), est(&m.cd), est(&m.hd)];
+            if paper {
+                r.extend([f3(p.map(|p| p.1)), f3(p.map(|p| p.2))]);
+            }
             if has_us {
                 r.push(m.user_study.as_ref().map_or("—".into(), pct));
             }
             r
         })
         .collect();
-    let mut nf = vec!["noise floor (GT vs resampled GT)".into(), out.noise.cd.n.to_string(), out.noise.cd.n.to_string(), "0".into(), est(&out.noise.cd), est(&out.noise.hd), "—".into(), "—".into()];
+    let mut nf = vec!["noise floor (GT vs resampled GT)".into(), out.noise.cd.n.to_string(), out.noise.cd.n.to_string(), "0".into(), est(&out.noise.cd), est(&out.noise.hd)];
+    if paper {
+        nf.extend(["—".into(), "—".into()]);
+    }
     if has_us {
         nf.push("—".into());
     }
@@ -136,13 +192,18 @@ pub fn table2_md(out: &EvalOutput) -> String {
     s.push_str(&str_table(&headers, rows));
     s.push_str(
         "\nCD = mean_a min_b ‖a−b‖ + mean_b min_a ‖b−a‖ (unsquared, sum of the two directed means); HD = max of the two directed maxima. \
-         The noise floor is what a perfect prediction scores under this protocol: differences below it are sampling noise.\n",
+         The noise floor is what a perfect prediction scores under this protocol: differences below it are sampling noise. \
+         Directed terms per pair are in rows.csv (cd_gt_to_pred: ground truth → prediction, high when parts are missing; \
+         cd_pred_to_gt: prediction → ground truth, high for extra geometry).\n",
     );
-    s.push_str("\n## Paper (Nautilus, Table 2, 500 test samples)\n\n");
-    s.push_str(&str_table(
-        &["method", "C.Dist. ↓", "H.Dist. ↓", "User study ↑"],
-        PAPER_TABLE2.iter().map(|r| vec![r.0.into(), format!("{:.3}", r.1), format!("{:.3}", r.2), format!("{:.2} %", r.3)]).collect(),
-    ));
+    s.push_str(&flag_notes(out));
+    if paper {
+        s.push_str("\n## Paper (Nautilus, Table 2, 500 test samples)\n\n");
+        s.push_str(&str_table(
+            &["method", "C.Dist. ↓", "H.Dist. ↓", "User study ↑"],
+            PAPER_TABLE2.iter().map(|r| vec![r.0.into(), format!("{:.3}", r.1), format!("{:.3}", r.2), format!("{:.2} %", r.3)]).collect(),
+        ));
+    }
     s
 }
 
@@ -157,24 +218,32 @@ pub fn table_s1_md(out: &EvalOutput) -> String {
          topological sense (no edge with more than two faces, no pinched vertex; holes and intersections allowed), not a \
          paper column.\n\n",
     );
+    let with_paper = out.opts.paper_rows;
     let rows = out
         .summaries
         .iter()
         .map(|m| {
-            let p = paper_match(&m.name, PAPER_TABLE_S1.iter().map(|r| r.0)).map(|i| PAPER_TABLE_S1[i]);
-            let paper = p.map_or("—".into(), |p| format!("{} / {} / {} / {}", p.1, p.2, p.3, p.4));
-            vec![m.name.clone(), m.ok.to_string(), pct(&m.holes), pct(&m.intersect), pct(&m.missing), pct(&m.manifold), pct(&m.two_manifold), paper]
+            let mut r = vec![m.name.clone(), m.ok.to_string(), pct(&m.holes), pct(&m.intersect), pct(&m.missing), pct(&m.manifold), pct(&m.two_manifold)];
+            if with_paper {
+                let p = paper_match(&m.name, PAPER_TABLE_S1.iter().map(|r| r.0)).map(|i| PAPER_TABLE_S1[i]);
+                r.push(p.map_or("—".into(), |p| format!("{} / {} / {} / {}", p.1, p.2, p.3, p.4)));
+            }
+            r
         })
         .collect();
-    s.push_str(&str_table(
-        &["method", "evaluated", "Surf. Holes ↓", "Inters. Faces ↓", "Miss. Parts ↓ (proxy)", "Manifold ↑ (paper)", "two_manifold (topological)", "paper holes/inters./miss./manifold %"],
-        rows,
-    ));
-    s.push_str("\n## Paper (Nautilus, Table S1, same 500 outputs)\n\n");
-    s.push_str(&str_table(
-        &["method", "Surf. Holes ↓", "Inters. Faces ↓", "Miss. Parts ↓", "Manifold ↑"],
-        PAPER_TABLE_S1.iter().map(|r| vec![r.0.into(), format!("{} %", r.1), format!("{} %", r.2), format!("{} %", r.3), format!("{} %", r.4)]).collect(),
-    ));
+    let mut headers = vec!["method", "evaluated", "Surf. Holes ↓", "Inters. Faces ↓", "Miss. Parts ↓ (proxy)", "Manifold ↑ (paper)", "two_manifold (topological)"];
+    if with_paper {
+        headers.push("paper holes/inters./miss./manifold %");
+    }
+    s.push_str(&str_table(&headers, rows));
+    s.push_str(&flag_notes(out));
+    if with_paper {
+        s.push_str("\n## Paper (Nautilus, Table S1, same 500 outputs)\n\n");
+        s.push_str(&str_table(
+            &["method", "Surf. Holes ↓", "Inters. Faces ↓", "Miss. Parts ↓", "Manifold ↑"],
+            PAPER_TABLE_S1.iter().map(|r| vec![r.0.into(), format!("{} %", r.1), format!("{} %", r.2), format!("{} %", r.3), format!("{} %", r.4)]).collect(),
+        ));
+    }
     s
 }
 
@@ -195,6 +264,9 @@ pub fn table_s2_md(out: &EvalOutput) -> String {
     cd.push(est(&out.noise.cd));
     hd.push(est(&out.noise.hd));
     s.push_str(&str_table(&headers, vec![cd, hd]));
+    if !out.opts.paper_rows {
+        return s;
+    }
     s.push_str("\n## Paper (Nautilus, Table S2)\n\n");
     let mut ph: Vec<&str> = vec![""];
     ph.extend(PAPER_TABLE_S2.iter().map(|r| r.0));
@@ -243,6 +315,15 @@ struct JsonRow<'a> {
     manifold: Option<bool>,
     two_manifold: Option<bool>,
     invalid_tokens: Option<usize>,
+    gt_samples: Option<usize>,
+    /// The applied signed permutation's name and matrix (row-major); `null` on error rows.
+    align: Option<&'a str>,
+    align_matrix: Option<[f64; 9]>,
+    align_best: Option<&'a str>,
+    cd_best_align: Option<f64>,
+    axis_mismatch: Option<bool>,
+    scale_ratio: Option<f64>,
+    scale_mismatch: Option<bool>,
 }
 #[derive(Serialize)]
 struct JsonDoc<'a> {
@@ -252,6 +333,9 @@ struct JsonDoc<'a> {
     unpaired: &'a [Unpaired],
     tau_fraction: f64,
     missing_threshold: f64,
+    weld: &'static str,
+    norm_frame: &'static str,
+    align: &'static str,
 }
 
 /// The `--json` document (keys documented on the command).
@@ -293,11 +377,28 @@ pub fn json_doc(out: &EvalOutput) -> String {
                 manifold: r.manifold,
                 two_manifold: r.two_manifold,
                 invalid_tokens: r.invalid_tokens,
+                gt_samples: r.gt_samples,
+                align: (!r.align.is_empty()).then_some(r.align.as_str()),
+                align_matrix: Mat3::parse(&r.align).ok().filter(|_| !r.align.is_empty()).map(|m| m.entries()),
+                align_best: (!r.align_best.is_empty()).then_some(r.align_best.as_str()),
+                cd_best_align: r.cd_best_align,
+                axis_mismatch: r.axis_mismatch,
+                scale_ratio: r.scale_ratio,
+                scale_mismatch: r.scale_mismatch,
             })
             .collect(),
         unpaired: out.unpaired,
         tau_fraction: out.opts.missing.tau_fraction,
         missing_threshold: out.opts.missing.threshold,
+        weld: out.opts.weld.name(),
+        norm_frame: match out.opts.norm_frame {
+            NormFrame::Each => "each",
+            NormFrame::Gt => "gt",
+        },
+        align: match out.opts.align {
+            AlignMode::None => "none",
+            AlignMode::Search => "search",
+        },
     };
     serde_json::to_string_pretty(&doc).expect("plain data serialises") + "\n"
 }
