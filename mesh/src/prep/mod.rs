@@ -2,12 +2,14 @@
 //!
 //! * [`normalize`] — centre on the AABB and scale the longest side.
 //! * [`quantize`] — map coordinates onto an integer grid with each reference's rounding rule.
+//! * [`merge_close`] — PyMeshLab's `meshing_merge_close_vertices` (vcglib `MergeCloseVertex`) on f64 positions.
 //! * [`clean`] — weld equal grid points, drop degenerate / duplicate faces and unreferenced vertices.
 //! * [`common`] — the shared `common` protocol every tokenizer can be fed for a fair comparison.
 //! * [`reference`] — each original code base's own pipeline, named after the reference it reproduces.
 
 pub mod clean;
 pub mod common;
+pub mod merge_close;
 pub mod normalize;
 pub mod quantize;
 pub mod reference;
