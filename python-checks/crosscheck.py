@@ -182,7 +182,18 @@ def _trimesh_manifold(path: str) -> dict:
     return out
 
 
-TASKS = {"topo": _pymeshlab_topology, "si": _pymeshlab_self_intersections, "tm": _trimesh_manifold}
+def _pymeshlab_merge(path: str) -> dict:
+    """Fresh-process PyMeshLab load + `meshing_merge_close_vertices` at its default threshold, then
+    the topological measures: the reference of `meshbench check --weld pymeshlab`."""
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(path)
+    ms.meshing_merge_close_vertices()
+    m = ms.current_mesh()
+    topo = ms.get_topological_measures()
+    return {"pmm_faces": m.face_number(), "pmm_vertices": m.vertex_number(), **{f"pmm_{k}": v for k, v in topo.items()}}
+
+
+TASKS = {"topo": _pymeshlab_topology, "si": _pymeshlab_self_intersections, "merge": _pymeshlab_merge, "tm": _trimesh_manifold}
 
 
 def _run_task(task: tuple[str, str]) -> tuple[str, str, dict]:
@@ -202,7 +213,7 @@ def reference_figures(files: list[Path], jobs: int) -> tuple[dict[str, dict], di
     out: dict[str, dict] = {str(f): {} for f in files}
     errors: dict[str, list[str]] = {}
     facts = {}
-    for label, kinds, per_child in (("pymeshlab", ("topo", "si"), 1), ("trimesh_manifold3d", ("tm",), None)):
+    for label, kinds, per_child in (("pymeshlab", ("topo", "si", "merge"), 1), ("trimesh_manifold3d", ("tm",), None)):
         tasks = [(k, str(f)) for f in files for k in kinds]
         t0 = time.perf_counter()
         with ctx.Pool(processes=jobs, maxtasksperchild=per_child) as pool:
@@ -285,8 +296,16 @@ FIGURE_NOTES = {
 }
 
 
-def compare_topology(files, compat, default, noweld, ref) -> list[Figure]:
+def compare_topology(files, compat, default, noweld, ref, merged=None) -> list[Figure]:
+    """`merged` (`check --weld pymeshlab`) is compared with PyMeshLab load + merge when given."""
     figs = {
+        "merge: faces": Figure("merge: faces", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab faces"),
+        "merge: vertices": Figure("merge: vertices", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab vertices_after_weld"),
+        "merge: boundary_edges": Figure("merge: boundary_edges", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab"),
+        "merge: non_two_manifold_edges": Figure("merge: non_two_manifold_edges", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab"),
+        "merge: non_two_manifold_vertices": Figure("merge: non_two_manifold_vertices", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab"),
+        "merge: connected_components_number": Figure("merge: connected_components_number", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab"),
+        "merge: is_mesh_two_manifold": Figure("merge: is_mesh_two_manifold", "PyMeshLab load + merge_close_vertices", "--weld pymeshlab"),
         "faces (after load)": Figure("faces (after load)", "PyMeshLab", "compat faces"),
         "boundary_edges": Figure("boundary_edges", "PyMeshLab", "compat boundary_edges"),
         "non_two_manifold_edges": Figure("non_two_manifold_edges", "PyMeshLab", "compat non_manifold_edges"),
@@ -322,10 +341,23 @@ def compare_topology(files, compat, default, noweld, ref) -> list[Figure]:
             if dropped > 0:
                 return (f"PyMeshLab's OBJ loader dropped {dropped} repeated-index face(s) (metrics.md §2.8.2); "
                         "`--pymeshlab-compat` matches")
-            if d["welded_vertices"] > 0:
-                return f"the default mode welds {d['welded_vertices']} vertices, PyMeshLab does not; `--pymeshlab-compat` matches"
+            if d["vertices_merged"] > 0:
+                return f"the default mode welds {d['vertices_merged']} vertices, PyMeshLab does not; `--pymeshlab-compat` matches"
             return None
 
+        w = merged[key] if merged is not None else {"status": "not run"}
+        if w["status"] == "ok" and "pmm_faces" in r:
+            # No explanation is accepted: `--weld pymeshlab` must equal PyMeshLab on every mesh.
+            for fig, ours, theirs in [
+                ("faces", w["faces"], r["pmm_faces"]),
+                ("vertices", w["vertices_after_weld"], r["pmm_vertices"]),
+                ("boundary_edges", w["boundary_edges"], r["pmm_boundary_edges"]),
+                ("non_two_manifold_edges", w["non_manifold_edges"], r["pmm_non_two_manifold_edges"]),
+                ("non_two_manifold_vertices", w["non_manifold_vertices"], r["pmm_non_two_manifold_vertices"]),
+                ("connected_components_number", w["components"], r["pmm_connected_components_number"]),
+                ("is_mesh_two_manifold", w["two_manifold"], bool(r["pmm_is_mesh_two_manifold"])),
+            ]:
+                figs["merge: " + fig].add(name, ours, theirs)
         figs["faces (after load)"].add(name, c["faces"], r["pml_faces_loaded"])
         figs["boundary_edges"].add(name, c["boundary_edges"], r["pml_boundary_edges"])
         figs["non_two_manifold_edges"].add(name, c["non_manifold_edges"], r["pml_non_two_manifold_edges"])
@@ -412,7 +444,9 @@ def half_from_normalization(text: str) -> float | None:
 def check_distance_dumps(dump_dir: Path, limit: int | None = None) -> tuple[list[Figure], dict]:
     """Every `dump_dir/<method>/<stem>.json` (`eval --dump-samples`): CD, HD and the four directed
     figures recomputed with cKDTree from exactly the dumped points (relative tolerance 1e-6)."""
-    exact = {k: Figure(f"{k} (same points)", "scipy cKDTree", f"eval {k}") for k in ("cd", "hd", "cd_ab", "cd_ba", "hd_ab", "hd_ba")}
+    # dump key → key of cd_hd() (a = ground truth, b = prediction)
+    keys = {"cd": "cd", "hd": "hd", "cd_gt_to_pred": "cd_ab", "cd_pred_to_gt": "cd_ba", "hd_gt_to_pred": "hd_ab", "hd_pred_to_gt": "hd_ba"}
+    exact = {k: Figure(f"{k} (same points)", "scipy cKDTree", f"eval {k}") for k in keys}
     dumps = sorted(dump_dir.glob("*/*.json"))
     if limit:
         dumps = dumps[:limit]
@@ -425,7 +459,7 @@ def check_distance_dumps(dump_dir: Path, limit: int | None = None) -> tuple[list
         samples.add((len(a), len(b)))
         ours = cd_hd(a, b)
         for k, fig in exact.items():
-            fig.add(label, d[k], ours[k], tol_rel=1e-6)
+            fig.add(label, d[k], ours[keys[k]], tol_rel=1e-6)
     return list(exact.values()), {"dumps": len(dumps), "sample_counts": sorted(samples)}
 
 
@@ -678,10 +712,11 @@ def main(argv: list[str] | None = None) -> int:
         compat = meshbench_check(meshbench, files, ["--pymeshlab-compat", "--si-mode", "meshlab"], args.jobs)
         default = meshbench_check(meshbench, files, ["--si-mode", "meshlab"], args.jobs)
         noweld = meshbench_check(meshbench, files, ["--no-weld", "--si-mode", "meshlab"], args.jobs)
+        merged = meshbench_check(meshbench, files, ["--weld", "pymeshlab", "--si-mode", "meshlab"], args.jobs)
         t_harness = time.perf_counter() - t0
         ref, ref_facts = reference_figures(files, args.jobs)
-        topo_figs, failures = compare_topology(files, compat, default, noweld, ref)
-        pml = [f for f in topo_figs if f.tool == "PyMeshLab"]
+        topo_figs, failures = compare_topology(files, compat, default, noweld, ref, merged)
+        pml = [f for f in topo_figs if f.tool.startswith("PyMeshLab")]
         tm = [f for f in topo_figs if f.tool == "trimesh"]
         m3 = [f for f in topo_figs if f.tool == "manifold3d"]
         sections = [
@@ -692,9 +727,9 @@ def main(argv: list[str] | None = None) -> int:
         version = subprocess.run([str(meshbench), "--version"], capture_output=True, text=True).stdout.strip()
         facts = {"corpus": args.corpus, "meshes": len(files), "meshbench": str(meshbench), "meshbench_version": version or "meshbench (version unknown)",
                  "meshes_with_repeated_index_faces": sum(1 for r in compat.values() if r.get("faces_dropped_repeated_index", 0) > 0),
-                 "meshes_with_welded_vertices": sum(1 for r in default.values() if r.get("welded_vertices", 0) > 0),
+                 "meshes_with_welded_vertices": sum(1 for r in default.values() if r.get("vertices_merged", 0) > 0),
                  "command": "python python-checks/crosscheck.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-                 "meshbench_check_3_runs_s": round(t_harness, 2), **{k: (round(v, 2) if isinstance(v, float) else v) for k, v in ref_facts.items()}}
+                 "meshbench_check_4_runs_s": round(t_harness, 2), **{k: (round(v, 2) if isinstance(v, float) else v) for k, v in ref_facts.items()}}
         pml_si = [ref[str(f)].get("pml_si_ms") for f in files if "pml_si_ms" in ref[str(f)]]
         pml_topo = [ref[str(f)].get("pml_topo_ms") for f in files if "pml_topo_ms" in ref[str(f)]]
         if pml_si:

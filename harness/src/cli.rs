@@ -315,9 +315,11 @@ pub struct CheckArgs {
 /// How meshes are prepared before the defect checks (`check`, `eval`).
 #[derive(Debug, Args, Clone, Default)]
 pub struct WeldArgs {
-    /// Vertex merging before counting: exact (merge bit-identical positions, keep every face) or
-    /// none (the file's own indices).
-    #[arg(long, value_name = "MODE", value_parser = ["exact", "none"], conflicts_with_all = ["no_weld", "pymeshlab_compat"])]
+    /// Vertex merging before counting: exact (merge bit-identical positions, keep every face),
+    /// none (the file's own indices), or pymeshlab (PyMeshLab's OBJ load + its
+    /// meshing_merge_close_vertices at the default threshold, faces that then repeat an index
+    /// dropped).
+    #[arg(long, value_name = "MODE", value_parser = ["exact", "none", "pymeshlab"], conflicts_with_all = ["no_weld", "pymeshlab_compat"])]
     pub weld: Option<String>,
     /// Same as --weld none.
     #[arg(long)]

@@ -141,13 +141,13 @@ fn soup_is_welded_by_default_and_not_in_compat_mode() {
     }
     let f = write(dir.path(), "soup.obj", &soup);
     let welded = &json_lines(&meshbench(&["check", "--json", &f]))[0];
-    assert_eq!((int(welded, "welded_vertices"), int(welded, "boundary_edges"), int(welded, "components")), (28, 0, 1));
+    assert_eq!((int(welded, "vertices_merged"), int(welded, "boundary_edges"), int(welded, "components")), (28, 0, 1));
     assert_eq!(int(welded, "self_intersecting_faces"), 0);
     for flag in ["--no-weld", "--pymeshlab-compat"] {
         let raw = &json_lines(&meshbench(&["check", "--json", flag, &f]))[0];
-        assert_eq!(raw["weld"], false, "{flag}");
+        assert_eq!(raw["weld"], if flag == "--no-weld" { "none" } else { "pymeshlab-compat" }, "{flag}");
         // PyMeshLab on a soup: every edge is boundary, one component per face
-        assert_eq!((int(raw, "boundary_edges"), int(raw, "components"), int(raw, "welded_vertices")), (36, 12, 0), "{flag}");
+        assert_eq!((int(raw, "boundary_edges"), int(raw, "components"), int(raw, "vertices_merged")), (36, 12, 0), "{flag}");
     }
 }
 

@@ -53,7 +53,7 @@ fn perturb_and_eval(dir: &Path, extra: &[&str]) -> (Output, PathBuf) {
 #[test]
 fn every_injected_defect_is_detected_and_the_identical_copy_is_clean() {
     let tmp = tempfile::tempdir().unwrap();
-    let (o, pert) = perturb_and_eval(tmp.path(), &[]);
+    let (o, pert) = perturb_and_eval(tmp.path(), &["--paper-rows", "nautilus"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let ledger = read_csv(&pert.join("injected.csv"));
     let rows = read_csv(&tmp.path().join("report/rows.csv"));
@@ -173,7 +173,8 @@ fn unpaired_and_broken_files_are_reported_and_the_batch_goes_on() {
     let st: HashMap<&str, &str> = rows.iter().map(|r| (r["stem"].as_str(), r["status"].as_str())).collect();
     assert_eq!(st["a"], "ok");
     assert!(st["b"].starts_with("error: ") && st["b"].contains("b.obj"), "{}", st["b"]);
-    assert!(st["c"].contains("no m prediction"), "{}", st["c"]);
+    // A ground truth without a prediction is listed once in unpaired.csv, not scored as a failure.
+    assert!(!st.contains_key("c"), "{st:?}");
     let unpaired = read_csv(&out.join("unpaired.csv"));
     assert!(unpaired.iter().any(|u| u["file"].ends_with("zzz.obj") && u["reason"].contains("no ground truth")), "{unpaired:?}");
     assert!(unpaired.iter().any(|u| u["file"].ends_with("c.obj") && u["side"] == "gt"), "{unpaired:?}");
@@ -185,7 +186,7 @@ fn unpaired_and_broken_files_are_reported_and_the_batch_goes_on() {
     for k in ["name", "pairs", "failed", "cd_mean", "hd_mean", "holes_rate", "intersect_rate", "missing_rate", "manifold_rate"] {
         assert!(m.get(k).is_some(), "methods[0] lacks {k}");
     }
-    assert_eq!((m["pairs"].as_u64(), m["failed"].as_u64()), (Some(3), Some(2)));
+    assert_eq!((m["pairs"].as_u64(), m["failed"].as_u64()), (Some(2), Some(1)));
     for k in ["cd", "hd"] {
         assert!(v["noise_floor"].get(k).is_some(), "noise_floor lacks {k}");
     }
@@ -261,7 +262,7 @@ fn point_cloud_ground_truth_and_sample_dumps() {
     // Every cloud point lies on the tetrahedron: the GT→prediction direction is 0 up to sampling.
     assert_eq!(num(r, "missing_fraction"), 0.0);
     let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dump.join("m/t.json")).unwrap()).unwrap();
-    for k in ["gt_samples", "pred_samples", "cd", "hd", "cd_ab", "cd_ba", "hd_ab", "hd_ba", "seed"] {
+    for k in ["gt_samples", "pred_samples", "cd", "hd", "cd_gt_to_pred", "cd_pred_to_gt", "hd_gt_to_pred", "hd_pred_to_gt", "seed"] {
         assert!(d.get(k).is_some(), "dump lacks {k}");
     }
     assert_eq!(d["gt_samples"].as_array().unwrap().len(), 10, "the cloud itself is the GT sample");

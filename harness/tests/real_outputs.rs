@@ -606,4 +606,127 @@ fn weld_modes_on_a_mesh_with_repeated_index_faces() {
         ),
         (3, 1, 0)
     );
+    // --weld pymeshlab: the loader's drop, then merge_close_vertices at diag/10 000 (vertex 7 is
+    // 1e-6 from vertex 2: merged; exact duplicates too) and the faces that then repeat an index go.
+    let near = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 1.000001 0 0\nv 0 1 0\nf 1 2 3\nf 5 4 6\nf 1 1 4\nf 2 5 4\n";
+    let q = tmp.path().join("near.obj");
+    std::fs::write(&q, near).unwrap();
+    let pm = check_json(&q, &["--weld", "pymeshlab"]);
+    assert_eq!(pm["weld"], "pymeshlab");
+    assert_eq!(
+        (
+            get(&pm, "faces"),
+            get(&pm, "faces_dropped_repeated_index"),
+            get(&pm, "vertices_after_weld"),
+            get(&pm, "vertices_merged")
+        ),
+        (2, 2, 4, 2)
+    );
+    assert_eq!((get(&pm, "boundary_edges"), get(&pm, "components")), (4, 1));
+    let ex = check_json(&q, &[]);
+    assert_eq!(
+        (
+            get(&ex, "faces"),
+            get(&ex, "vertices_after_weld"),
+            get(&ex, "vertices_merged")
+        ),
+        (4, 5, 1)
+    );
+    assert!(
+        meshbench(&["check", "--weld", "pymeshlab", "--no-weld", s(&q)])
+            .status
+            .code()
+            == Some(2)
+    );
+}
+
+#[test]
+fn the_shipped_example_end_to_end() {
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("../datasets-spec/examples/real-outputs");
+    let pairs = ex.join("pairs.csv");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("as-published");
+    let o = meshbench(&["eval", "--pairs", s(&pairs), "--out", s(&out)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("2 pair(s) flagged axis_mismatch"),
+        "{}",
+        stderr(&o)
+    );
+    let rows = read_csv(&out.join("rows.csv"));
+    assert_eq!(rows.len(), 4);
+    let by: HashMap<&str, &Record> = rows.iter().map(|r| (r["stem"].as_str(), r)).collect();
+    for stem in ["gen_a/pc_cond_003", "gen_a/pc_cond_007"] {
+        let r = by[stem];
+        assert_eq!(
+            (
+                r["status"].as_str(),
+                r["axis_mismatch"].as_str(),
+                r["align"].as_str()
+            ),
+            ("ok", "true", "xyz"),
+            "{r:?}"
+        );
+        assert!(num(r, "cd_best_align") < 0.5 * num(r, "cd"), "{r:?}");
+        assert_eq!(
+            (num(r, "gt_points"), num(r, "gt_samples")),
+            (2048.0, 1024.0)
+        );
+    }
+    assert_eq!(by["gen_b/003_seed1"]["axis_mismatch"], "false");
+    // One cloud, two predictions: the same ground-truth samples (seed).
+    assert_eq!(by["gen_b/003_seed1"]["seed"], by["gen_b/003_seed2"]["seed"]);
+    assert_eq!(
+        by["gen_b/003_seed1"]["seed"],
+        by["gen_a/pc_cond_003"]["seed"]
+    );
+    assert!(std::fs::read_to_string(out.join("tableS1.md"))
+        .unwrap()
+        .contains("**axis_mismatch**: 2 of 2 pairs of gen_a"));
+    let out2 = tmp.path().join("aligned");
+    let json = tmp.path().join("s.json");
+    let o = meshbench(&[
+        "eval",
+        "--pairs",
+        s(&pairs),
+        "--align",
+        "search",
+        "--norm-frame",
+        "gt",
+        "--out",
+        s(&out2),
+        "--json",
+        s(&json),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let rows2 = read_csv(&out2.join("rows.csv"));
+    let by2: HashMap<&str, &Record> = rows2.iter().map(|r| (r["stem"].as_str(), r)).collect();
+    let a = by2["gen_a/pc_cond_003"];
+    // xz-y undoes the frame; the dolphin is mirror-symmetric, so a mirror of it may score as low.
+    assert_ne!(a["align"], "xyz");
+    // Aligned, gen_a's dolphin is gen_b's complete one turned: the same figures up to sampling.
+    let full = by2["gen_b/003_seed1"];
+    assert!(
+        (num(a, "cd") / num(full, "cd") - 1.0).abs() < 0.25,
+        "{} vs {}",
+        a["cd"],
+        full["cd"]
+    );
+    let t = by2["gen_b/003_seed2"];
+    assert_eq!(t["missing_part"], "true");
+    assert!(
+        num(t, "cd_gt_to_pred") > 2.0 * num(t, "cd_pred_to_gt"),
+        "{t:?}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let row = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["stem"] == "gen_a/pc_cond_003")
+        .unwrap();
+    let m = Mat3::parse(row["align"].as_str().unwrap()).unwrap();
+    assert_eq!(row["align_matrix"], serde_json::json!(m.entries()));
+    assert_eq!(v["align"], "search");
 }

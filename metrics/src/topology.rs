@@ -41,6 +41,11 @@ pub struct TopologyOptions {
     /// (`f 3 3 7`, metrics.md §2.8.2). When set, such faces (in the input indexing, before the
     /// weld) are removed and counted in `faces_dropped_repeated_index`.
     pub drop_repeated_index_faces: bool,
+    /// PyMeshLab `meshing_merge_close_vertices` at its default threshold after the load (and the
+    /// drop above): vcglib `MergeCloseVertex` ([`mesh::prep::merge_close`]), which also deletes
+    /// the faces that then repeat a vertex index. Replaces the exact weld when set.
+    #[serde(default)]
+    pub merge_close: bool,
 }
 
 impl Default for TopologyOptions {
@@ -48,6 +53,7 @@ impl Default for TopologyOptions {
         TopologyOptions {
             weld: true,
             drop_repeated_index_faces: false,
+            merge_close: false,
         }
     }
 }
@@ -59,6 +65,15 @@ impl TopologyOptions {
     pub const PYMESHLAB: TopologyOptions = TopologyOptions {
         weld: false,
         drop_repeated_index_faces: true,
+        merge_close: false,
+    };
+
+    /// PyMeshLab's OBJ load followed by `meshing_merge_close_vertices` at its default threshold
+    /// (what `--weld pymeshlab` runs).
+    pub const PYMESHLAB_MERGE: TopologyOptions = TopologyOptions {
+        weld: false,
+        drop_repeated_index_faces: true,
+        merge_close: true,
     };
 }
 
@@ -72,18 +87,22 @@ pub enum WeldMode {
     Exact,
     /// Count by the file's own vertex indices.
     None,
+    /// PyMeshLab's OBJ load, then its `meshing_merge_close_vertices` at the default threshold
+    /// (vcglib `MergeCloseVertex`, radius diag/10 000), faces that then repeat an index deleted.
+    Pymeshlab,
     /// PyMeshLab's OBJ loader: drop faces that repeat a vertex index, no weld.
     PymeshlabCompat,
 }
 
 impl WeldMode {
     /// The names the command line and suites accept.
-    pub const NAMES: [&'static str; 3] = ["exact", "none", "pymeshlab-compat"];
+    pub const NAMES: [&'static str; 4] = ["exact", "none", "pymeshlab", "pymeshlab-compat"];
 
     pub fn name(self) -> &'static str {
         match self {
             WeldMode::Exact => "exact",
             WeldMode::None => "none",
+            WeldMode::Pymeshlab => "pymeshlab",
             WeldMode::PymeshlabCompat => "pymeshlab-compat",
         }
     }
@@ -92,7 +111,8 @@ impl WeldMode {
     pub fn topology(self) -> TopologyOptions {
         match self {
             WeldMode::Exact => TopologyOptions::default(),
-            WeldMode::None => TopologyOptions { weld: false, drop_repeated_index_faces: false },
+            WeldMode::None => TopologyOptions { weld: false, drop_repeated_index_faces: false, merge_close: false },
+            WeldMode::Pymeshlab => TopologyOptions::PYMESHLAB_MERGE,
             WeldMode::PymeshlabCompat => TopologyOptions::PYMESHLAB,
         }
     }
@@ -102,6 +122,7 @@ impl WeldMode {
         match self {
             WeldMode::Exact => "exact-position weld",
             WeldMode::None => "no weld",
+            WeldMode::Pymeshlab => "PyMeshLab load + merge_close_vertices at its default threshold (repeated-index faces dropped)",
             WeldMode::PymeshlabCompat => "PyMeshLab-compatible load (repeated-index faces dropped, no weld)",
         }
     }
@@ -113,6 +134,7 @@ impl std::str::FromStr for WeldMode {
         match s.to_ascii_lowercase().as_str() {
             "exact" => Ok(WeldMode::Exact),
             "none" => Ok(WeldMode::None),
+            "pymeshlab" => Ok(WeldMode::Pymeshlab),
             "pymeshlab-compat" => Ok(WeldMode::PymeshlabCompat),
             _ => Err(format!("unknown weld mode {s:?} (expected {})", WeldMode::NAMES.join(", "))),
         }
@@ -248,7 +270,8 @@ pub fn drop_repeated_index_faces(mesh: &mut Mesh) -> usize {
     before - mesh.faces.len()
 }
 
-/// Applies `opts` (drop, then weld). Returns the prepared mesh, faces dropped, vertices merged.
+/// Applies `opts` (drop, then merge-close or weld). Returns the prepared mesh, faces dropped
+/// (by the load drop and by the merge), vertices merged.
 pub fn prepare(mesh: &Mesh, opts: &TopologyOptions) -> (Mesh, usize, usize) {
     let mut m = mesh.clone();
     let dropped = if opts.drop_repeated_index_faces {
@@ -256,7 +279,12 @@ pub fn prepare(mesh: &Mesh, opts: &TopologyOptions) -> (Mesh, usize, usize) {
     } else {
         0
     };
-    if opts.weld {
+    if opts.merge_close {
+        let radius = mesh::prep::merge_close::default_threshold(&m);
+        let r = mesh::prep::merge_close::merge_close_vertices(&m, radius);
+        let merged = r.vertices_merged;
+        (Mesh { positions: r.positions, faces: r.faces }, dropped + r.faces_dropped, merged)
+    } else if opts.weld {
         let (w, merged) = weld_exact(&m);
         (w, dropped, merged)
     } else {

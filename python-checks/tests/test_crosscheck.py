@@ -68,7 +68,7 @@ def test_hand_made_special_cases(hand_made):
     assert default[by["repeated"]]["faces"] == 14
     # the soup: PyMeshLab does not weld (36 boundary edges); the default mode welds 28 vertices
     assert ref[by["soup"]]["pml_boundary_edges"] == 36
-    assert default[by["soup"]]["welded_vertices"] == 28 and default[by["soup"]]["boundary_edges"] == 0
+    assert default[by["soup"]]["vertices_merged"] == 28 and default[by["soup"]]["boundary_edges"] == 0
     # intersecting tilted boxes are found by both; the axis-aligned coplanar overlap by neither
     assert ref[by["boxes"]]["pml_si_faces"] > 0
     assert compat[by["boxes"]]["self_intersecting_faces"] == ref[by["boxes"]]["pml_si_faces"]
@@ -84,6 +84,16 @@ def test_hand_made_crosscheck_passes_and_explains_the_loader_quirk(hand_made, cc
     # default mode vs PyMeshLab on the repeated-index mesh and the soup: explained, not hidden
     assert any(x["mesh"] == "repeated.obj" and "repeated-index" in x["explanation"] for x in explained)
     assert any(x["mesh"] == "soup.obj" and "welds" in x["explanation"] for x in explained)
+
+
+def test_weld_pymeshlab_equals_pymeshlab_load_and_merge_on_every_hand_made_mesh(hand_made, meshbench, cc):
+    _, files, compat, default, noweld, ref = hand_made
+    merged = cc.meshbench_check(meshbench, files, ["--weld", "pymeshlab"], 2)
+    figs, failures = cc.compare_topology(files, compat, default, noweld, ref, merged)
+    assert not failures
+    merge_figs = [f for f in figs if f.name.startswith("merge: ")]
+    assert merge_figs and all(f.compared == len(files) for f in merge_figs)
+    assert all(f.agreeing == f.compared for f in merge_figs), [x for f in merge_figs for x in f.disagreements]
 
 
 def test_a_wrong_harness_figure_is_an_unexplained_disagreement(hand_made, cc):
@@ -128,7 +138,7 @@ def mirror_dump(a: np.ndarray, b: np.ndarray) -> dict:
     d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
     ab, ba = d.min(axis=1), d.min(axis=0)
     return {"gt_samples": a.tolist(), "pred_samples": b.tolist(), "cd": ab.mean() + ba.mean(), "hd": max(ab.max(), ba.max()),
-            "cd_ab": ab.mean(), "cd_ba": ba.mean(), "hd_ab": ab.max(), "hd_ba": ba.max()}
+            "cd_gt_to_pred": ab.mean(), "cd_pred_to_gt": ba.mean(), "hd_gt_to_pred": ab.max(), "hd_pred_to_gt": ba.max()}
 
 
 def test_distance_checkers_on_mirror_output(tmp_path, cc):
