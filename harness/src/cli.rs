@@ -45,7 +45,7 @@ pub enum Command {
     /// Defect checks per mesh: boundary, holes, non-manifold, components, self-intersections.
     Check(CheckArgs),
     /// Evaluate predictions against ground truth: CD/HD, holes, self-intersections, missing parts (Tables 2, S1, S2).
-    Eval(crate::commands::eval::EvalArgs),
+    Eval(Box<crate::commands::eval::EvalArgs>),
     /// Write predictions with known injected defects (and injected.csv) for each input mesh.
     Perturb(crate::commands::perturb::PerturbArgs),
     /// Run a suite (datasets-spec/suites/*.toml) and write its run record, rows and summary.

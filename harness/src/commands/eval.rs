@@ -123,7 +123,7 @@ fn command_line() -> String {
 
 /// The evaluation options the command line asks for (`demo`: the no-argument run).
 pub fn options_from_args(args: &EvalArgs, demo: bool) -> anyhow::Result<EvalOptions> {
-    if !(args.tau > 0.0 && args.tau.is_finite()) || !(0.0..1.0).contains(&args.missing_threshold) {
+    if !(args.tau > 0.0 && args.tau.is_finite() && (0.0..1.0).contains(&args.missing_threshold)) {
         bail!("--tau must be positive and --missing-threshold in [0, 1)");
     }
     Ok(EvalOptions {

@@ -283,10 +283,14 @@ pub fn plan(gt: &Source, methods: &[MethodInput], shard: Option<Shard>) -> Resul
     Ok(Plan { methods: methods_out, groups, unpaired, gt_without_prediction: gt_missing, orphan_predictions: orphans })
 }
 
+/// What [`method_plans_for_suite`] returns: the ground truths by stem (corpus order), each
+/// method's predictions, the unpaired files.
+pub type SuitePlan = (Vec<(String, CorpusItem)>, Vec<MethodPlan>, Vec<Unpaired>);
+
 /// The suites' form: the ground truths of `spec` (corpus order) and each method's predictions by
 /// stem; a ground truth a method did not predict is that method's failure there (suites gate on
 /// a fixed set of pairs).
-pub fn method_plans_for_suite(spec: &CorpusSpec, methods: &[MethodInput]) -> Result<(Vec<(String, CorpusItem)>, Vec<MethodPlan>, Vec<Unpaired>), String> {
+pub fn method_plans_for_suite(spec: &CorpusSpec, methods: &[MethodInput]) -> Result<SuitePlan, String> {
     let mut unpaired = Vec::new();
     let items = resolve(spec).map_err(|e| e.to_string())?;
     let (gts, seen) = gt_list(items, None, &mut unpaired);

@@ -25,6 +25,7 @@
 //!   self-intersecting face and no missing part;
 //! * `two_manifold` — the **topological** sense (PyMeshLab `is_mesh_two_manifold`): no edge with
 //!   more than two faces and no pinched vertex; holes and intersections allowed.
+//!
 //! The defect checks run after the `--weld` preparation ([`metrics::topology::WeldMode`]); CD/HD
 //! and the proxy sample the surface as loaded (a weld moves no surface).
 //!
