@@ -123,7 +123,7 @@ pub enum MeshCommand {
 
 #[derive(Debug, Args)]
 pub struct MeshInfoArgs {
-    /// Mesh files (obj, gltf, glb, ply, stl, npy); each is reported, in the order given.
+    /// Mesh or point files (obj, gltf, glb, ply, stl, npy, npz, xyz, txt, pts); each is reported, in the order given.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Print one JSON object per file (JSON Lines) with file, status, format, faces, vertices, report.
