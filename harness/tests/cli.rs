@@ -146,7 +146,8 @@ fn corpus_stats_lists_every_file_and_goes_on() {
     let broken = text.lines().find(|l| l.starts_with("| b_broken.obj |")).expect("broken file listed");
     assert!(broken.contains("error:") && broken.contains("line 5"), "{broken}");
     let notes = text.lines().find(|l| l.starts_with("| c_notes.txt |")).expect("non-mesh file listed");
-    assert!(notes.contains("error:") && notes.contains("unsupported file extension"), "{notes}");
+    // `.txt` is read as a point-cloud text file: a prose file is refused at its first word.
+    assert!(notes.contains("error:") && notes.contains("line 1: column 1: \"not\" is not a number"), "{notes}");
     assert!(text.contains("4 meshes (2 ok, 2 failed)"), "{text}");
 
     for f in ["stats.md", "stats.csv", "stats.json", "stats.parquet", "stats-summary.csv", "faces-histogram.png", "faces-histogram.svg"] {
