@@ -46,7 +46,7 @@ pub enum Command {
     /// Defect checks per mesh: boundary, holes, non-manifold, components, self-intersections.
     Check(CheckArgs),
     /// Evaluate predictions against ground truth: CD/HD, holes, self-intersections, missing parts (Tables 2, S1, S2).
-    Eval(crate::commands::eval::EvalArgs),
+    Eval(Box<crate::commands::eval::EvalArgs>),
     /// Write predictions with known injected defects (and injected.csv) for each input mesh.
     Perturb(crate::commands::perturb::PerturbArgs),
     /// Run a suite (datasets-spec/suites/*.toml) and write its run record, rows and summary.
@@ -127,7 +127,7 @@ pub enum MeshCommand {
 
 #[derive(Debug, Args)]
 pub struct MeshInfoArgs {
-    /// Mesh files (obj, gltf, glb, ply, stl, npy); each is reported, in the order given.
+    /// Mesh or point files (obj, gltf, glb, ply, stl, npy, npz, xyz, txt, pts); each is reported, in the order given.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Print one JSON object per file (JSON Lines) with file, status, format, faces, vertices, report.
@@ -304,13 +304,8 @@ pub struct CheckArgs {
     /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
     #[arg(long, value_name = "MODE", default_value = "meshlab")]
     pub si_mode: metrics::intersection::SiMode,
-    /// Load like PyMeshLab's OBJ loader: drop faces that repeat a vertex index (reported as
-    /// faces_dropped_repeated_index) and do not weld.
-    #[arg(long)]
-    pub pymeshlab_compat: bool,
-    /// Count by the file's own vertex indices, without merging exact-equal positions first.
-    #[arg(long)]
-    pub no_weld: bool,
+    #[command(flatten)]
+    pub weld: WeldArgs,
     /// One JSON object per mesh (JSON Lines, in order) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -319,6 +314,38 @@ pub struct CheckArgs {
     pub pairs: bool,
     #[command(flatten)]
     pub batch: BatchArgs,
+}
+
+/// How meshes are prepared before the defect checks (`check`, `eval`).
+#[derive(Debug, Args, Clone, Default)]
+pub struct WeldArgs {
+    /// Vertex merging before counting: exact (merge bit-identical positions, keep every face),
+    /// none (the file's own indices), or pymeshlab (PyMeshLab's OBJ load + its
+    /// meshing_merge_close_vertices at the default threshold, faces that then repeat an index
+    /// dropped).
+    #[arg(long, value_name = "MODE", value_parser = ["exact", "none", "pymeshlab"], conflicts_with_all = ["no_weld", "pymeshlab_compat"])]
+    pub weld: Option<String>,
+    /// Same as --weld none.
+    #[arg(long)]
+    pub no_weld: bool,
+    /// Load like PyMeshLab's OBJ loader: drop faces that repeat a vertex index (reported as
+    /// faces_dropped_repeated_index) and do not weld.
+    #[arg(long, conflicts_with = "no_weld")]
+    pub pymeshlab_compat: bool,
+}
+
+impl WeldArgs {
+    /// The mode these flags select (default exact).
+    pub fn mode(&self) -> metrics::topology::WeldMode {
+        use metrics::topology::WeldMode;
+        if self.pymeshlab_compat {
+            WeldMode::PymeshlabCompat
+        } else if self.no_weld {
+            WeldMode::None
+        } else {
+            self.weld.as_deref().map_or(WeldMode::Exact, |w| w.parse().expect("clap restricts the values"))
+        }
+    }
 }
 
 /// The corpus a batch command runs on.
