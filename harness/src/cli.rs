@@ -156,6 +156,10 @@ pub struct RenderArgs {
     /// Self-intersection semantics for `--highlight intersections`: meshlab or exact.
     #[arg(long, value_name = "MODE", default_value = "meshlab")]
     pub si_mode: metrics::intersection::SiMode,
+    /// Self-intersection budget: narrow-phase face-pair tests per mesh before the search stops
+    /// (the faces found so far are highlighted and the output says the budget was exceeded).
+    #[arg(long, value_name = "N", default_value_t = metrics::intersection::DEFAULT_MAX_PAIRS)]
+    pub max_pairs: u64,
     /// Fixed perspective camera instead of orthographic.
     #[arg(long)]
     pub perspective: bool,
@@ -287,6 +291,16 @@ pub struct BenchTokenizeArgs {
     /// Where the timed Table 1 run writes its reports [default: a temporary folder, removed after].
     #[arg(long, value_name = "DIR")]
     pub table1_out: Option<PathBuf>,
+    /// Timed passes of the throughput measurement (min / median / max reported).
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub passes: u32,
+    /// Timed runs of the full Table 1 (min / median / max wall time).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub table1_runs: u32,
+    /// Also write `{"table1_wall_s": {min, median, max}, "rows": [{tokenizer, meshes_per_s_1_thread,
+    /// meshes_per_s_all, encode_ms_median}]}` to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -310,9 +324,16 @@ pub struct CheckArgs {
     /// One JSON object per mesh (JSON Lines, in order) instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// With --json, also list the intersecting face pairs (0-based, after the preparation).
+    /// With --json, also list the intersecting face pairs (0-based, after the preparation). Without
+    /// it only the faces are searched, with work bounded by the distinct faces (identical faces
+    /// grouped, faces known to intersect not tested again).
     #[arg(long, requires = "json")]
     pub pairs: bool,
+    /// Self-intersection budget: narrow-phase face-pair tests per mesh before the search stops;
+    /// the row then says "budget exceeded" and si_faces is the count so far (recorded in --json
+    /// as si_max_pairs / si_candidate_pairs / si_budget_exceeded).
+    #[arg(long, value_name = "N", default_value_t = metrics::intersection::DEFAULT_MAX_PAIRS)]
+    pub max_pairs: u64,
     #[command(flatten)]
     pub batch: BatchArgs,
 }

@@ -210,3 +210,26 @@ fn builtin_corpus_is_checked_in_order_for_any_thread_count() {
     assert!(r.len() >= 48, "{} meshes", r.len());
     assert!(r.iter().all(|x| x["status"] == "ok" && x["file"].as_str().unwrap().starts_with("builtin:")));
 }
+
+#[test]
+fn many_identical_faces_are_cheap_and_the_pair_budget_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    // 100k copies of one face: grouped before the broad phase, so no pair test at all.
+    let mut obj = String::from("v 0 0 0\nv 1 0.1 0.2\nv 0.3 1 0.7\n");
+    for _ in 0..100_000 {
+        obj.push_str("f 1 2 3\n");
+    }
+    let f = write(dir.path(), "dups.obj", &obj);
+    let r = &json_lines(&meshbench(&["check", "--json", &f]))[0];
+    assert_eq!(int(r, "self_intersecting_faces"), 100_000);
+    assert_eq!((int(r, "si_candidate_pairs"), r["si_budget_exceeded"].clone()), (0, Value::Bool(false)));
+    // Two crossing triangles with a budget of 0 tests: the row says so.
+    let x = write(dir.path(), "cross.obj", "v 0 0 0\nv 2 0 0\nv 0 2 0\nv 0.5 0.5 -1\nv 0.6 0.5 1\nv 0.5 0.7 1\nf 1 2 3\nf 4 5 6\n");
+    let full = &json_lines(&meshbench(&["check", "--json", &x]))[0];
+    assert_eq!(int(full, "self_intersecting_faces"), 2);
+    let cut = &json_lines(&meshbench(&["check", "--json", "--max-pairs", "0", &x]))[0];
+    assert_eq!((int(cut, "self_intersecting_faces"), int(cut, "si_max_pairs")), (0, 0));
+    assert_eq!(cut["si_budget_exceeded"], true);
+    let table = meshbench(&["check", "--max-pairs", "0", &x]);
+    assert!(String::from_utf8_lossy(&table.stdout).contains("self-intersection budget exceeded"));
+}

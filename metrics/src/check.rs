@@ -24,14 +24,38 @@
 use mesh::Mesh;
 use serde::{Deserialize, Serialize};
 
-use crate::intersection::{self_intersections, SiMode};
+use crate::intersection::{intersecting_faces, self_intersections_limited, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
 use crate::topology::{analyze_indexed, prepare, TopologyOptions};
 
 /// Everything [`check_mesh_with`] needs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CheckOptions {
     pub mode: SiMode,
     pub topology: TopologyOptions,
+    /// Self-intersection budget: narrow-phase tests per mesh before the search stops
+    /// (`--max-pairs`; the report then says `si_budget_exceeded`).
+    #[serde(default = "default_max_pairs")]
+    pub max_pairs: u64,
+    /// Also list the intersecting pairs (`--pairs`). Without it only the faces are searched,
+    /// which is output-sensitive (identical faces grouped, hit faces not tested again); with it
+    /// the work grows with the number of intersecting pairs.
+    #[serde(default)]
+    pub pairs: bool,
+}
+
+fn default_max_pairs() -> u64 {
+    DEFAULT_MAX_PAIRS
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions {
+            mode: SiMode::default(),
+            topology: TopologyOptions::default(),
+            max_pairs: DEFAULT_MAX_PAIRS,
+            pairs: false,
+        }
+    }
 }
 
 impl CheckOptions {
@@ -41,6 +65,7 @@ impl CheckOptions {
         CheckOptions {
             mode: SiMode::Meshlab,
             topology: TopologyOptions::PYMESHLAB,
+            ..CheckOptions::default()
         }
     }
 }
@@ -70,7 +95,16 @@ pub struct CheckReport {
     pub orientation_consistent: bool,
     pub orientable: bool,
     pub closed_and_oriented: bool,
-    /// Intersecting face pairs, sorted (see [`crate::intersection::SelfIntersections`]).
+    /// Narrow-phase self-intersection tests run.
+    #[serde(default)]
+    pub si_candidate_pairs: u64,
+    /// The budget the search ran under (`CheckOptions::max_pairs`).
+    #[serde(default)]
+    pub si_max_pairs: u64,
+    /// The search stopped at `si_max_pairs`: `self_intersecting_faces` is the count so far.
+    #[serde(default)]
+    pub si_budget_exceeded: bool,
+    /// Intersecting face pairs (only with `CheckOptions::pairs`), sorted (see [`crate::intersection::SelfIntersections`]).
     /// Left out of the serialised form when empty.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub self_intersecting_pairs: Vec<(u32, u32)>,
@@ -89,13 +123,7 @@ impl CheckReport {
 
 /// [`check_mesh_with`] with the default topology options (exact-position weld, keep every face).
 pub fn check_mesh(mesh: &Mesh, mode: SiMode) -> CheckReport {
-    check_mesh_with(
-        mesh,
-        &CheckOptions {
-            mode,
-            topology: TopologyOptions::default(),
-        },
-    )
+    check_mesh_with(mesh, &CheckOptions { mode, ..CheckOptions::default() })
 }
 
 /// Welds / drops as `opts.topology` says, then computes topology and self-intersections on the
@@ -103,7 +131,13 @@ pub fn check_mesh(mesh: &Mesh, mode: SiMode) -> CheckReport {
 pub fn check_mesh_with(mesh: &Mesh, opts: &CheckOptions) -> CheckReport {
     let (m, dropped, merged) = prepare(mesh, &opts.topology);
     let t = analyze_indexed(&m);
-    let si = self_intersections(&m, opts.mode);
+    let (si_faces, si_tests, si_exceeded, si_pairs) = if opts.pairs {
+        let si = self_intersections_limited(&m, opts.mode, BroadPhase::default(), opts.max_pairs);
+        (si.faces, si.candidate_pairs, si.budget_exceeded, si.pairs)
+    } else {
+        let si = intersecting_faces(&m, opts.mode, BroadPhase::default(), opts.max_pairs);
+        (si.faces, si.candidate_pairs, si.budget_exceeded, Vec::new())
+    };
     CheckReport {
         faces: t.faces,
         vertices: mesh.positions.len(),
@@ -114,7 +148,7 @@ pub fn check_mesh_with(mesh: &Mesh, opts: &CheckOptions) -> CheckReport {
         components: t.components,
         degenerate_faces: t.degenerate_faces,
         duplicate_faces: t.duplicate_faces,
-        self_intersecting_faces: si.faces,
+        self_intersecting_faces: si_faces,
         two_manifold: t.two_manifold,
         si_mode: opts.mode,
         welded_vertices: merged,
@@ -126,6 +160,9 @@ pub fn check_mesh_with(mesh: &Mesh, opts: &CheckOptions) -> CheckReport {
         orientation_consistent: t.orientation_consistent,
         orientable: t.orientable,
         closed_and_oriented: t.closed_and_oriented(),
-        self_intersecting_pairs: si.pairs,
+        si_candidate_pairs: si_tests,
+        si_max_pairs: opts.max_pairs,
+        si_budget_exceeded: si_exceeded,
+        self_intersecting_pairs: si_pairs,
     }
 }

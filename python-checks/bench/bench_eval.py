@@ -6,7 +6,9 @@ the minimum. Only the filter call is timed (not import or load).
 trimesh + scipy: area-weighted sampling of 1,024 points on each mesh (normalised on its own AABB to
 longest side 1.9) + cKDTree CD/HD, median of `--runs` in this process.
 
-Prints one JSON object: si_ms, si_faces, topo_ms, cdhd_ms.
+Prints one JSON object: si_ms, topo_ms (minimum over the fresh processes), cdhd_ms (median), si_faces,
+and every measurement: si_runs_ms, topo_runs_ms (one per fresh process), cdhd_runs_ms (one per run),
+from which `meshbench bench eval` reports min / median / max.
 """
 import argparse
 import json
@@ -57,8 +59,9 @@ def cdhd_ms(mesh_path, pred_path, runs):
         dt = time.perf_counter() - t
         if i:  # first run warms imports / caches
             times.append(dt)
+    runs_ms = [t * 1e3 for t in times]
     times.sort()
-    return times[len(times) // 2] * 1e3, float(cd), float(hd)
+    return times[len(times) // 2] * 1e3, float(cd), float(hd), runs_ms
 
 
 def main():
@@ -75,16 +78,19 @@ def main():
     out = {}
     for what in ("si", "topo"):
         best = None
+        runs = []
         for _ in range(a.fresh):
             r = subprocess.run([sys.executable, __file__, "--mesh", a.mesh, "--pred", a.pred, "--one", what],
                                capture_output=True, text=True, check=True)
             v = json.loads(r.stdout)
+            runs.append(v["ms"])
             if best is None or v["ms"] < best["ms"]:
                 best = v
         out[f"{what}_ms"] = best["ms"]
+        out[f"{what}_runs_ms"] = runs
         if what == "si":
             out["si_faces"] = best["faces"]
-    out["cdhd_ms"], out["cd"], out["hd"] = cdhd_ms(a.mesh, a.pred, a.runs)
+    out["cdhd_ms"], out["cd"], out["hd"], out["cdhd_runs_ms"] = cdhd_ms(a.mesh, a.pred, a.runs)
     print(json.dumps(out))
 
 

@@ -8,11 +8,11 @@
 //! more than one fan (corners joined across the vertex's two-face edges) is a pinched
 //! (non-manifold) vertex. The tests check that the list
 //! lengths equal `metrics::topology::analyze` on the builtin corpus and on injected defects.
-//! Self-intersecting faces come straight from `metrics::intersection::self_intersections` on the
+//! Self-intersecting faces come straight from `metrics::intersection::intersecting_faces` on the
 //! welded mesh. Results are given in the **input** mesh's indices (welding keeps face order, and
 //! each welded vertex maps back to an input vertex at the same position).
 
-use metrics::intersection::{self_intersections, SiMode};
+use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
 use metrics::topology::weld_exact;
 use mesh::Mesh;
 
@@ -58,10 +58,22 @@ impl DefectKinds {
 /// invalid mesh (non-finite or huge coordinates, out-of-range indices). Self-intersection costs a
 /// BVH build and query (milliseconds for 10k faces); the rest is a sort of the 3·F edges.
 pub fn find_defects(mesh: &Mesh, kinds: DefectKinds, si_mode: SiMode) -> Result<Highlights, RenderError> {
+    find_defects_limited(mesh, kinds, si_mode, DEFAULT_MAX_PAIRS).map(|(h, _)| h)
+}
+
+/// [`find_defects`] with at most `max_pairs` self-intersection tests; the flag says the budget was
+/// spent (the intersecting faces are then those found so far).
+pub fn find_defects_limited(
+    mesh: &Mesh,
+    kinds: DefectKinds,
+    si_mode: SiMode,
+    max_pairs: u64,
+) -> Result<(Highlights, bool), RenderError> {
     crate::check_mesh(mesh, &Highlights::default())?;
     let mut out = Highlights::default();
+    let mut budget_exceeded = false;
     if kinds == DefectKinds::NONE || mesh.faces.is_empty() {
-        return Ok(out);
+        return Ok((out, budget_exceeded));
     }
     let (welded, _) = weld_exact(mesh);
     // Faces correspond one to one, so corner k of face f names the input vertex of its welded vertex.
@@ -131,16 +143,14 @@ pub fn find_defects(mesh: &Mesh, kinds: DefectKinds, si_mode: SiMode) -> Result<
         }
     }
     if kinds.intersections {
-        let si = self_intersections(&welded, si_mode);
-        let mut faces: Vec<u32> = si.pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
-        faces.sort_unstable();
-        faces.dedup();
-        out.intersecting_faces = faces;
+        let si = intersecting_faces(&welded, si_mode, BroadPhase::default(), max_pairs);
+        budget_exceeded = si.budget_exceeded;
+        out.intersecting_faces = (0..si.hit.len() as u32).filter(|&f| si.hit[f as usize]).collect();
     }
     out.boundary_edges.sort_unstable();
     out.non_manifold_edges.sort_unstable();
     out.non_manifold_vertices.sort_unstable();
-    Ok(out)
+    Ok((out, budget_exceeded))
 }
 
 /// Corner ids (`3·face + local`) of the smaller and the larger vertex of an edge incidence.

@@ -46,7 +46,7 @@ use std::path::Path;
 use mesh::Mesh;
 
 pub use crate::camera::{Projection, UpAxis, View};
-pub use crate::defects::{find_defects, DefectKinds};
+pub use crate::defects::{find_defects, find_defects_limited, DefectKinds};
 
 /// Largest accepted absolute coordinate. Far beyond any real model (the observable universe is
 /// ~1e27 m), so an input past it is a corrupt file or a decoder bug; well below the point where

@@ -1,7 +1,9 @@
 //! `meshbench bench tokenize`: times real work only — each tokenizer's reference preprocessing +
-//! encode over the corpus on a 1-thread pool and on the global pool, the encode of one ~5,000-face
-//! mesh (median of N runs), and the complete `table1` pipeline (load, both protocols, every
-//! tokenizer, every metric, every report file).
+//! encode over the corpus on a 1-thread pool and on the global pool (`--passes`), the encode of
+//! one ~5,000-face mesh (`--runs`), and the complete `table1` pipeline (load, both protocols, every
+//! tokenizer, every metric, every report file; `--table1-runs`). Every row gives min / median /
+//! max. The authors' per-mesh medians (tokenizers.md §5.1b) are published figures, not run here,
+//! and are labelled so. `--json FILE` writes the machine-readable summary.
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -26,10 +28,47 @@ pub fn peak_rss_kb() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-fn median(mut v: Vec<Duration>) -> Duration {
-    v.sort_unstable();
-    v[v.len() / 2]
+/// Minimum, median and maximum of a set of measurements (every bench row reports all three).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Stats {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
 }
+
+impl Stats {
+    /// Of a non-empty list (an empty one gives zeros); NaNs sort last.
+    pub fn of(mut v: Vec<f64>) -> Stats {
+        if v.is_empty() {
+            return Stats::default();
+        }
+        v.sort_by(f64::total_cmp);
+        Stats { min: v[0], median: v[v.len() / 2], max: v[v.len() - 1] }
+    }
+    /// Durations in milliseconds.
+    pub fn of_ms(v: &[Duration]) -> Stats {
+        Stats::of(v.iter().map(|d| d.as_secs_f64() * 1e3).collect())
+    }
+    /// `median (min–max)` with `prec` decimals.
+    pub fn cell(&self, prec: usize) -> String {
+        format!("{:.prec$} ({:.prec$}–{:.prec$})", self.median, self.min, self.max)
+    }
+}
+
+/// What the machine was doing: cores, load average, CPU model, OS (for the JSON outputs).
+pub fn machine() -> serde_json::Value {
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| t.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split(':').nth(1)).map(|s| s.trim().to_string()));
+    serde_json::json!({
+        "cores": rayon::current_num_threads(),
+        "load_average": load.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
+        "cpu": cpu,
+        "os": std::env::consts::OS,
+    })
+}
+
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -50,7 +89,8 @@ fn load_mesh(item: &CorpusItem) -> Option<Mesh> {
 
 #[derive(Default, Clone)]
 struct Throughput {
-    time: [Duration; 2],
+    /// Per pass, per pool (1 thread, all): summed over chunks.
+    time: Vec<[Duration; 2]>,
     meshes: usize,
     faces_input: usize,
     failed: usize,
@@ -66,7 +106,8 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
     writeln!(out, "# bench tokenize: corpus {} ({} meshes), {} threads for \"all cores\"\n", spec.name, items.len(), all_threads)?;
 
     // Throughput: chunks are loaded (untimed), then every tokenizer runs over the chunk on both pools.
-    let mut per_tok = vec![Throughput::default(); config.tokenizers.len()];
+    let passes = args.passes as usize;
+    let mut per_tok = vec![Throughput { time: vec![[Duration::ZERO; 2]; passes], ..Throughput::default() }; config.tokenizers.len()];
     let mut face_counts: Vec<Option<usize>> = Vec::with_capacity(items.len());
     let mut load_time = Duration::ZERO;
     for chunk in items.chunks(CHUNK) {
@@ -78,11 +119,13 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         for (t, tok) in config.tokenizers.iter().enumerate() {
             let tok = tok.as_ref();
             let mut failed = [0usize; 2];
-            for (k, pool_threads) in [1usize, all_threads].into_iter().enumerate() {
-                let work = || loaded.par_iter().filter(|m| tokenize_one(tok, m).is_none()).count();
-                let t0 = Instant::now();
-                failed[k] = if pool_threads == 1 { single.install(work) } else { work() };
-                per_tok[t].time[k] += t0.elapsed();
+            for pass in 0..passes {
+                for (k, pool_threads) in [1usize, all_threads].into_iter().enumerate() {
+                    let work = || loaded.par_iter().filter(|m| tokenize_one(tok, m).is_none()).count();
+                    let t0 = Instant::now();
+                    failed[k] = if pool_threads == 1 { single.install(work) } else { work() };
+                    per_tok[t].time[pass][k] += t0.elapsed();
+                }
             }
             per_tok[t].meshes += loaded.len();
             per_tok[t].faces_input += loaded.iter().map(|m| m.faces.len()).sum::<usize>();
@@ -91,22 +134,26 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
     }
     let unloadable = face_counts.iter().filter(|c| c.is_none()).count();
     writeln!(out, "## Throughput: reference preprocessing + encode (loading excluded: {:.2} s on {all_threads} threads; {unloadable} unloadable meshes skipped)\n", load_time.as_secs_f64())?;
-    writeln!(out, "| tokenizer | meshes | failed | 1 thread: meshes/s | faces/s | {all_threads} threads: meshes/s | faces/s | speed-up |")?;
+    writeln!(out, "meshes/s and faces/s: median (min–max) over {passes} passes.\n")?;
+    writeln!(out, "| tokenizer | meshes | failed | 1 thread: meshes/s | faces/s | {all_threads} threads: meshes/s | faces/s | speed-up (medians) |")?;
     writeln!(out, "|:---|---:|---:|---:|---:|---:|---:|---:|")?;
+    let mut rates: Vec<[Stats; 2]> = Vec::new();
     for (tok, th) in config.tokenizers.iter().zip(&per_tok) {
-        let rate = |n: usize, d: Duration| n as f64 / d.as_secs_f64().max(1e-12);
+        let rate = |n: usize, k: usize| Stats::of(th.time.iter().map(|t| n as f64 / t[k].as_secs_f64().max(1e-12)).collect());
+        let (m1, f1, ma, fa) = (rate(th.meshes, 0), rate(th.faces_input, 0), rate(th.meshes, 1), rate(th.faces_input, 1));
         writeln!(
             out,
-            "| {} | {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2}× |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2}× |",
             tok.name(),
             th.meshes,
             th.failed,
-            rate(th.meshes, th.time[0]),
-            rate(th.faces_input, th.time[0]),
-            rate(th.meshes, th.time[1]),
-            rate(th.faces_input, th.time[1]),
-            th.time[0].as_secs_f64() / th.time[1].as_secs_f64().max(1e-12)
+            m1.cell(0),
+            f1.cell(0),
+            ma.cell(0),
+            fa.cell(0),
+            ma.median / m1.median.max(1e-12)
         )?;
+        rates.push([m1, ma]);
     }
     writeln!(out, "\nfaces/s counts faces of the mesh as loaded. Peak RSS so far: {}\n", rss_text())?;
 
@@ -117,6 +164,7 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         .filter_map(|(i, c)| c.map(|c| (c.abs_diff(args.target_faces), i)))
         .min()
         .map(|(_, i)| i);
+    let mut encode_medians: std::collections::HashMap<String, f64> = Default::default();
     if let Some(i) = pick {
         let mesh = load_mesh(&items[i]).context("reloading the timed mesh")?;
         writeln!(
@@ -126,8 +174,14 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             mesh.faces.len(),
             args.runs
         )?;
-        writeln!(out, "| tokenizer | faces encoded | tokens | encode (ms) | preprocessing + encode (ms) |")?;
-        writeln!(out, "|:---|---:|---:|---:|---:|")?;
+        writeln!(
+            out,
+            "Times in ms, median (min–max). \"authors' pipeline\" is the **published** median per mesh of the authors' own code on the \
+             shared corpus (tokenizers.md §5.1b: Python pipelines, EdgeRunner's C++), not measured in this run; the ratio compares it with \
+             meshbench's preprocessing + encode median.\n"
+        )?;
+        writeln!(out, "| tokenizer | faces encoded | tokens | encode | preprocessing + encode | authors' pipeline (published) | median per mesh (published) | ratio |")?;
+        writeln!(out, "|:---|---:|---:|---:|---:|:---|---:|---:|")?;
         for tok in &config.tokenizers {
             let tok = tok.as_ref();
             let Ok(prepared) = tok.prepare_reference(&mesh) else {
@@ -152,41 +206,80 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
                     t0.elapsed()
                 })
                 .collect();
-            writeln!(out, "| {} | {} | {} | {:.3} | {:.3} |", tok.name(), enc.faces_encoded(), enc.tokens.len(), ms(median(encode)), ms(median(full)))?;
+            let (encode, full) = (Stats::of_ms(&encode), Stats::of_ms(&full));
+            encode_medians.insert(tok.name().to_string(), encode.median);
+            let published = anchors::original_code_shared_corpus(tok.name()).and_then(|a| a.median_ms_per_mesh.map(|t| (a.pipeline, t)));
+            writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                tok.name(),
+                enc.faces_encoded(),
+                enc.tokens.len(),
+                encode.cell(3),
+                full.cell(3),
+                published.map_or("—", |p| p.0),
+                published.map_or("—".into(), |p| format!("{}", p.1)),
+                published.map_or("—".into(), |p| format!("{:.0}×", p.1 / full.median.max(1e-12)))
+            )?;
         }
         writeln!(out)?;
     }
 
+    let mut table1_wall: Option<Stats> = None;
     if !args.no_table1 {
         // A private folder under the system temp dir, removed afterwards, unless --table1-out is given.
         let (dir, remove) = match &args.table1_out {
             Some(d) => (d.clone(), false),
             None => (std::env::temp_dir().join(format!("meshbench-bench-table1-{}", std::process::id())), true),
         };
-        let t0 = Instant::now();
-        let items = resolve(&spec)?;
-        let full = Config::new(&args.tokenizers, vec![Protocol::Reference, Protocol::Common], Options::default()).map_err(anyhow::Error::msg)?;
-        let run = table1::run(&items, &full, &BatchOptions { shard: None, progress: false, label: String::new() });
-        let summaries = run.summaries();
-        let command = format!("meshbench table1 --corpus {} (timed inside bench tokenize)", args.corpus);
-        let source = crate::commands::table1::corpus_source(&spec);
-        let prov = Provenance { corpus: &spec.name, corpus_source: &source, command: &command };
-        let written = write_all(&run, &summaries, &prov, &dir)?;
-        let wall = t0.elapsed();
+        let mut walls = Vec::new();
+        let mut last = None;
+        for _ in 0..args.table1_runs {
+            let t0 = Instant::now();
+            let items = resolve(&spec)?;
+            let full = Config::new(&args.tokenizers, vec![Protocol::Reference, Protocol::Common], Options::default()).map_err(anyhow::Error::msg)?;
+            let run = table1::run(&items, &full, &BatchOptions { shard: None, progress: false, label: String::new() });
+            let summaries = run.summaries();
+            let command = format!("meshbench table1 --corpus {} (timed inside bench tokenize)", args.corpus);
+            let source = crate::commands::table1::corpus_source(&spec);
+            let prov = Provenance { corpus: &spec.name, corpus_source: &source, command: &command };
+            let written = write_all(&run, &summaries, &prov, &dir)?;
+            walls.push(t0.elapsed().as_secs_f64());
+            let failed: usize = summaries.iter().map(|s| s.failed).sum();
+            last = Some((run.meshes, full.tokenizers.len(), run.rows.len(), failed, written.len()));
+        }
         if remove {
             let _ = std::fs::remove_dir_all(&dir);
         }
-        let failed: usize = summaries.iter().map(|s| s.failed).sum();
-        writeln!(
-            out,
-            "## Full Table 1: {:.2} s wall on {all_threads} threads ({} meshes × {} tokenizers × 2 protocols = {} rows, {failed} failed; load, \
-             preprocessing, encode, decode + round trip, all metrics, {} report files)\n",
-            wall.as_secs_f64(),
-            run.meshes,
-            full.tokenizers.len(),
-            run.rows.len(),
-            written.len()
-        )?;
+        let wall = Stats::of(walls);
+        table1_wall = Some(wall);
+        if let Some((meshes, toks, rows, failed, files)) = last {
+            writeln!(
+                out,
+                "## Full Table 1: {} s wall, median (min–max) of {} runs, on {all_threads} threads ({meshes} meshes × {toks} tokenizers × 2 protocols = {rows} rows, {failed} failed; load, \
+                 preprocessing, encode, decode + round trip, all metrics, {files} report files)\n",
+                wall.cell(2),
+                args.table1_runs,
+            )?;
+        }
+    }
+
+    if let Some(path) = &args.json {
+        let rows: Vec<serde_json::Value> = config
+            .tokenizers
+            .iter()
+            .zip(&rates)
+            .map(|(tok, r)| {
+                serde_json::json!({
+                    "tokenizer": tok.name(),
+                    "meshes_per_s_1_thread": r[0].median,
+                    "meshes_per_s_all": r[1].median,
+                    "encode_ms_median": encode_medians.get(tok.name()),
+                })
+            })
+            .collect();
+        let doc = serde_json::json!({ "table1_wall_s": table1_wall, "rows": rows });
+        std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n").with_context(|| format!("writing {}", path.display()))?;
     }
 
     writeln!(out, "Peak RSS (VmHWM): {}\n", rss_text())?;

@@ -1,7 +1,9 @@
 //! `meshbench bench eval`: times the evaluation's real work.
 //!
-//! * per mesh (median of `--runs`, meshes welded first as `eval` does; the Python tools get the
-//!   same welded meshes): self-intersection (meshlab mode), topology (weld + analysis),
+//! * per mesh (min / median / max of `--runs` warm runs in this process, and of `--fresh` fresh
+//!   processes timing their first call, meshes welded first as `eval` does; the Python tools get
+//!   the same welded meshes): self-intersection (meshlab mode, the per-face search `check` runs),
+//!   topology (weld + analysis),
 //!   sampling + CD + HD of the mesh against its vertex-noise copy — on a ~5.8k-face corpus mesh
 //!   and on 50k–100k-face meshes made by midpoint subdivision in code;
 //! * the same three over the whole corpus on a 1-thread pool and on all cores (throughput);
@@ -10,8 +12,13 @@
 //! * the same per-mesh work in Python in the same run (PyMeshLab self-intersection and
 //!   `get_topological_measures`, each the first call in a fresh process as metrics.md §2.8
 //!   requires; trimesh + scipy sampling + CD/HD) via `python-checks/bench/bench_eval.py`, with
-//!   the ratio. Python: `$MESHBENCH_PYTHON`, else /root/.cache/meshbench/venv/bin/python; skipped
-//!   with a message when neither exists.
+//!   the ratio. Python: `$MESHBENCH_PYTHON`, else `$MESHBENCH_VENV/bin/python` (default venv
+//!   `~/.cache/meshbench/venv`, the one `scripts/test.sh` makes); skipped with a message when
+//!   neither exists.
+//! * `--json FILE`: `{"machine": {...}, "rows": [{"work", "mesh", "faces", "meshbench_ms":
+//!   {"min", "median", "max"}, "python_ms": {...} | null, "ratio"}]}` with `work` one of
+//!   `self_intersection`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
+//!   python median / meshbench median.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -23,10 +30,11 @@ use clap::Args;
 use mesh::perturb::{apply, Perturbation};
 use mesh::{Geometry, Mesh};
 use metrics::distance::{mesh_cd_hd, CdHdOptions};
-use metrics::intersection::{self_intersections, SiMode};
+use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
 use metrics::topology::{analyze, TopologyOptions};
 use rayon::prelude::*;
 
+use super::bench::{machine, Stats};
 use crate::batch::BatchOptions;
 use crate::eval::pairing::{plan, MethodInput};
 use crate::eval::perturb::perturb_corpus;
@@ -52,23 +60,45 @@ pub struct BenchEvalArgs {
     /// Skip the whole-corpus throughput pass.
     #[arg(long)]
     pub no_corpus: bool,
+    /// Fresh processes per mesh and work, each timing its first call (meshbench and PyMeshLab).
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    pub fresh: u32,
+    /// Repetitions of the whole-corpus passes and of the end-to-end eval.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub passes: u32,
+    /// Also write the per-mesh rows as JSON (schema in the module docs / README).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Internal: time the first call of one work (si, topo, cdhd) on --fresh-mesh in this process
+    /// and print the milliseconds (what the fresh-process column runs).
+    #[arg(long, value_name = "WORK", hide = true)]
+    pub fresh_one: Option<String>,
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub fresh_mesh: Option<PathBuf>,
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub fresh_pred: Option<PathBuf>,
 }
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-fn median_time(runs: u32, mut f: impl FnMut()) -> Duration {
+/// One warm-up call, then `runs` timed calls.
+fn times(runs: u32, mut f: impl FnMut()) -> Stats {
     f(); // warm caches and the allocator once
-    let mut t: Vec<Duration> = (0..runs)
+    let t: Vec<Duration> = (0..runs)
         .map(|_| {
             let s = Instant::now();
             f();
             s.elapsed()
         })
         .collect();
-    t.sort_unstable();
-    t[t.len() / 2]
+    Stats::of_ms(&t)
+}
+
+/// The self-intersection work `check` and `eval` run: per-face verdicts, meshlab mode.
+fn si_faces(m: &Mesh) -> usize {
+    intersecting_faces(m, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS).faces
 }
 
 /// Midpoint subdivision (each triangle into four, shared edge midpoints): same surface, 4× faces.
@@ -98,30 +128,85 @@ struct Case {
 
 #[derive(Default, Clone, Copy)]
 struct PerMesh {
-    si: f64,
+    si: Stats,
     si_faces: usize,
-    topo: f64,
-    cdhd: f64,
+    topo: Stats,
+    cdhd: Stats,
 }
 
 fn time_case(c: &Case, runs: u32) -> PerMesh {
     let opts = CdHdOptions::default();
-    let mut si_faces = 0;
-    let si = median_time(runs, || si_faces = std::hint::black_box(self_intersections(&c.mesh, SiMode::Meshlab)).faces);
-    let topo = median_time(runs, || {
+    let mut faces = 0;
+    let si = times(runs, || faces = std::hint::black_box(si_faces(&c.mesh)));
+    let topo = times(runs, || {
         std::hint::black_box(analyze(&c.mesh, &TopologyOptions::default()));
     });
-    let cdhd = median_time(runs, || {
+    let cdhd = times(runs, || {
         std::hint::black_box(mesh_cd_hd(&c.mesh, &c.noisy, &opts, 7).ok());
     });
-    PerMesh { si: ms(si), si_faces, topo: ms(topo), cdhd: ms(cdhd) }
+    PerMesh { si, si_faces: faces, topo, cdhd }
 }
 
+/// The first call of one work in this (fresh) process, in ms (`--fresh-one`).
+fn fresh_one(work: &str, mesh: &Path, pred: &Path) -> anyhow::Result<f64> {
+    let load = |p: &Path| -> anyhow::Result<Mesh> {
+        match mesh::io::load(p)?.geometry {
+            Geometry::Mesh(m) => Ok(metrics::topology::weld_exact(&m).0),
+            Geometry::Points(_) => anyhow::bail!("{}: no faces", p.display()),
+        }
+    };
+    let m = load(mesh)?;
+    let t = Instant::now();
+    match work {
+        "si" => {
+            std::hint::black_box(si_faces(&m));
+        }
+        "topo" => {
+            std::hint::black_box(analyze(&m, &TopologyOptions::default()));
+        }
+        "cdhd" => {
+            let n = load(pred)?;
+            let t = Instant::now();
+            std::hint::black_box(mesh_cd_hd(&m, &n, &CdHdOptions::default(), 7).ok());
+            return Ok(ms(t.elapsed()));
+        }
+        other => anyhow::bail!("unknown --fresh-one work {other:?} (si, topo, cdhd)"),
+    }
+    Ok(ms(t.elapsed()))
+}
+
+/// `n` fresh meshbench processes, each timing its first call of `work`.
+fn fresh_stats(work: &str, mesh: &Path, pred: &Path, n: u32) -> Result<Stats, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut v = Vec::new();
+    for _ in 0..n {
+        let out = std::process::Command::new(&exe)
+            .args(["--threads", "1", "bench", "eval", "--fresh-one", work, "--fresh-mesh"])
+            .arg(mesh)
+            .arg("--fresh-pred")
+            .arg(pred)
+            .output()
+            .map_err(|e| format!("{}: {e}", exe.display()))?;
+        if !out.status.success() {
+            return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
+        }
+        let text = String::from_utf8_lossy(&out.stdout);
+        v.push(text.trim().parse::<f64>().map_err(|e| format!("fresh process printed {text:?}: {e}"))?);
+    }
+    Ok(Stats::of(v))
+}
+
+/// `$MESHBENCH_PYTHON`, else the test venv's python (`$MESHBENCH_VENV`, default
+/// `~/.cache/meshbench/venv`, as `scripts/test.sh`).
 fn python() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("MESHBENCH_PYTHON") {
         return Some(PathBuf::from(p));
     }
-    let p = PathBuf::from("/root/.cache/meshbench/venv/bin/python");
+    let venv = match std::env::var_os("MESHBENCH_VENV") {
+        Some(v) => PathBuf::from(v),
+        None => PathBuf::from(std::env::var_os("HOME")?).join(".cache/meshbench/venv"),
+    };
+    let p = venv.join("bin/python");
     p.exists().then_some(p)
 }
 
@@ -130,10 +215,10 @@ fn script() -> PathBuf {
 }
 
 /// Runs the Python timer; returns its JSON (`si_ms`, `topo_ms`, `cdhd_ms`, `si_faces`, …).
-fn run_python(py: &Path, mesh: &Path, noisy: &Path, runs: u32) -> Result<serde_json::Value, String> {
+fn run_python(py: &Path, mesh: &Path, noisy: &Path, runs: u32, fresh: u32) -> Result<serde_json::Value, String> {
     let out = std::process::Command::new(py)
         .arg(script())
-        .args(["--mesh", &mesh.display().to_string(), "--pred", &noisy.display().to_string(), "--runs", &runs.to_string(), "--fresh", "3"])
+        .args(["--mesh", &mesh.display().to_string(), "--pred", &noisy.display().to_string(), "--runs", &runs.to_string(), "--fresh", &fresh.to_string()])
         .output()
         .map_err(|e| format!("{}: {e}", py.display()))?;
     if !out.status.success() {
@@ -143,6 +228,13 @@ fn run_python(py: &Path, mesh: &Path, noisy: &Path, runs: u32) -> Result<serde_j
 }
 
 pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
+    if let Some(work) = &args.fresh_one {
+        let (Some(m), Some(p)) = (&args.fresh_mesh, &args.fresh_pred) else {
+            anyhow::bail!("--fresh-one needs --fresh-mesh and --fresh-pred");
+        };
+        println!("{}", fresh_one(work, m, p)?);
+        return Ok(ExitCode::from(super::EXIT_OK));
+    }
     let spec = CorpusSpec::from_cli_arg(Some(&args.corpus))?;
     let items = resolve(&spec)?;
     // Welded as `eval` and `check` prepare every mesh (adjacency by index needs it).
@@ -178,48 +270,71 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
 
     let py = if args.no_python { None } else { python() };
     if !args.no_python && py.is_none() {
-        println!("(Python comparison skipped: no $MESHBENCH_PYTHON and no /root/.cache/meshbench/venv/bin/python)");
+        println!("(Python comparison skipped: no $MESHBENCH_PYTHON and no python in $MESHBENCH_VENV or ~/.cache/meshbench/venv)");
     }
     let tmp = std::env::temp_dir().join(format!("meshbench-bench-eval-{}", std::process::id()));
     std::fs::create_dir_all(&tmp)?;
-    println!("\n## Per mesh, single thread (median of {} runs; CD/HD = normalise + sample 1,024 each + CD + HD vs the vertex-noise copy)\n", args.runs);
-    println!("| mesh | faces | SI faces | SI ms | PyMeshLab SI ms | ratio | topology ms | PyMeshLab topo ms | ratio | CD/HD ms | trimesh+scipy ms | ratio |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!(
+        "\n## Per mesh, single thread — median (min–max) in ms\n\nmeshbench warm: {} runs in this process after one warm-up; meshbench fresh: the first call in each of {} fresh processes (`--threads 1`); \
+         PyMeshLab: the first call of its filter in each of {} fresh processes (metrics.md §2.8: later calls in one process give wrong counts); \
+         trimesh+scipy: {} runs in one process. CD/HD = normalise + sample 1,024 each + CD + HD vs the vertex-noise copy. \
+         Ratios: Python median / meshbench median, fresh vs fresh for PyMeshLab, warm vs warm for trimesh+scipy.\n",
+        args.runs, args.fresh, args.fresh, args.runs
+    );
+    println!("| mesh | faces | work | meshbench warm | meshbench fresh | Python tool | Python | ratio |");
+    println!("|---|---:|---|---:|---:|---|---:|---:|");
+    let mut json_rows = Vec::new();
     for (k, c) in cases.iter().enumerate() {
         let r = time_case(c, args.runs);
-        let pyr = py.as_ref().map(|p| {
-            let a = tmp.join(format!("case{k}.obj"));
-            let b = tmp.join(format!("case{k}_noisy.obj"));
-            mesh::io::write_obj(&a, &c.mesh).and_then(|_| mesh::io::write_obj(&b, &c.noisy)).map_err(|e| e.to_string()).and_then(|_| run_python(p, &a, &b, args.runs))
-        });
-        let get = |key: &str| pyr.as_ref().and_then(|r| r.as_ref().ok()).and_then(|v| v.get(key)).and_then(|x| x.as_f64());
-        let cell = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.3}"));
-        let ratio = |p: Option<f64>, ours: f64| p.map_or("—".into(), |x| format!("{:.1}×", x / ours));
-        println!(
-            "| {} | {} | {} | {:.3} | {} | {} | {:.3} | {} | {} | {:.3} | {} | {} |",
-            c.label,
-            c.mesh.faces.len(),
-            r.si_faces,
-            r.si,
-            cell(get("si_ms")),
-            ratio(get("si_ms"), r.si),
-            r.topo,
-            cell(get("topo_ms")),
-            ratio(get("topo_ms"), r.topo),
-            r.cdhd,
-            cell(get("cdhd_ms")),
-            ratio(get("cdhd_ms"), r.cdhd)
-        );
+        let a = tmp.join(format!("case{k}.obj"));
+        let b = tmp.join(format!("case{k}_noisy.obj"));
+        mesh::io::write_obj(&a, &c.mesh).and_then(|_| mesh::io::write_obj(&b, &c.noisy)).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let pyr = py.as_ref().map(|p| run_python(p, &a, &b, args.runs, args.fresh));
+        let py_stats = |key: &str| -> Option<Stats> {
+            let v = pyr.as_ref()?.as_ref().ok()?.get(key)?.as_array()?.iter().filter_map(|x| x.as_f64()).collect::<Vec<_>>();
+            (!v.is_empty()).then(|| Stats::of(v))
+        };
+        for (work, label, warm, fresh_key, py_key, tool) in [
+            ("self_intersection", "self-intersection", r.si, "si", "si_runs_ms", "PyMeshLab"),
+            ("topology", "topology", r.topo, "topo", "topo_runs_ms", "PyMeshLab"),
+            ("cd_hd", "CD/HD", r.cdhd, "cdhd", "cdhd_runs_ms", "trimesh+scipy"),
+        ] {
+            let fresh = fresh_stats(fresh_key, &a, &b, args.fresh);
+            let pys = py_stats(py_key);
+            let like = if tool == "PyMeshLab" { fresh.as_ref().ok().copied() } else { Some(warm) };
+            let ratio = |p: Option<Stats>, ours: Option<Stats>| match (p, ours) {
+                (Some(p), Some(o)) if o.median > 0.0 => Some(p.median / o.median),
+                _ => None,
+            };
+            println!(
+                "| {} | {} | {label} | {} | {} | {tool} | {} | {} |",
+                c.label,
+                c.mesh.faces.len(),
+                warm.cell(3),
+                fresh.as_ref().map_or_else(|e| format!("failed: {e}"), |f| f.cell(3)),
+                pys.map_or("—".into(), |p| p.cell(3)),
+                ratio(pys, like).map_or("—".into(), |x| format!("{x:.1}×"))
+            );
+            json_rows.push(serde_json::json!({
+                "work": work,
+                "mesh": c.label,
+                "faces": c.mesh.faces.len(),
+                "meshbench_ms": warm,
+                "python_ms": pys,
+                "ratio": ratio(pys, Some(warm)),
+            }));
+        }
         if let Some(Err(e)) = &pyr {
-            println!("(python failed on this mesh: {e})");
-        } else if let Some(si_py) = get("si_faces") {
+            println!("\n(python failed on this mesh: {e})\n");
+        } else if let Some(si_py) = pyr.as_ref().and_then(|r| r.as_ref().ok()).and_then(|v| v.get("si_faces")).and_then(|x| x.as_u64()) {
             if si_py as usize != r.si_faces {
-                println!("(note: PyMeshLab selected {si_py} faces, ours {} — PyMeshLab's OBJ loader drops repeated-index faces and does not weld)", r.si_faces);
+                println!("\n(note: PyMeshLab selected {si_py} faces, ours {} — PyMeshLab's OBJ loader drops repeated-index faces and does not weld)\n", r.si_faces);
             }
         }
     }
-    if py.is_some() {
-        println!("\nPyMeshLab figures: minimum over 3 fresh processes of the first call in that process (metrics.md §2.8); trimesh+scipy: median of the runs in one process.");
+    if let Some(path) = &args.json {
+        let doc = serde_json::json!({ "machine": machine(), "rows": json_rows });
+        std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n").with_context(|| format!("writing {}", path.display()))?;
     }
 
     if !args.no_corpus {
@@ -232,7 +347,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
             pool.install(|| {
                 let t = Instant::now();
                 meshes.par_iter().for_each(|m| {
-                    std::hint::black_box(self_intersections(m, SiMode::Meshlab));
+                    std::hint::black_box(si_faces(m));
                 });
                 let si = t.elapsed();
                 let t = Instant::now();
@@ -247,14 +362,15 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
                 [si, topo, t.elapsed()]
             })
         };
-        let one = pass(1);
-        let all = pass(cores);
-        println!("\n## Whole corpus: {} meshes, {} faces — wall time (per mesh)\n", meshes.len(), faces);
-        println!("| work | 1 thread | {cores} threads | speed-up |");
+        let ones: Vec<[Duration; 3]> = (0..args.passes).map(|_| pass(1)).collect();
+        let alls: Vec<[Duration; 3]> = (0..args.passes).map(|_| pass(cores)).collect();
+        println!("\n## Whole corpus: {} meshes, {} faces — ms per mesh, median (min–max) of {} passes\n", meshes.len(), faces, args.passes);
+        println!("| work | 1 thread | {cores} threads | speed-up (medians) |");
         println!("|---|---:|---:|---:|");
         for (k, name) in ["self-intersection", "topology", "CD/HD"].iter().enumerate() {
-            let per = |d: Duration| ms(d) / meshes.len().max(1) as f64;
-            println!("| {name} | {:.1} ms ({:.3}) | {:.1} ms ({:.3}) | {:.2}× |", ms(one[k]), per(one[k]), ms(all[k]), per(all[k]), ms(one[k]) / ms(all[k]).max(1e-9));
+            let per = |v: &[[Duration; 3]]| Stats::of(v.iter().map(|d| ms(d[k]) / meshes.len().max(1) as f64).collect());
+            let (one, all) = (per(&ones), per(&alls));
+            println!("| {name} | {} | {} | {:.2}× |", one.cell(3), all.cell(3), one.median / all.median.max(1e-12));
         }
     }
 
@@ -276,20 +392,28 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     let methods: Vec<MethodInput> = Perturbation::ALL.iter().map(|k| MethodInput { name: k.name().into(), dir: pred_dir.join(k.name()), tokenizer: None }).collect();
     let opts = EvalOptions::default();
     let out_dir = tmp.join("report");
-    let t = Instant::now();
-    let p = plan(&gt_spec, &methods, None).map_err(anyhow::Error::msg)?;
-    let rows = crate::eval::run(&p, &opts);
-    let summaries = summarize(&rows, 0, None);
-    let noise = noise_floor(&rows, 0);
-    let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &p.unpaired, opts: &opts, gt_source: "bench", command: "bench" };
-    write_all(&out, &out_dir)?;
-    let wall = t.elapsed();
+    let mut walls = Vec::new();
+    let mut last = None;
+    for _ in 0..args.passes {
+        let t = Instant::now();
+        let p = plan(&gt_spec, &methods, None).map_err(anyhow::Error::msg)?;
+        let rows = crate::eval::run(&p, &opts);
+        let summaries = summarize(&rows, 0, None);
+        let noise = noise_floor(&rows, 0);
+        let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &p.unpaired, opts: &opts, gt_source: "bench", command: "bench" };
+        write_all(&out, &out_dir)?;
+        walls.push(t.elapsed().as_secs_f64());
+        last = Some(rows);
+    }
+    let rows = last.unwrap_or_default();
+    let wall = Stats::of(walls);
     let ok = rows.iter().filter(|r| r.is_ok()).count();
     println!(
-        "\n## eval end to end: {} pairs ({} ground truths × {kinds} kinds; {ok} ok) on {cores} threads: {:.2} s (load, check GT and prediction, sample, CD/HD, proxy, noise floor, all reports and plots){}",
+        "\n## eval end to end: {} pairs ({} ground truths × {kinds} kinds; {ok} ok) on {cores} threads: {} s, median (min–max) of {} passes (load, check GT and prediction, sample, CD/HD, proxy, noise floor, all reports and plots){}",
         rows.len(),
         n_gt,
-        wall.as_secs_f64(),
+        wall.cell(2),
+        args.passes,
         if rows.len() < args.pairs { format!(" — the corpus has only {} meshes, fewer than the {} pairs asked", items.len(), args.pairs) } else { String::new() }
     );
     if let Some(kb) = super::bench::peak_rss_kb() {

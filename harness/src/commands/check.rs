@@ -34,7 +34,7 @@ pub fn options_from_args(args: &CheckArgs) -> CheckOptions {
     } else {
         TopologyOptions { weld: !args.no_weld, drop_repeated_index_faces: false }
     };
-    CheckOptions { mode: args.si_mode, topology }
+    CheckOptions { mode: args.si_mode, topology, max_pairs: args.max_pairs, pairs: args.pairs }
 }
 
 /// Loads `item` and checks it. Point clouds are an error (no faces to check).
@@ -105,7 +105,15 @@ pub fn text_table(outcomes: &[ItemOutcome<CheckReport>]) -> Table {
         let c = |f: fn(&CheckReport) -> usize| Value::from(r.map(f));
         t.push_row(vec![
             o.source.clone().into(),
-            o.status().into(),
+            match r {
+                Some(r) if r.si_budget_exceeded => format!(
+                    "{}; self-intersection budget exceeded ({} pairs tested, si_faces so far)",
+                    o.status(),
+                    r.si_candidate_pairs
+                )
+                .into(),
+                _ => o.status().into(),
+            },
             c(|r| r.faces),
             c(|r| r.vertices),
             c(|r| r.boundary_edges),

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Context};
 use mesh::{Geometry, Mesh};
-use render::{find_defects, render_pair, render_rows, Highlights, Panel, Projection, RenderOptions, UpAxis};
+use render::{find_defects_limited, render_pair, render_rows, Highlights, Panel, Projection, RenderOptions, UpAxis};
 
 use crate::cli::RenderArgs;
 
@@ -51,13 +51,19 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let highlighting = args.highlight != render::DefectKinds::NONE;
     let (name, mesh) = load(&args.mesh)?;
-    let h = find_defects(&mesh, args.highlight, args.si_mode).with_context(|| format!("{name}"))?;
+    let (h, exceeded) = find_defects_limited(&mesh, args.highlight, args.si_mode, args.max_pairs).with_context(|| format!("{name}"))?;
+    if exceeded {
+        eprintln!("{name}: self-intersection budget exceeded (--max-pairs {}); highlighting the faces found so far", args.max_pairs);
+    }
     let pred_caption = caption(&name, &mesh, &h, highlighting);
     let image = match &args.gt {
         None => render_rows(&[Panel { mesh: &mesh, highlights: &h, caption: &pred_caption }], &opts),
         Some(gt_path) => {
             let (gt_name, gt) = load(gt_path)?;
-            let hg = find_defects(&gt, args.highlight, args.si_mode).with_context(|| format!("{gt_name}"))?;
+            let (hg, gt_exceeded) = find_defects_limited(&gt, args.highlight, args.si_mode, args.max_pairs).with_context(|| format!("{gt_name}"))?;
+            if gt_exceeded {
+                eprintln!("{gt_name}: self-intersection budget exceeded (--max-pairs {}); highlighting the faces found so far", args.max_pairs);
+            }
             let gt_caption = format!("ground truth {}", caption(&gt_name, &gt, &hg, highlighting));
             render_pair(
                 Panel { mesh: &gt, highlights: &hg, caption: &gt_caption },

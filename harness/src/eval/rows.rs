@@ -122,7 +122,7 @@ pub struct GroundTruth {
 }
 
 fn check_options(opts: &EvalOptions) -> CheckOptions {
-    CheckOptions { mode: opts.si_mode, topology: TopologyOptions::default() }
+    CheckOptions { mode: opts.si_mode, topology: TopologyOptions::default(), ..CheckOptions::default() }
 }
 
 /// The stream seed of repeat `i` (module docs).

@@ -12,7 +12,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::builder::build_bvh2;
 use obvhs::BvhBuildParams;
 
-use super::Box3;
+use super::{Box3, Step};
 
 /// Largest f32 `<= x` (x finite or infinite).
 fn f32_down(x: f64) -> f32 {
@@ -64,8 +64,30 @@ pub fn for_each_candidate_pair(
     overlaps: impl Fn(&Box3, &Box3) -> bool,
     mut visit: impl FnMut(u32, u32),
 ) {
+    for_each_open_pair(boxes, overlaps, &[], |i, j| {
+        visit(i, j);
+        Step::CONTINUE
+    });
+}
+
+/// [`for_each_candidate_pair`] for searches that can settle boxes or stop early: a pair is
+/// visited only while at least one of its two boxes is still open, and a whole node pair is
+/// skipped once every box under both nodes is settled (what makes 20k mutually crossing faces
+/// cheap once each is known to intersect). `settled` gives the initial state (empty = all open);
+/// the visitor reports which of its two boxes it settled and whether to stop altogether.
+pub fn for_each_open_pair(
+    boxes: &[Box3],
+    overlaps: impl Fn(&Box3, &Box3) -> bool,
+    settled: &[bool],
+    mut visit: impl FnMut(u32, u32) -> Step,
+) {
     let n = boxes.len();
-    if n < 2 {
+    let mut done: Vec<bool> = if settled.is_empty() {
+        vec![false; n]
+    } else {
+        settled.to_vec()
+    };
+    if n < 2 || done.iter().all(|&d| d) {
         return;
     }
     let aabbs: Vec<Aabb> = boxes.iter().map(outward_f32).collect();
@@ -75,27 +97,82 @@ pub fn for_each_candidate_pair(
     let bvh = build_bvh2(&aabbs, BvhBuildParams::very_fast_build(), &mut build_time);
     let nodes = &bvh.nodes;
     let prims = &bvh.primitive_indices;
+    // Open boxes under each node, and the parent links to keep the counts current.
+    let mut parent = vec![u32::MAX; nodes.len()];
+    let mut leaf_of = vec![0u32; n];
+    let mut open = vec![0u32; nodes.len()];
+    for (id, nd) in nodes.iter().enumerate() {
+        if nd.is_leaf() {
+            for &p in &prims[nd.first_index as usize..(nd.first_index + nd.prim_count) as usize] {
+                leaf_of[p as usize] = id as u32;
+            }
+        } else {
+            parent[nd.first_index as usize] = id as u32;
+            parent[nd.first_index as usize + 1] = id as u32;
+        }
+    }
+    for (p, &d) in done.iter().enumerate() {
+        if !d {
+            let mut id = leaf_of[p];
+            loop {
+                open[id as usize] += 1;
+                if parent[id as usize] == u32::MAX {
+                    break;
+                }
+                id = parent[id as usize];
+            }
+        }
+    }
+    let settle = |p: u32, done: &mut Vec<bool>, open: &mut Vec<u32>| {
+        if !done[p as usize] {
+            done[p as usize] = true;
+            let mut id = leaf_of[p as usize];
+            loop {
+                open[id as usize] -= 1;
+                if parent[id as usize] == u32::MAX {
+                    break;
+                }
+                id = parent[id as usize];
+            }
+        }
+    };
     let leaf = |id: u32| {
         let nd = &nodes[id as usize];
         &prims[nd.first_index as usize..(nd.first_index + nd.prim_count) as usize]
     };
-    let test = |i: u32, j: u32, visit: &mut dyn FnMut(u32, u32)| {
+    // Returns false when the visitor asked to stop.
+    let mut test = |i: u32, j: u32, done: &mut Vec<bool>, open: &mut Vec<u32>| -> bool {
         let (i, j) = if i < j { (i, j) } else { (j, i) };
-        if overlaps(&boxes[i as usize], &boxes[j as usize]) {
-            visit(i, j);
+        if (done[i as usize] && done[j as usize])
+            || !overlaps(&boxes[i as usize], &boxes[j as usize])
+        {
+            return true;
         }
+        let s = visit(i, j);
+        if s.settled_first {
+            settle(i, done, open);
+        }
+        if s.settled_second {
+            settle(j, done, open);
+        }
+        !s.stop
     };
     // (a, b) with a == b: all pairs inside one subtree; a != b: pairs across two disjoint subtrees.
     let mut stack: Vec<(u32, u32)> = Vec::with_capacity(128);
     stack.push((0, 0));
     while let Some((a, b)) = stack.pop() {
+        if open[a as usize] == 0 && open[b as usize] == 0 {
+            continue;
+        }
         let (na, nb) = (&nodes[a as usize], &nodes[b as usize]);
         if a == b {
             if na.is_leaf() {
                 let p = leaf(a);
                 for x in 0..p.len() {
                     for y in x + 1..p.len() {
-                        test(p[x], p[y], &mut visit);
+                        if !test(p[x], p[y], &mut done, &mut open) {
+                            return;
+                        }
                     }
                 }
             } else {
@@ -113,7 +190,9 @@ pub fn for_each_candidate_pair(
             (true, true) => {
                 for &i in leaf(a) {
                     for &j in leaf(b) {
-                        test(i, j, &mut visit);
+                        if !test(i, j, &mut done, &mut open) {
+                            return;
+                        }
                     }
                 }
             }

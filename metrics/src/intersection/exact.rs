@@ -17,7 +17,7 @@
 use mesh::Mesh;
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
-use super::{BroadPhase, Box3};
+use super::{Box3, BroadPhase, LimitedPairs, Step};
 use crate::topology::collinear;
 
 type P = [f64; 3];
@@ -205,22 +205,40 @@ pub fn is_degenerate(pos: &[P], f: [u32; 3]) -> bool {
 
 /// All intersecting pairs under CGAL's rules, ascending; degenerate faces appear as `(f, f)`.
 pub fn intersecting_pairs(mesh: &Mesh, broad: BroadPhase) -> Vec<(u32, u32)> {
+    intersecting_pairs_limited(mesh, broad, u64::MAX).pairs
+}
+
+/// [`intersecting_pairs`] with at most `max_pairs` narrow-phase tests (unsorted pairs).
+pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64) -> LimitedPairs {
     let pos = &mesh.positions;
     let degenerate: Vec<bool> = mesh.faces.iter().map(|&f| is_degenerate(pos, f)).collect();
     let boxes: Vec<Box3> = (0..mesh.faces.len())
         .map(|f| Box3::of_triangle(&mesh.triangle(f)))
         .collect();
-    let mut pairs: Vec<(u32, u32)> = (0..mesh.faces.len() as u32)
-        .filter(|&f| degenerate[f as usize])
-        .map(|f| (f, f))
-        .collect();
-    broad.for_each_candidate_pair(&boxes, Box3::overlaps_inclusive, |i, j| {
-        if !degenerate[i as usize]
-            && !degenerate[j as usize]
-            && faces_intersect(pos, mesh.faces[i as usize], mesh.faces[j as usize])
-        {
-            pairs.push((i, j));
+    let mut out = LimitedPairs {
+        pairs: (0..mesh.faces.len() as u32)
+            .filter(|&f| degenerate[f as usize])
+            .map(|f| (f, f))
+            .collect(),
+        ..LimitedPairs::default()
+    };
+    // Degenerate faces are never tested, so they start settled and are never paired together.
+    broad.for_each_open_pair(&boxes, Box3::overlaps_inclusive, &degenerate, |i, j| {
+        if degenerate[i as usize] || degenerate[j as usize] {
+            return Step::CONTINUE;
         }
+        if out.tests >= max_pairs {
+            out.budget_exceeded = true;
+            return Step {
+                stop: true,
+                ..Step::CONTINUE
+            };
+        }
+        out.tests += 1;
+        if faces_intersect(pos, mesh.faces[i as usize], mesh.faces[j as usize]) {
+            out.pairs.push((i, j));
+        }
+        Step::CONTINUE
     });
-    pairs
+    out
 }

@@ -7,7 +7,7 @@
 //! BVH traversal of [`super::bvh`]
 //! (no tree build, no f32 rounding, cache-friendly cell lists), and it works in f64 throughout.
 
-use super::Box3;
+use super::{Box3, Step};
 
 /// Upper bound on grid cells per box (tuning knob, see `Grid::new`).
 const GRID_CELLS_PER_BOX: usize = 16;
@@ -37,7 +37,11 @@ impl Grid {
         // Cells about the size of a typical face box, but never more than ~2 cells per box in all.
         let mut h = mean_side.max(longest / 2048.0);
         if !(h > 0.0 && h.is_finite()) {
-            h = if longest > 0.0 && longest.is_finite() { longest } else { 1.0 };
+            h = if longest > 0.0 && longest.is_finite() {
+                longest
+            } else {
+                1.0
+            };
         }
         let max_cells = (GRID_CELLS_PER_BOX * boxes.len()).max(8) as f64;
         loop {
@@ -48,7 +52,11 @@ impl Grid {
             h *= 1.25;
         }
         let dims = ext.map(|e| ((e / h).floor() as usize + 1).max(1));
-        Grid { origin: lo, inv_h: 1.0 / h, dims }
+        Grid {
+            origin: lo,
+            inv_h: 1.0 / h,
+            dims,
+        }
     }
 
     #[inline(always)]
@@ -76,8 +84,31 @@ impl Grid {
 /// Same contract as [`super::bvh::for_each_candidate_pair`]: `visit(i, j)` once per unordered
 /// pair of distinct boxes (`i < j`) that `overlaps` accepts; `overlaps` must imply inclusive
 /// overlap. Boxes must be finite. Within a cell pairs come in ascending `(i, j)` order.
-pub fn for_each_candidate_pair(boxes: &[Box3], overlaps: impl Fn(&Box3, &Box3) -> bool, mut visit: impl FnMut(u32, u32)) {
-    if boxes.len() < 2 {
+pub fn for_each_candidate_pair(
+    boxes: &[Box3],
+    overlaps: impl Fn(&Box3, &Box3) -> bool,
+    mut visit: impl FnMut(u32, u32),
+) {
+    for_each_open_pair(boxes, overlaps, &[], |i, j| {
+        visit(i, j);
+        Step::CONTINUE
+    });
+}
+
+/// Same contract as [`super::bvh::for_each_open_pair`]: pairs of two settled boxes are skipped
+/// (checked per pair; the grid has no hierarchy to prune), and the visitor can stop the search.
+pub fn for_each_open_pair(
+    boxes: &[Box3],
+    overlaps: impl Fn(&Box3, &Box3) -> bool,
+    settled: &[bool],
+    mut visit: impl FnMut(u32, u32) -> Step,
+) {
+    let mut done: Vec<bool> = if settled.is_empty() {
+        vec![false; boxes.len()]
+    } else {
+        settled.to_vec()
+    };
+    if boxes.len() < 2 || done.iter().all(|&d| d) {
         return;
     }
     let g = Grid::new(boxes);
@@ -118,7 +149,11 @@ pub fn for_each_candidate_pair(boxes: &[Box3], overlaps: impl Fn(&Box3, &Box3) -
         .iter()
         .map(|&i| {
             let r = &ranges[i as usize];
-            Entry { id: i, lo: [r[0][0] as u32, r[1][0] as u32, r[2][0] as u32], b: boxes[i as usize] }
+            Entry {
+                id: i,
+                lo: [r[0][0] as u32, r[1][0] as u32, r[2][0] as u32],
+                b: boxes[i as usize],
+            }
         })
         .collect();
     for c in 0..n_cells {
@@ -126,16 +161,33 @@ pub fn for_each_candidate_pair(boxes: &[Box3], overlaps: impl Fn(&Box3, &Box3) -
         if list.len() < 2 {
             continue;
         }
-        let here = [(c % g.dims[0]) as u32, ((c / g.dims[0]) % g.dims[1]) as u32, (c / (g.dims[0] * g.dims[1])) as u32];
+        let here = [
+            (c % g.dims[0]) as u32,
+            ((c / g.dims[0]) % g.dims[1]) as u32,
+            (c / (g.dims[0] * g.dims[1])) as u32,
+        ];
         for (a, ei) in list.iter().enumerate() {
             for ej in &list[a + 1..] {
                 // Owner cell = the cell of the intersection's min corner = max of the two range
                 // starts on each axis (cell() is monotone, so this is cell(max(min_i, min_j))).
-                if ei.lo[0].max(ej.lo[0]) != here[0] || ei.lo[1].max(ej.lo[1]) != here[1] || ei.lo[2].max(ej.lo[2]) != here[2] {
+                if ei.lo[0].max(ej.lo[0]) != here[0]
+                    || ei.lo[1].max(ej.lo[1]) != here[1]
+                    || ei.lo[2].max(ej.lo[2]) != here[2]
+                {
                     continue;
                 }
-                if overlaps(&ei.b, &ej.b) {
-                    visit(ei.id, ej.id);
+                if (done[ei.id as usize] && done[ej.id as usize]) || !overlaps(&ei.b, &ej.b) {
+                    continue;
+                }
+                let s = visit(ei.id, ej.id);
+                if s.settled_first {
+                    done[ei.id as usize] = true;
+                }
+                if s.settled_second {
+                    done[ej.id as usize] = true;
+                }
+                if s.stop {
+                    return;
                 }
             }
         }
@@ -177,13 +229,26 @@ mod tests {
             .map(|i| {
                 let c = [next(), next(), if i % 5 == 0 { 0.5 } else { next() }];
                 let scale = if i % 50 == 0 { 0.6 } else { 0.04 };
-                let h = [next() * scale, next() * scale, if i % 5 == 0 { 0.0 } else { next() * scale }];
-                Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
+                let h = [
+                    next() * scale,
+                    next() * scale,
+                    if i % 5 == 0 { 0.0 } else { next() * scale },
+                ];
+                Box3 {
+                    min: [0, 1, 2].map(|k| c[k] - h[k]),
+                    max: [0, 1, 2].map(|k| c[k] + h[k]),
+                }
             })
             .collect();
         boxes.push(boxes[3]);
-        boxes.push(Box3 { min: boxes[7].max, max: [2.0; 3] });
-        for f in [Box3::overlaps_inclusive as fn(&Box3, &Box3) -> bool, Box3::overlaps_strict] {
+        boxes.push(Box3 {
+            min: boxes[7].max,
+            max: [2.0; 3],
+        });
+        for f in [
+            Box3::overlaps_inclusive as fn(&Box3, &Box3) -> bool,
+            Box3::overlaps_strict,
+        ] {
             let mut got = Vec::new();
             for_each_candidate_pair(&boxes, f, |i, j| got.push((i, j)));
             got.sort_unstable();
@@ -193,10 +258,18 @@ mod tests {
             assert_eq!(got, brute(&boxes, f));
         }
         // Degenerate inputs: all boxes one point; one box.
-        let p = vec![Box3 { min: [1.0; 3], max: [1.0; 3] }; 4];
+        let p = vec![
+            Box3 {
+                min: [1.0; 3],
+                max: [1.0; 3]
+            };
+            4
+        ];
         let mut got = Vec::new();
         for_each_candidate_pair(&p, Box3::overlaps_inclusive, |i, j| got.push((i, j)));
         assert_eq!(got.len(), 6);
-        for_each_candidate_pair(&p[..1], Box3::overlaps_inclusive, |_, _| panic!("no pair of one box"));
+        for_each_candidate_pair(&p[..1], Box3::overlaps_inclusive, |_, _| {
+            panic!("no pair of one box")
+        });
     }
 }

@@ -19,7 +19,7 @@
 
 use mesh::Mesh;
 
-use super::{BroadPhase, Box3};
+use super::{Box3, BroadPhase, LimitedPairs, Step};
 
 type P = [f64; 3];
 
@@ -137,6 +137,30 @@ fn coplanar_tri_tri(n: P, v: [P; 3], u: [P; 3]) -> bool {
         || point_in_tri(u[0], v, i0, i1)
 }
 
+/// The two planes `NoDivTriTriIsect` computes for a triangle, precomputed once per face with the
+/// very same operations (so using them is bit-identical to computing them per pair): the
+/// normalised normal it uses when the face comes first, the raw one when it comes second.
+#[derive(Clone, Copy, Debug)]
+pub struct Planes {
+    unit: P,
+    unit_d: f64,
+    raw: P,
+    raw_d: f64,
+}
+
+impl Planes {
+    pub fn of(t: [P; 3]) -> Planes {
+        let raw = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+        let unit = normalize(raw);
+        Planes {
+            unit,
+            unit_d: -dot(unit, t[0]),
+            raw,
+            raw_d: -dot(raw, t[0]),
+        }
+    }
+}
+
 /// vcglib `NoDivTriTriIsect(V0, V1, V2, U0, U1, U2)` (Möller 1997, no division), in f64.
 pub fn no_div_tri_tri(v: [P; 3], u: [P; 3]) -> bool {
     let n1 = normalize(cross(sub(v[1], v[0]), sub(v[2], v[0])));
@@ -149,6 +173,25 @@ pub fn no_div_tri_tri(v: [P; 3], u: [P; 3]) -> bool {
     }
     let n2 = cross(sub(u[1], u[0]), sub(u[2], u[0]));
     let d2 = -dot(n2, u[0]);
+    no_div_tri_tri_rest(v, u, n1, du, n2, d2)
+}
+
+/// [`no_div_tri_tri`] with the planes of `v` and `u` precomputed.
+#[inline]
+pub fn no_div_tri_tri_planes(v: [P; 3], u: [P; 3], pv: &Planes, pu: &Planes) -> bool {
+    let (n1, d1) = (pv.unit, pv.unit_d);
+    let du = [dot(n1, u[0]) + d1, dot(n1, u[1]) + d1, dot(n1, u[2]) + d1];
+    if du[0] * du[1] > 0.0 && du[0] * du[2] > 0.0 {
+        return false;
+    }
+    no_div_tri_tri_rest(v, u, n1, du, pu.raw, pu.raw_d)
+}
+
+/// Everything after the first plane-side rejection of `NoDivTriTriIsect`.
+#[inline(always)]
+fn no_div_tri_tri_rest(v: [P; 3], u: [P; 3], n1: P, du: [f64; 3], n2: P, d2: f64) -> bool {
+    let du0du1 = du[0] * du[1];
+    let du0du2 = du[0] * du[2];
     let dv = [dot(n2, v[0]) + d2, dot(n2, v[1]) + d2, dot(n2, v[2]) + d2];
     let dv0dv1 = dv[0] * dv[1];
     let dv0dv2 = dv[0] * dv[2];
@@ -318,6 +361,28 @@ fn segment_triangle(s0: P, s1: P, t: [P; 3]) -> Option<(f64, f64)> {
 /// vcglib `TestFaceFaceIntersection(f0, f1)` on index triples; `f0` is the face with the lower
 /// index (the order matters: the tests are not symmetric in floating point).
 pub fn test_face_face(pos: &[P], f0: [u32; 3], f1: [u32; 3]) -> bool {
+    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri(v, u))
+}
+
+/// [`test_face_face`] with both faces' [`Planes`] precomputed (same result, bit for bit).
+#[inline]
+pub fn test_face_face_planes(
+    pos: &[P],
+    f0: [u32; 3],
+    f1: [u32; 3],
+    p0: &Planes,
+    p1: &Planes,
+) -> bool {
+    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri_planes(v, u, p0, p1))
+}
+
+#[inline(always)]
+fn test_face_face_impl(
+    pos: &[P],
+    f0: [u32; 3],
+    f1: [u32; 3],
+    tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
+) -> bool {
     let shared: usize = f0
         .iter()
         .map(|a| f1.iter().filter(|&b| b == a).count())
@@ -325,7 +390,7 @@ pub fn test_face_face(pos: &[P], f0: [u32; 3], f1: [u32; 3]) -> bool {
     let p = |f: [u32; 3]| f.map(|i| pos[i as usize]);
     match shared {
         3 => true,
-        0 => no_div_tri_tri(p(f0), p(f1)),
+        0 => tri_tri(p(f0), p(f1)),
         1 => {
             let (mut i0, mut i1) = (0, 0);
             'find: for (i, a) in f0.iter().enumerate() {
@@ -354,15 +419,29 @@ pub fn test_face_face(pos: &[P], f0: [u32; 3], f1: [u32; 3]) -> bool {
 
 /// All intersecting pairs `(i, j)`, `i < j`, under vcglib's rules, in ascending order.
 pub fn intersecting_pairs(mesh: &Mesh, broad: BroadPhase) -> Vec<(u32, u32)> {
+    intersecting_pairs_limited(mesh, broad, u64::MAX).pairs
+}
+
+/// [`intersecting_pairs`] with at most `max_pairs` narrow-phase tests (unsorted pairs).
+pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64) -> LimitedPairs {
     let pos = &mesh.positions;
     let boxes: Vec<Box3> = (0..mesh.faces.len())
         .map(|f| Box3::of_triangle(&mesh.triangle(f)))
         .collect();
-    let mut pairs = Vec::new();
-    broad.for_each_candidate_pair(&boxes, Box3::overlaps_strict, |i, j| {
-        if test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]) {
-            pairs.push((i, j));
+    let mut out = LimitedPairs::default();
+    broad.for_each_open_pair(&boxes, Box3::overlaps_strict, &[], |i, j| {
+        if out.tests >= max_pairs {
+            out.budget_exceeded = true;
+            return Step {
+                stop: true,
+                ..Step::CONTINUE
+            };
         }
+        out.tests += 1;
+        if test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]) {
+            out.pairs.push((i, j));
+        }
+        Step::CONTINUE
     });
-    pairs
+    out
 }

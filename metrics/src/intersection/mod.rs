@@ -22,10 +22,13 @@
 
 pub mod bvh;
 pub mod exact;
+pub mod faces;
 pub mod grid;
 pub mod meshlab;
 
 use mesh::Mesh;
+
+pub use faces::{intersecting_faces, FaceHits, DEFAULT_MAX_PAIRS};
 use serde::{Deserialize, Serialize};
 
 /// Which self-intersection semantics to use.
@@ -76,6 +79,51 @@ impl BroadPhase {
             BroadPhase::Grid => grid::for_each_candidate_pair(boxes, overlaps, visit),
         }
     }
+
+    /// Calls `visit(i, j)` for pairs `i < j` that `overlaps` accepts and of which at least one
+    /// box is still open (not `settled` initially, not settled by an earlier visit); stops when
+    /// a visit says so. An empty `settled` means every box starts open.
+    pub fn for_each_open_pair(
+        self,
+        boxes: &[Box3],
+        overlaps: impl Fn(&Box3, &Box3) -> bool,
+        settled: &[bool],
+        visit: impl FnMut(u32, u32) -> Step,
+    ) {
+        match self {
+            BroadPhase::Bvh => bvh::for_each_open_pair(boxes, overlaps, settled, visit),
+            BroadPhase::Grid => grid::for_each_open_pair(boxes, overlaps, settled, visit),
+        }
+    }
+}
+
+/// What a visitor of [`BroadPhase::for_each_open_pair`] learned from one candidate pair `(i, j)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Step {
+    /// Box `i` needs no further pair.
+    pub settled_first: bool,
+    /// Box `j` needs no further pair.
+    pub settled_second: bool,
+    /// End the search now (budget spent).
+    pub stop: bool,
+}
+
+impl Step {
+    pub const CONTINUE: Step = Step {
+        settled_first: false,
+        settled_second: false,
+        stop: false,
+    };
+}
+
+/// Pairs found by a mode's `intersecting_pairs_limited`, unsorted.
+#[derive(Clone, Debug, Default)]
+pub struct LimitedPairs {
+    pub pairs: Vec<(u32, u32)>,
+    /// Narrow-phase tests run.
+    pub tests: u64,
+    /// The search stopped at the budget.
+    pub budget_exceeded: bool,
 }
 
 /// Result of a self-intersection search.
@@ -86,10 +134,17 @@ pub struct SelfIntersections {
     /// Intersecting pairs `(i, j)`, `i <= j` (`i == j` only for degenerate faces in exact mode),
     /// sorted ascending.
     pub pairs: Vec<(u32, u32)>,
+    /// Narrow-phase tests run.
+    #[serde(default)]
+    pub candidate_pairs: u64,
+    /// The search stopped at its pair budget; `pairs` and `faces` are what was found so far.
+    #[serde(default)]
+    pub budget_exceeded: bool,
 }
 
 impl SelfIntersections {
-    fn from_pairs(nf: usize, mut pairs: Vec<(u32, u32)>) -> Self {
+    fn from_pairs(nf: usize, found: LimitedPairs) -> Self {
+        let mut pairs = found.pairs;
         pairs.sort_unstable();
         pairs.dedup();
         let mut hit = vec![false; nf];
@@ -100,23 +155,38 @@ impl SelfIntersections {
         SelfIntersections {
             faces: hit.iter().filter(|&&h| h).count(),
             pairs,
+            candidate_pairs: found.tests,
+            budget_exceeded: found.budget_exceeded,
         }
     }
 }
 
-/// Finds the self-intersecting faces of `mesh` (as indexed) with the semantics of `mode`.
-/// Indices must be in range and coordinates finite (`Mesh::validate`).
+/// Finds the self-intersecting face pairs of `mesh` (as indexed) with the semantics of `mode`.
+/// Indices must be in range and coordinates finite (`Mesh::validate`). The work grows with the
+/// number of overlapping face pairs (quadratic for many identical faces); when only the faces
+/// are needed, [`intersecting_faces`] gives them with output-sensitive work.
 pub fn self_intersections(mesh: &Mesh, mode: SiMode) -> SelfIntersections {
     self_intersections_with(mesh, mode, BroadPhase::default())
 }
 
 /// [`self_intersections`] with an explicit broad phase (the result does not depend on it).
 pub fn self_intersections_with(mesh: &Mesh, mode: SiMode, broad: BroadPhase) -> SelfIntersections {
-    let pairs = match mode {
-        SiMode::Meshlab => meshlab::intersecting_pairs(mesh, broad),
-        SiMode::Exact => exact::intersecting_pairs(mesh, broad),
+    self_intersections_limited(mesh, mode, broad, u64::MAX)
+}
+
+/// [`self_intersections_with`] stopping after `max_pairs` narrow-phase tests
+/// (`budget_exceeded` then says so and the result is a lower bound).
+pub fn self_intersections_limited(
+    mesh: &Mesh,
+    mode: SiMode,
+    broad: BroadPhase,
+    max_pairs: u64,
+) -> SelfIntersections {
+    let found = match mode {
+        SiMode::Meshlab => meshlab::intersecting_pairs_limited(mesh, broad, max_pairs),
+        SiMode::Exact => exact::intersecting_pairs_limited(mesh, broad, max_pairs),
     };
-    SelfIntersections::from_pairs(mesh.faces.len(), pairs)
+    SelfIntersections::from_pairs(mesh.faces.len(), found)
 }
 
 /// f64 axis-aligned box of face corners.
@@ -147,10 +217,12 @@ impl Box3 {
     }
     /// vcglib `Box3::Collide`: open intervals on every axis (touching or flat-coplanar boxes do not
     /// collide).
+    #[inline]
     pub fn overlaps_strict(&self, o: &Box3) -> bool {
         (0..3).all(|k| o.min[k] < self.max[k] && o.max[k] > self.min[k])
     }
     /// Closed intervals on every axis (CGAL's box intersection).
+    #[inline]
     pub fn overlaps_inclusive(&self, o: &Box3) -> bool {
         (0..3).all(|k| o.min[k] <= self.max[k] && o.max[k] >= self.min[k])
     }

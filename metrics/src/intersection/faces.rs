@@ -1,0 +1,257 @@
+//! Output-sensitive per-face self-intersection verdicts: which faces intersect, not which pairs.
+//!
+//! Gives exactly the faces [`super::self_intersections`] puts in at least one pair (both modes),
+//! with work bounded by the distinct geometry instead of the number of overlapping face pairs:
+//!
+//! * **Identical faces are grouped** by their sorted vertex-index key before the broad phase, so
+//!   100k copies of one face are one box. Within a group the verdict is known without a test:
+//!   two faces on the same three distinct indices intersect in both modes (vcglib's "three shared
+//!   vertices", CGAL's "same vertex set") — in meshlab mode only if their common box strictly
+//!   overlaps itself (positive extent on every axis), since vcglib never pairs faces whose boxes
+//!   merely touch; faces repeating an index share ≥ 5 of vcglib's 9 corner pairs and never
+//!   intersect each other. In exact mode a degenerate group (repeated index, collinear corners) is
+//!   reported and takes no part in the search, as in [`super::exact`].
+//! * Between two groups the narrow-phase test depends on the corner **order** of each face and on
+//!   which face has the lower index (vcglib's tests are not symmetric in floating point). So a
+//!   group is split into variants (distinct ordered triples, at most 6), each with its members'
+//!   lowest and highest face index; a test of variant `v` before variant `w` is needed only if
+//!   some member of `v` has a lower index than some member of `w`, and a hit marks "members of `v`
+//!   below `max(w)`" and "members of `w` above `min(v)`". Two thresholds per variant say which of
+//!   its members are hit, so the result equals the face-by-face search bit for bit.
+//! * **Settled boxes are not tested again**: a group whose members are all known to intersect is
+//!   settled, a pair of two settled groups is skipped, and the BVH skips whole node pairs whose
+//!   boxes are all settled.
+//! * A **candidate-pair budget** bounds the narrow-phase tests per mesh; past it the search stops
+//!   and says so, with the faces found so far (a lower bound).
+
+use mesh::Mesh;
+
+use super::{exact, meshlab, Box3, BroadPhase, SiMode, Step};
+
+/// Default of `--max-pairs`: narrow-phase tests per mesh before the search gives up (about a
+/// minute of single-thread work at the worst measured rate).
+pub const DEFAULT_MAX_PAIRS: u64 = 200_000_000;
+
+/// Per-face verdicts of [`intersecting_faces`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FaceHits {
+    /// `hit[f]`: face `f` is in at least one intersecting pair (degenerate faces in exact mode).
+    pub hit: Vec<bool>,
+    /// Number of `true` in `hit`.
+    pub faces: usize,
+    /// Narrow-phase tests run (pairs of face variants, see the module docs).
+    pub candidate_pairs: u64,
+    /// The search stopped at the budget: `hit` is a lower bound.
+    pub budget_exceeded: bool,
+}
+
+/// One distinct ordered triple of a group, with the range of its members in the sorted order.
+struct Variant {
+    tri: [u32; 3],
+    /// Members' face ids, ascending, are `order[first..end]`.
+    first: u32,
+    end: u32,
+    min: u32,
+    max: u32,
+    /// Members with an index below this are hit.
+    below: u32,
+    /// Members with an index above this are hit.
+    above: u32,
+    /// Every member is hit (group-internal rule).
+    all: bool,
+}
+
+impl Variant {
+    fn fully_hit(&self, order: &[u32]) -> bool {
+        if self.all || self.below > self.max || self.above < self.min || self.below > self.above {
+            return true;
+        }
+        // any member m with below <= m <= above left open?
+        let members = &order[self.first as usize..self.end as usize];
+        let k = members.partition_point(|&m| m < self.below);
+        !(k < members.len() && members[k] <= self.above)
+    }
+}
+
+/// Faces of `mesh` in at least one intersecting pair under `mode`, as [`super::self_intersections`]
+/// finds them, with at most `max_pairs` narrow-phase tests. Indices must be in range and
+/// coordinates finite (`Mesh::validate`).
+pub fn intersecting_faces(
+    mesh: &Mesh,
+    mode: SiMode,
+    broad: BroadPhase,
+    max_pairs: u64,
+) -> FaceHits {
+    let nf = mesh.faces.len();
+    let pos = &mesh.positions;
+    let faces = &mesh.faces;
+    let sorted_key = |f: [u32; 3]| {
+        let mut k = f;
+        k.sort_unstable();
+        k
+    };
+    // One sort of precomputed packed keys (a comparison-time key costs more than the whole
+    // search on a typical mesh): groups (same vertex set) by face id; then each run of equal keys
+    // — rare — sorted by ordered triple (variant) and face id.
+    let packed = |k: [u32; 3]| (k[0] as u128) << 64 | (k[1] as u128) << 32 | k[2] as u128;
+    let mut keyed: Vec<(u128, u32)> = faces
+        .iter()
+        .enumerate()
+        .map(|(f, &t)| (packed(sorted_key(t)), f as u32))
+        .collect();
+    keyed.sort_unstable();
+    let mut order: Vec<u32> = keyed.iter().map(|&(_, f)| f).collect();
+    let mut run = 0;
+    while run < nf {
+        let mut end = run + 1;
+        while end < nf && keyed[end].0 == keyed[run].0 {
+            end += 1;
+        }
+        if end - run > 1 {
+            order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
+        }
+        run = end;
+    }
+    drop(keyed);
+    let mut variants: Vec<Variant> = Vec::new();
+    // group g = variants[group_start[g]..group_start[g + 1]]
+    let mut group_start: Vec<u32> = Vec::new();
+    let mut i = 0;
+    while i < nf {
+        let t = faces[order[i] as usize];
+        let mut j = i + 1;
+        while j < nf && faces[order[j] as usize] == t {
+            j += 1;
+        }
+        if i == 0 || sorted_key(faces[order[i - 1] as usize]) != sorted_key(t) {
+            group_start.push(variants.len() as u32);
+        }
+        variants.push(Variant {
+            tri: t,
+            first: i as u32,
+            end: j as u32,
+            min: order[i],
+            max: order[j - 1],
+            below: 0,
+            above: u32::MAX,
+            all: false,
+        });
+        i = j;
+    }
+    let groups = group_start.len();
+    group_start.push(variants.len() as u32);
+
+    // Group-internal verdicts, and the groups that enter the broad phase.
+    let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
+    let mut group_of_box: Vec<u32> = Vec::with_capacity(groups);
+    for g in 0..groups {
+        let vs = group_start[g] as usize..group_start[g + 1] as usize;
+        let t = variants[vs.start].tri;
+        let members: u32 = variants[vs.clone()].iter().map(|v| v.end - v.first).sum();
+        let distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+        let b = Box3::of_triangle(&t.map(|k| pos[k as usize]));
+        let (all_hit, searched) = match mode {
+            SiMode::Meshlab => (distinct && members > 1 && b.overlaps_strict(&b), true),
+            SiMode::Exact => {
+                if exact::is_degenerate(pos, t) {
+                    (true, false)
+                } else {
+                    (members > 1, true)
+                }
+            }
+        };
+        for v in &mut variants[vs] {
+            v.all = all_hit;
+        }
+        if searched {
+            boxes.push(b);
+            group_of_box.push(g as u32);
+        }
+    }
+    let settled: Vec<bool> = group_of_box
+        .iter()
+        .map(|&g| variants[group_start[g as usize] as usize].all)
+        .collect();
+
+    let planes: Vec<meshlab::Planes> = match mode {
+        SiMode::Meshlab => variants
+            .iter()
+            .map(|v| meshlab::Planes::of(v.tri.map(|k| pos[k as usize])))
+            .collect(),
+        SiMode::Exact => Vec::new(),
+    };
+    let test = |v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]| match mode {
+        SiMode::Meshlab => meshlab::test_face_face_planes(pos, f0, f1, &planes[v], &planes[w]),
+        SiMode::Exact => exact::faces_intersect(pos, f0, f1),
+    };
+    // A closure, not a fn pointer chosen by `match`: the box test must inline into the broad phase.
+    let strict = mode == SiMode::Meshlab;
+    let overlaps = |a: &Box3, b: &Box3| {
+        if strict {
+            a.overlaps_strict(b)
+        } else {
+            a.overlaps_inclusive(b)
+        }
+    };
+    let mut tests = 0u64;
+    let mut exceeded = false;
+    // Cached `fully_hit` per variant, refreshed only when a test hits.
+    let mut full: Vec<bool> = variants.iter().map(|v| v.all).collect();
+    broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
+        let (ga, gb) = (
+            group_of_box[bi as usize] as usize,
+            group_of_box[bj as usize] as usize,
+        );
+        let (va, vb) = (
+            group_start[ga] as usize..group_start[ga + 1] as usize,
+            group_start[gb] as usize..group_start[gb + 1] as usize,
+        );
+        for x in va.clone() {
+            for y in vb.clone() {
+                for (v, w) in [(x, y), (y, x)] {
+                    // test with a member of v as the lower-indexed face
+                    if variants[v].min >= variants[w].max {
+                        continue;
+                    }
+                    if full[v] && full[w] {
+                        continue;
+                    }
+                    if tests >= max_pairs {
+                        exceeded = true;
+                        return Step {
+                            stop: true,
+                            ..Step::CONTINUE
+                        };
+                    }
+                    tests += 1;
+                    if test(v, w, variants[v].tri, variants[w].tri) {
+                        let (min_v, max_w) = (variants[v].min, variants[w].max);
+                        variants[v].below = variants[v].below.max(max_w);
+                        variants[w].above = variants[w].above.min(min_v);
+                        full[v] = variants[v].fully_hit(&order);
+                        full[w] = variants[w].fully_hit(&order);
+                    }
+                }
+            }
+        }
+        let settled = |r: std::ops::Range<usize>| full[r].iter().all(|&f| f);
+        Step {
+            settled_first: settled(va),
+            settled_second: settled(vb),
+            stop: false,
+        }
+    });
+
+    let mut hit = vec![false; nf];
+    for v in &variants {
+        for &f in &order[v.first as usize..v.end as usize] {
+            hit[f as usize] = v.all || f < v.below || f > v.above;
+        }
+    }
+    FaceHits {
+        faces: hit.iter().filter(|&&h| h).count(),
+        hit,
+        candidate_pairs: tests,
+        budget_exceeded: exceeded,
+    }
+}
