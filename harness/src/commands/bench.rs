@@ -70,10 +70,6 @@ pub fn machine() -> serde_json::Value {
 }
 
 
-fn ms(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e3
-}
-
 /// Reference preprocessing + encode of one mesh; `Some(faces encoded)` on success.
 fn tokenize_one(tok: &dyn Tokenizer, mesh: &Mesh) -> Option<usize> {
     let p = tok.prepare_reference(mesh).ok()?;
