@@ -73,8 +73,10 @@ pub struct BenchEvalArgs {
     /// and print the milliseconds (what the fresh-process column runs).
     #[arg(long, value_name = "WORK", hide = true)]
     pub fresh_one: Option<String>,
+    /// Internal: the mesh --fresh-one times.
     #[arg(long, value_name = "FILE", hide = true)]
     pub fresh_mesh: Option<PathBuf>,
+    /// Internal: the prediction --fresh-one cdhd compares with --fresh-mesh.
     #[arg(long, value_name = "FILE", hide = true)]
     pub fresh_pred: Option<PathBuf>,
 }
