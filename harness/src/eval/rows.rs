@@ -288,7 +288,7 @@ pub struct GroundTruth {
 }
 
 fn check_options(opts: &EvalOptions) -> CheckOptions {
-    CheckOptions { mode: opts.si_mode, topology: opts.weld.topology() }
+    CheckOptions { mode: opts.si_mode, topology: opts.weld.topology(), ..CheckOptions::default() }
 }
 
 /// The stream seed of repeat `i` (module docs).
