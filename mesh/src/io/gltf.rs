@@ -7,13 +7,22 @@
 //! in f64) applied. Strips and fans are expanded with the spec's winding rules; instances with a
 //! mirroring transform (negative determinant) get their winding flipped, as the spec requires.
 //! Points and lines are skipped with a warning. Each primitive keeps its own vertices (as stored).
+//!
+//! Files downloaded from elsewhere are hostile until proven otherwise: an external buffer uri is
+//! read only when, after percent-decoding and canonicalisation, it names a regular file inside the
+//! glTF file's own directory (no scheme, no absolute path, no `..`, no symlink leading out, no
+//! device/FIFO/socket); each distinct file is read once, at most `byteLength` bytes, and its size
+//! must equal `byteLength`. Image uris are never opened (textures are not loaded). Sparse indices
+//! are range-checked, and the instanced size of the node graph is checked against
+//! [`Limits::max_instanced_faces`] before any vertex is read.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
-use super::{finish_mesh, read_all, unreadable, Format, LoadError, LoadReport, Loaded, Location};
+use super::{finish_mesh, read_all, Format, Limits, LoadError, LoadReport, Loaded, Location};
 use crate::Mesh;
 
 type Mat4 = [[f64; 4]; 4]; // column-major, m[col][row], as glTF stores it
@@ -132,14 +141,17 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
-fn percent_decode(s: &str) -> String {
+/// Percent-decodes a uri (RFC 3986) byte by byte; `%` not followed by two hex digits stays as is.
+/// The result must be UTF-8 (a file name), otherwise `None`.
+fn percent_decode(s: &str) -> Option<String> {
+    let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
     while i < b.len() {
         if b[i] == b'%' && i + 2 < b.len() {
-            if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
-                out.push(v);
+            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
+                out.push(h << 4 | l);
                 i += 3;
                 continue;
             }
@@ -147,10 +159,65 @@ fn percent_decode(s: &str) -> String {
         out.push(b[i]);
         i += 1;
     }
-    String::from_utf8_lossy(&out).into_owned()
+    String::from_utf8(out).ok()
 }
 
-pub(crate) fn load(path: &Path) -> Result<Loaded, LoadError> {
+/// Why an external uri is refused (the message names the uri).
+fn contained_uri(uri: &str) -> Result<String, String> {
+    // A scheme is letters, digits, `+`, `-`, `.` before the first `:`, starting with a letter.
+    if let Some((scheme, _)) = uri.split_once(':') {
+        if scheme.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+            && scheme.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+        {
+            return Err(format!("uri {uri:?} has the scheme `{scheme}:`; only data URIs and relative file paths are read"));
+        }
+    }
+    let decoded = percent_decode(uri).ok_or_else(|| format!("uri {uri:?} is not UTF-8 after percent-decoding"))?;
+    if decoded.is_empty() || decoded.contains('\0') || decoded.contains('\\') {
+        return Err(format!("uri {uri:?} is empty or contains a NUL byte or backslash"));
+    }
+    if decoded.starts_with('/') {
+        return Err(format!("uri {uri:?} is an absolute path; only files beside the glTF are read"));
+    }
+    if decoded.split('/').any(|c| c == "..") {
+        return Err(format!("uri {uri:?} leaves the glTF file's directory (`..`)"));
+    }
+    Ok(decoded)
+}
+
+/// Reads the external file a buffer uri names, contained in `dir` (the glTF file's canonical
+/// directory): after canonicalisation (symlinks resolved) it must still be inside `dir` and be a
+/// regular file (checked before opening, so a FIFO or device is never opened), and its size must
+/// be exactly `byte_length`. At most `byte_length` bytes are read, whatever the file claims.
+fn read_contained(dir: &Path, uri: &str, byte_length: usize) -> Result<(PathBuf, Vec<u8>), String> {
+    let decoded = contained_uri(uri)?;
+    let joined = dir.join(&decoded);
+    let file = std::fs::canonicalize(&joined).map_err(|e| format!("file {}: {e}", joined.display()))?;
+    if !file.starts_with(dir) {
+        return Err(format!("uri {uri:?} resolves to {}, outside the glTF file's directory", file.display()));
+    }
+    let meta = std::fs::metadata(&file).map_err(|e| format!("file {}: {e}", file.display()))?;
+    if !meta.is_file() {
+        return Err(format!("uri {uri:?} names {}, which is not a regular file (directory, device, FIFO or socket)", file.display()));
+    }
+    if meta.len() != byte_length as u64 {
+        return Err(format!("file {} has {} bytes, the buffer declares byteLength {byte_length}", file.display(), meta.len()));
+    }
+    let handle = std::fs::File::open(&file).map_err(|e| format!("file {}: {e}", file.display()))?;
+    // The file could have been swapped between the check and the open: check the open handle too.
+    if !handle.metadata().is_ok_and(|m| m.is_file()) {
+        return Err(format!("file {} is not a regular file", file.display()));
+    }
+    let mut bytes = Vec::with_capacity(byte_length);
+    use std::io::Read;
+    handle.take(byte_length as u64 + 1).read_to_end(&mut bytes).map_err(|e| format!("file {}: {e}", file.display()))?;
+    if bytes.len() != byte_length {
+        return Err(format!("file {} changed size while read ({} bytes, byteLength {byte_length})", file.display(), bytes.len()));
+    }
+    Ok((file, bytes))
+}
+
+pub(crate) fn load(path: &Path, limits: &Limits) -> Result<Loaded, LoadError> {
     let data = read_all(path)?;
     let is_glb = data.starts_with(b"glTF");
     let ext_glb = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
@@ -177,58 +244,229 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, LoadError> {
         other => LoadError::Parse { path: path.to_path_buf(), at: Location::Byte(0), message: other.to_string() },
     })?;
     drop(data);
-    build(path, format, &gltf)
+    build(path, format, &gltf, limits)
 }
 
-fn resolve_buffers(path: &Path, gltf: &gltf::Gltf) -> Result<Vec<Vec<u8>>, LoadError> {
-    let mut buffers = Vec::new();
+/// The bytes of every buffer: each distinct source (the GLB BIN chunk, an external file named by
+/// its canonical path) is held once, however many buffers name it.
+struct Buffers<'a> {
+    blob: Option<&'a [u8]>,
+    owned: Vec<Vec<u8>>,
+    /// Per buffer index: `None` = the BIN chunk, `Some(i)` = `owned[i]`.
+    slot: Vec<Option<usize>>,
+}
+
+impl Buffers<'_> {
+    fn get(&self, buffer: usize) -> Option<&[u8]> {
+        match *self.slot.get(buffer)? {
+            None => self.blob,
+            Some(i) => self.owned.get(i).map(|v| v.as_slice()),
+        }
+    }
+}
+
+fn resolve_buffers<'a>(path: &Path, gltf: &'a gltf::Gltf, limits: &Limits) -> Result<Buffers<'a>, LoadError> {
+    let mut out = Buffers { blob: gltf.blob.as_deref(), owned: Vec::new(), slot: Vec::new() };
+    let mut by_file: HashMap<PathBuf, usize> = HashMap::new();
+    let mut dir: Option<PathBuf> = None;
+    let mut external_bytes = 0u64;
     for buffer in gltf.buffers() {
         let at = Location::Item(format!("buffer {}", buffer.index()));
-        let bytes = match buffer.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| LoadError::Parse {
-                path: path.to_path_buf(),
-                at: at.clone(),
-                message: "buffer refers to the GLB BIN chunk, but there is none".into(),
-            })?,
+        let perr = |message: String| LoadError::Parse { path: path.to_path_buf(), at: at.clone(), message };
+        // Refused or unreadable external files.
+        let uerr = |message: String| LoadError::Unreadable { path: path.to_path_buf(), message: format!("buffer {}: {message}", buffer.index()) };
+        let (slot, len) = match buffer.source() {
+            gltf::buffer::Source::Bin => {
+                let blob = out.blob.ok_or_else(|| perr("buffer refers to the GLB BIN chunk, but there is none".into()))?;
+                (None, blob.len())
+            }
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
-                let payload = uri.split_once(";base64,").map(|(_, p)| p).ok_or_else(|| LoadError::Parse {
-                    path: path.to_path_buf(),
-                    at: at.clone(),
-                    message: "data URI is not base64".into(),
-                })?;
-                base64_decode(payload).ok_or_else(|| LoadError::Parse {
-                    path: path.to_path_buf(),
-                    at: at.clone(),
-                    message: "data URI has invalid base64".into(),
-                })?
+                let payload = uri.split_once(";base64,").map(|(_, p)| p).ok_or_else(|| perr("data URI is not base64".into()))?;
+                let bytes = base64_decode(payload).ok_or_else(|| perr("data URI has invalid base64".into()))?;
+                out.owned.push(bytes);
+                (Some(out.owned.len() - 1), out.owned.last().map_or(0, |b| b.len()))
             }
             gltf::buffer::Source::Uri(uri) => {
-                let file: PathBuf = path.parent().unwrap_or(Path::new(".")).join(percent_decode(uri));
-                std::fs::read(&file).map_err(|e| {
-                    let mut err = unreadable(path, &e);
-                    if let LoadError::Unreadable { message, .. } = &mut err {
-                        *message = format!("buffer {} file {}: {message}", buffer.index(), file.display());
+                let dir = match &dir {
+                    Some(d) => d.clone(),
+                    None => {
+                        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+                        let d = std::fs::canonicalize(parent).map_err(|e| uerr(format!("directory {}: {e}", parent.display())))?;
+                        dir = Some(d.clone());
+                        d
                     }
-                    err
-                })?
+                };
+                // Refuse before reading when the files together would exceed the per-mesh budget.
+                external_bytes += buffer.length() as u64;
+                if external_bytes > limits.max_file_bytes {
+                    return Err(uerr(format!(
+                        "external buffers total {external_bytes} bytes, more than --max-file-bytes {}",
+                        limits.max_file_bytes
+                    )));
+                }
+                let decoded = contained_uri(uri).map_err(&uerr)?;
+                let key = std::fs::canonicalize(dir.join(&decoded)).unwrap_or_else(|_| dir.join(&decoded));
+                match by_file.get(&key) {
+                    Some(&i) => {
+                        external_bytes -= buffer.length() as u64;
+                        let have = out.owned[i].len();
+                        if have != buffer.length() {
+                            return Err(uerr(format!(
+                                "file {} has {have} bytes, the buffer declares byteLength {}",
+                                key.display(),
+                                buffer.length()
+                            )));
+                        }
+                        (Some(i), have)
+                    }
+                    None => {
+                        let (file, bytes) = read_contained(&dir, uri, buffer.length()).map_err(&uerr)?;
+                        out.owned.push(bytes);
+                        by_file.insert(file, out.owned.len() - 1);
+                        (Some(out.owned.len() - 1), buffer.length())
+                    }
+                }
             }
         };
-        if bytes.len() < buffer.length() {
+        if len < buffer.length() {
             return Err(LoadError::Truncated {
                 path: path.to_path_buf(),
-                at_byte: bytes.len() as u64,
+                at_byte: len as u64,
                 what: format!("buffer {} (byteLength {})", buffer.index(), buffer.length()),
                 needed: buffer.length() as u64,
-                available: bytes.len() as u64,
+                available: len as u64,
             });
         }
-        buffers.push(bytes);
+        out.slot.push(slot);
     }
-    Ok(buffers)
+    Ok(out)
 }
 
-fn build(path: &Path, format: Format, gltf: &gltf::Gltf) -> Result<Loaded, LoadError> {
-    let buffers = resolve_buffers(path, gltf)?;
+/// Checks the sparse substitution indices of an accessor: each must be below the accessor's count
+/// and strictly increasing (glTF 2.0 §5.1.7); the gltf crate's reader would silently skip others.
+fn check_sparse(path: &Path, acc: &gltf::Accessor, buffers: &Buffers) -> Result<(), LoadError> {
+    let Some(sparse) = acc.sparse() else { return Ok(()) };
+    let at = Location::Item(format!("accessor {} sparse indices", acc.index()));
+    let perr = |message: String| LoadError::Parse { path: path.to_path_buf(), at: at.clone(), message };
+    let indices = sparse.indices();
+    let view = indices.view();
+    let size = match indices.index_type() {
+        gltf::accessor::sparse::IndexType::U8 => 1,
+        gltf::accessor::sparse::IndexType::U16 => 2,
+        gltf::accessor::sparse::IndexType::U32 => 4,
+    };
+    let data = buffers.get(view.buffer().index()).ok_or_else(|| perr("buffer missing".into()))?;
+    let start = view.offset().checked_add(indices.offset()).ok_or_else(|| perr("offset overflows".into()))?;
+    let end = sparse.count().checked_mul(size).and_then(|n| n.checked_add(start));
+    let view_end = view.offset().checked_add(view.length());
+    let bytes = match (end, view_end) {
+        (Some(e), Some(ve)) if e <= ve && e <= data.len() => &data[start..e],
+        _ => return Err(perr(format!("{} indices outside their buffer view", sparse.count()))),
+    };
+    let mut prev: Option<u64> = None;
+    for (k, c) in bytes.chunks_exact(size).enumerate() {
+        let mut le = [0u8; 8];
+        le[..size].copy_from_slice(c);
+        let i = u64::from_le_bytes(le);
+        if i >= acc.count() as u64 {
+            return Err(perr(format!("sparse index {k} is {i}, out of range (the accessor has {} elements)", acc.count())));
+        }
+        if prev.is_some_and(|p| i <= p) {
+            return Err(perr(format!("sparse index {k} is {i}, not greater than the one before")));
+        }
+        prev = Some(i);
+    }
+    Ok(())
+}
+
+/// Triangles and vertices one instance of `mesh` contributes (from the accessor counts, before
+/// reading any data).
+fn mesh_size(mesh: &gltf::Mesh) -> (u64, u64) {
+    let (mut faces, mut verts) = (0u64, 0u64);
+    for prim in mesh.primitives() {
+        let n = prim.get(&gltf::Semantic::Positions).map_or(0, |a| a.count() as u64);
+        let corners = prim.indices().map_or(n, |a| a.count() as u64);
+        faces += match prim.mode() {
+            Mode::Triangles => corners / 3,
+            Mode::TriangleStrip | Mode::TriangleFan => corners.saturating_sub(2),
+            _ => continue,
+        };
+        verts += n;
+    }
+    (faces, verts)
+}
+
+/// Refuses a node graph with a cycle, and one whose instancing (a node listed as a child several
+/// times, at several levels, multiplies its subtree) would make more than `max` triangles or
+/// vertices, before anything is allocated. Subtree sizes are memoised, so this is linear in the
+/// document even when the instanced size is exponential.
+fn check_node_graph(path: &Path, gltf: &gltf::Gltf, roots: &[gltf::Node], max: u64) -> Result<(), LoadError> {
+    let nodes: Vec<gltf::Node> = gltf.nodes().collect();
+    let mesh_sizes: Vec<(u64, u64)> = gltf.meshes().map(|m| mesh_size(&m)).collect();
+    // 0 = unvisited, 1 = on the stack, 2 = done.
+    let mut state = vec![0u8; nodes.len()];
+    let mut size = vec![(0u64, 0u64); nodes.len()];
+    for root in roots {
+        let mut stack: Vec<(usize, bool)> = vec![(root.index(), false)];
+        while let Some((n, children_done)) = stack.pop() {
+            if children_done {
+                let own = nodes[n].mesh().map_or((0, 0), |m| mesh_sizes[m.index()]);
+                let total = nodes[n].children().fold(own, |acc, c| {
+                    let s = size[c.index()];
+                    (acc.0.saturating_add(s.0), acc.1.saturating_add(s.1))
+                });
+                size[n] = total;
+                state[n] = 2;
+                continue;
+            }
+            match state[n] {
+                2 => continue,
+                1 => {
+                    return Err(LoadError::Parse {
+                        path: path.to_path_buf(),
+                        at: Location::Item(format!("node {n}")),
+                        message: "node hierarchy has a cycle".into(),
+                    })
+                }
+                _ => {}
+            }
+            state[n] = 1;
+            stack.push((n, true));
+            for c in nodes[n].children() {
+                if state[c.index()] == 1 {
+                    return Err(LoadError::Parse {
+                        path: path.to_path_buf(),
+                        at: Location::Item(format!("node {}", c.index())),
+                        message: "node hierarchy has a cycle".into(),
+                    });
+                }
+                if state[c.index()] == 0 {
+                    stack.push((c.index(), false));
+                }
+            }
+        }
+    }
+    let (faces, verts) = roots.iter().fold((0u64, 0u64), |acc, r| {
+        let s = size[r.index()];
+        (acc.0.saturating_add(s.0), acc.1.saturating_add(s.1))
+    });
+    if faces > max || verts > max {
+        return Err(LoadError::Parse {
+            path: path.to_path_buf(),
+            at: Location::Item("scene".into()),
+            message: format!(
+                "the scene instantiates {faces} triangles and {verts} vertices, more than --max-instanced-faces {max} (nodes listed as children several times multiply)"
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn build(path: &Path, format: Format, gltf: &gltf::Gltf, limits: &Limits) -> Result<Loaded, LoadError> {
+    let buffers = resolve_buffers(path, gltf, limits)?;
+    for acc in gltf.accessors() {
+        check_sparse(path, &acc, &buffers)?;
+    }
     let mut report = LoadReport::new(format);
     report.instances = 0;
     let perr = |at: String, message: String| LoadError::Parse { path: path.to_path_buf(), at: Location::Item(at), message };
@@ -246,22 +484,17 @@ fn build(path: &Path, format: Format, gltf: &gltf::Gltf) -> Result<Loaded, LoadE
             gltf.nodes().filter(|n| !is_child[n.index()]).collect()
         }
     };
+    check_node_graph(path, gltf, &roots, limits.max_instanced_faces)?;
     let mut positions: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut skipped_modes: Vec<String> = Vec::new();
     let mut skinned = 0usize;
-    let mut visits = 0usize;
-    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots.into_iter().rev().map(|n| (n, IDENTITY, 0)).collect();
-    while let Some((node, parent, depth)) = stack.pop() {
-        visits += 1;
-        // The crate's validation does not reject cycles; a node visited more often than the
-        // document has nodes (or nested deeper) means the hierarchy is not a tree.
-        if depth > gltf.nodes().len() || visits > 64 * gltf.nodes().len().max(1) {
-            return Err(perr(format!("node {}", node.index()), "node hierarchy has a cycle".into()));
-        }
+    // Cycles and the instanced size were checked by `check_node_graph`.
+    let mut stack: Vec<(gltf::Node, Mat4)> = roots.into_iter().rev().map(|n| (n, IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
         let world = mul(&parent, &local_matrix(&node));
         for child in node.children().collect::<Vec<_>>().into_iter().rev() {
-            stack.push((child, world, depth + 1));
+            stack.push((child, world));
         }
         let Some(mesh) = node.mesh() else { continue };
         if node.skin().is_some() {
@@ -284,7 +517,7 @@ fn build(path: &Path, format: Format, gltf: &gltf::Gltf) -> Result<Loaded, LoadE
                     format!("POSITION is {:?} {:?}; only float VEC3 is supported", acc.data_type(), acc.dimensions()),
                 ));
             }
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+            let reader = prim.reader(|b| buffers.get(b.index()));
             let local: Vec<[f32; 3]> = reader
                 .read_positions()
                 .ok_or_else(|| perr(format!("{item} accessor {}", acc.index()), "POSITION data outside its buffer".into()))?
@@ -389,8 +622,20 @@ mod tests {
     fn base64_and_percent() {
         assert_eq!(base64_decode("aGVsbG8=").unwrap(), b"hello");
         assert_eq!(base64_decode("AAECAw==").unwrap(), vec![0, 1, 2, 3]);
-        assert_eq!(percent_decode("a%20b.bin"), "a b.bin");
-        assert_eq!(percent_decode("100%"), "100%");
+        assert_eq!(percent_decode("a%20b.bin").unwrap(), "a b.bin");
+        assert_eq!(percent_decode("100%").unwrap(), "100%");
+        // A `%` followed by a multi-byte character is not an escape (this used to panic).
+        assert_eq!(percent_decode("%aé.bin").unwrap(), "%aé.bin");
+        assert_eq!(percent_decode("%e9").as_deref(), None, "a lone byte 0xE9 is not UTF-8");
+        assert_eq!(percent_decode("%2e%2E/x").unwrap(), "../x");
+    }
+
+    #[test]
+    fn uri_containment() {
+        for bad in ["/etc/passwd", "../x.bin", "a/../../x.bin", "%2e%2e/x.bin", "file:///etc/passwd", "http://h/x.bin", "a\\..\\b"] {
+            assert!(contained_uri(bad).is_err(), "{bad} accepted");
+        }
+        assert_eq!(contained_uri("sub/a%20b.bin").unwrap(), "sub/a b.bin");
     }
 
     #[test]

@@ -162,6 +162,40 @@ impl LoadError {
     }
 }
 
+/// Budgets a load may not exceed; each excess is a clear error before the memory is allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Limits {
+    /// Largest mesh file read, in bytes (for glTF also the external buffers together).
+    pub max_file_bytes: u64,
+    /// Largest number of triangles (and of vertices) a glTF scene may instantiate.
+    pub max_instanced_faces: u64,
+}
+
+impl Limits {
+    pub const DEFAULT_MAX_FILE_BYTES: u64 = 2 << 30;
+    pub const DEFAULT_MAX_INSTANCED_FACES: u64 = 50_000_000;
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_file_bytes: Self::DEFAULT_MAX_FILE_BYTES, max_instanced_faces: Self::DEFAULT_MAX_INSTANCED_FACES }
+    }
+}
+
+static PROCESS_LIMITS: std::sync::RwLock<Limits> =
+    std::sync::RwLock::new(Limits { max_file_bytes: Limits::DEFAULT_MAX_FILE_BYTES, max_instanced_faces: Limits::DEFAULT_MAX_INSTANCED_FACES });
+
+/// Sets the limits [`load`] uses for the rest of the process (the CLI does this once from its
+/// global options, so every command that loads files honours them).
+pub fn set_process_limits(limits: Limits) {
+    *PROCESS_LIMITS.write().unwrap_or_else(|e| e.into_inner()) = limits;
+}
+
+/// The limits [`load`] currently uses.
+pub fn process_limits() -> Limits {
+    *PROCESS_LIMITS.read().unwrap_or_else(|e| e.into_inner())
+}
+
 /// The extensions [`load`] accepts (lower case, without the dot).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", "npy"];
 
@@ -170,8 +204,14 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", 
 /// Contract: on success the geometry's indices are in range and every coordinate is finite
 /// (`Mesh::validate` holds); vertex and face order are the file's; nothing is welded or removed.
 /// A file without faces but with vertices (PLY, OBJ, NPY) gives `Geometry::Points`. Never panics on
-/// malformed input; every error names `path`.
+/// malformed input; every error names `path`. Uses [`process_limits`].
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    load_with(path, &process_limits())
+}
+
+/// [`load`] with explicit budgets. Only regular files are read (a FIFO, device or socket is an
+/// error before it is opened, so it cannot hang or stream forever).
+pub fn load_with(path: &Path, limits: &Limits) -> Result<Loaded, LoadError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -184,12 +224,24 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     if meta.is_dir() {
         return Err(LoadError::Unreadable { path: path.to_path_buf(), message: "is a directory".into() });
     }
+    if !meta.is_file() {
+        return Err(LoadError::Unreadable {
+            path: path.to_path_buf(),
+            message: "not a regular file (a device, FIFO or socket)".into(),
+        });
+    }
     if meta.len() == 0 {
         return Err(LoadError::Empty { path: path.to_path_buf() });
     }
+    if meta.len() > limits.max_file_bytes {
+        return Err(LoadError::Unreadable {
+            path: path.to_path_buf(),
+            message: format!("{} bytes, more than --max-file-bytes {}", meta.len(), limits.max_file_bytes),
+        });
+    }
     let loaded = match ext.as_str() {
         "obj" => obj::load(path)?,
-        "gltf" | "glb" => gltf::load(path)?,
+        "gltf" | "glb" => gltf::load(path, limits)?,
         "ply" => ply::load(path)?,
         "stl" => stl::load(path)?,
         "npy" => npy::load(path)?,
