@@ -19,6 +19,18 @@ pub struct Cli {
     #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
 
+    /// Largest mesh file read, in bytes (for glTF also its external buffers together); larger is an error for that file.
+    #[arg(long, global = true, value_name = "BYTES", default_value_t = mesh::io::Limits::DEFAULT_MAX_FILE_BYTES)]
+    pub max_file_bytes: u64,
+
+    /// Largest number of triangles (or vertices) a glTF scene may instantiate, counted before allocating.
+    #[arg(long, global = true, value_name = "N", default_value_t = mesh::io::Limits::DEFAULT_MAX_INSTANCED_FACES)]
+    pub max_instanced_faces: u64,
+
+    /// Largest eval surface samples × repeats per mesh (flag or suite key); more is refused up front.
+    #[arg(long, global = true, value_name = "N", default_value_t = crate::budgets::DEFAULT_MAX_SAMPLE_POINTS)]
+    pub max_sample_points: u64,
+
     #[command(subcommand)]
     pub command: Command,
 }

@@ -4,6 +4,7 @@
 //!
 //! * [`spec`] — corpus spec files (TOML) and [`spec::resolve`] → [`corpus::CorpusItem`]s.
 //! * [`corpus`] — corpus items and how one is loaded (file or builtin mesh).
+//! * [`budgets`] — limits on user-controlled sizes (file bytes, glTF instancing, eval samples).
 //! * [`batch`] — the parallel, order-preserving, shardable per-item runner.
 //! * [`report`] — the row [`report::Table`] and its writers (Markdown, CSV, JSON, Parquet) + plots.
 //! * [`mesh_stats`] — face/vertex/component counts and corpus summaries.
@@ -15,6 +16,7 @@
 //! * [`table1`] — Table 1: per-mesh tokenization measurements, summaries, reports, token dumps.
 
 pub mod batch;
+pub mod budgets;
 pub mod cli;
 pub mod commands;
 pub mod compare;

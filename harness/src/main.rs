@@ -7,6 +7,11 @@ use harness::commands::{self, EXIT_INVALID};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    harness::budgets::set(harness::budgets::Budgets {
+        max_file_bytes: cli.max_file_bytes,
+        max_instanced_faces: cli.max_instanced_faces,
+        max_sample_points: cli.max_sample_points,
+    });
     if let Some(n) = cli.threads {
         if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n as usize).build_global() {
             eprintln!("error: cannot start {n} worker threads: {e}");

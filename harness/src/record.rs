@@ -99,6 +99,9 @@ pub struct Record {
     pub groups: Vec<String>,
     pub figures: Vec<Figure>,
     pub rows: RowsInfo,
+    /// The budgets in force (`--max-file-bytes`, …); absent in records older than them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budgets: Option<crate::budgets::Budgets>,
 }
 
 impl Record {

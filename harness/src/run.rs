@@ -131,6 +131,7 @@ pub fn run_suite(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool
         groups: groups.iter().map(|g| g.0.clone()).collect(),
         figures: acc.figures(),
         rows: RowsInfo { count, text_columns: layout.text.clone(), numeric_columns: layout.numeric.clone(), csv_sha256 },
+        budgets: Some(crate::budgets::current()),
     };
     write_record(out, &record)?;
     let wall_seconds = start.elapsed().as_secs_f64();
@@ -228,6 +229,7 @@ struct EvalPlan<'a> {
 
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
+        crate::budgets::check_samples(e.samples as u64, 1).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
         let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, ..EvalOptions::default() };
         let dir_inputs: Vec<MethodInput> = e
             .methods

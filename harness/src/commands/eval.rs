@@ -93,6 +93,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     if !(args.tau > 0.0 && args.tau.is_finite()) || !(0.0..1.0).contains(&args.missing_threshold) {
         bail!("--tau must be positive and --missing-threshold in [0, 1)");
     }
+    crate::budgets::check_samples(args.samples, args.repeats).map_err(anyhow::Error::msg)?;
     let opts = EvalOptions {
         samples: args.samples as usize,
         seed: args.seed,
