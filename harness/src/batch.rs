@@ -140,7 +140,7 @@ where
     outcomes
 }
 
-fn progress_bar(len: usize, options: &BatchOptions) -> ProgressBar {
+pub(crate) fn progress_bar(len: usize, options: &BatchOptions) -> ProgressBar {
     if !options.progress || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }

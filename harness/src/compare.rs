@@ -151,8 +151,8 @@ pub fn compare_records(baseline: &Record, run: &Record) -> Vec<FigureDelta> {
 
 /// Compares two run folders (each with record.json and rows.csv); `top` meshes per metric.
 pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize) -> Result<Comparison, RecordError> {
-    let baseline = Record::read(baseline_dir)?;
-    let run = Record::read(run_dir)?;
+    let baseline = Record::read_verified(baseline_dir)?;
+    let run = Record::read_verified(run_dir)?;
     let mut notes = Vec::new();
     if baseline.suite.name != run.suite.name {
         notes.push(format!("different suites: baseline {:?}, run {:?}", baseline.suite.name, run.suite.name));

@@ -26,6 +26,9 @@ pub enum ItemSource {
     File(PathBuf),
     /// Index into [`builtin_corpus`].
     Builtin(usize),
+    /// An entry the corpus listing refused to follow (a symlink leaving the corpus root): an
+    /// error item, so that the batch names it instead of silently dropping or reading it.
+    Refused { path: PathBuf, reason: String },
 }
 
 impl CorpusItem {
@@ -37,7 +40,7 @@ impl CorpusItem {
     /// The source as reports and error messages show it: the file path, or `builtin:<name>`.
     pub fn source_display(&self) -> String {
         match &self.source {
-            ItemSource::File(p) => p.display().to_string(),
+            ItemSource::File(p) | ItemSource::Refused { path: p, .. } => p.display().to_string(),
             ItemSource::Builtin(_) => format!("builtin:{}", self.name),
         }
     }
@@ -54,6 +57,7 @@ impl CorpusItem {
                     report: Some(loaded.report),
                 })
             }
+            ItemSource::Refused { path, reason } => Err(format!("{}: {reason}", path.display())),
             ItemSource::Builtin(index) => {
                 let all = builtin_corpus();
                 let b = all

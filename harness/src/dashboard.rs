@@ -40,7 +40,7 @@ impl Default for DashboardOptions {
 
 /// Writes `out/index.html` for the run folders `runs`; returns its path.
 pub fn write_dashboard(runs: &[PathBuf], out: &Path, opts: &DashboardOptions) -> Result<PathBuf, RecordError> {
-    let loaded: Vec<(PathBuf, Record)> = runs.iter().map(|d| Record::read(d).map(|r| (d.clone(), r))).collect::<Result<_, _>>()?;
+    let loaded: Vec<(PathBuf, Record)> = runs.iter().map(|d| Record::read_verified(d).map(|r| (d.clone(), r))).collect::<Result<_, _>>()?;
     let html = render_page(&loaded, opts)?;
     std::fs::create_dir_all(out).map_err(|source| RecordError::Io { path: out.to_path_buf(), source })?;
     let path = out.join("index.html");

@@ -13,6 +13,7 @@
 //! * [`suite`], [`run`], [`record`] — suites, running one, run records (record.json + rows).
 //! * [`compare`], [`merge`], [`dashboard`] — baselines vs runs, shard merging, the HTML dashboard.
 //! * [`jitter`] — synthetic large corpora for scale measurements.
+//! * [`walk`] — listing a directory corpus (symlinks with loop detection, special files kept).
 //! * [`table1`] — Table 1: per-mesh tokenization measurements, summaries, reports, token dumps.
 
 pub mod batch;
@@ -33,3 +34,4 @@ pub mod run;
 pub mod spec;
 pub mod suite;
 pub mod table1;
+pub mod walk;

@@ -19,24 +19,26 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<Record, RecordError> {
     if shards.is_empty() {
         return Err(err("no shard runs given".into()));
     }
-    let records: Vec<Record> = shards.iter().map(|d| Record::read(d)).collect::<Result<_, _>>()?;
+    // The output must not be one of the inputs: writing it would truncate that shard's rows
+    // before they are read.
+    let canon_out = std::fs::canonicalize(out).ok();
+    for d in shards {
+        if canon_out.is_some() && std::fs::canonicalize(d).ok() == canon_out {
+            return Err(err(format!("--out {} is one of the shards being merged; choose a new folder", out.display())));
+        }
+    }
+    let records: Vec<Record> = shards.iter().map(|d| Record::read_verified(d)).collect::<Result<_, _>>()?;
     let first = &records[0];
     let mut seen = Vec::new();
     let mut total = None;
     for (r, dir) in records.iter().zip(shards) {
-        let same = r.format == first.format
-            && r.suite == first.suite
-            && r.corpus == first.corpus
-            && r.options == first.options
-            && r.groups == first.groups
-            && r.git_revision == first.git_revision
-            && r.rows.text_columns == first.rows.text_columns
-            && r.rows.numeric_columns == first.rows.numeric_columns;
-        if !same {
+        let differs = differing_fields(first, r);
+        if !differs.is_empty() {
             return Err(err(format!(
-                "{} is not a shard of the same run as {} (suite, corpus, options, revision or columns differ)",
+                "{} is not a shard of the same run as {}: {}",
                 dir.display(),
-                shards[0].display()
+                shards[0].display(),
+                differs.join("; ")
             )));
         }
         let s = r.shard.as_deref().ok_or_else(|| err(format!("{} is a full run, not a shard", dir.display())))?;
@@ -56,6 +58,19 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<Record, RecordError> {
         return Err(err(format!("missing shards {missing:?} of {n}")));
     }
 
+    let final_dir = out;
+    let stage = crate::record::stage_dir(final_dir)?;
+    let merged = merge_into(shards, &records, &stage).inspect_err(|_| {
+        let _ = std::fs::remove_dir_all(&stage);
+    })?;
+    crate::record::commit_dir(&stage, final_dir)?;
+    Ok(merged)
+}
+
+/// The merge proper, into the staging folder `out`.
+fn merge_into(shards: &[&Path], records: &[Record], out: &Path) -> Result<Record, RecordError> {
+    let err = |m: String| RecordError::Other(m);
+    let first = &records[0];
     let layout = Layout { text: first.rows.text_columns.clone(), numeric: first.rows.numeric_columns.clone() };
     let mut acc = Accumulator::new(&record_groups(first), &layout).map_err(err)?;
     let mut sink = RowSink::create(out, &layout)?;
@@ -103,6 +118,45 @@ pub fn merge(shards: &[&Path], out: &Path) -> Result<Record, RecordError> {
     };
     write_record(out, &merged)?;
     Ok(merged)
+}
+
+/// Whether two records' suite files are the same file: equal strings, or (relative vs absolute,
+/// `./x` vs `x`) paths that canonicalise to the same file.
+fn same_suite_file(a: &Option<String>, b: &Option<String>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => {
+            a == b || matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+        }
+        (a, b) => a == b,
+    }
+}
+
+/// The fields in which `r` differs from `first`, each as `field: first vs r`.
+fn differing_fields(first: &Record, r: &Record) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cmp = |name: &str, a: String, b: String| {
+        if a != b {
+            out.push(format!("{name}: {a} vs {b}"));
+        }
+    };
+    cmp("format", first.format.clone(), r.format.clone());
+    cmp("suite.name", first.suite.name.clone(), r.suite.name.clone());
+    cmp("suite.kind", first.suite.kind.clone(), r.suite.kind.clone());
+    cmp("suite.file_sha256", format!("{:?}", first.suite.file_sha256), format!("{:?}", r.suite.file_sha256));
+    if !same_suite_file(&first.suite.file, &r.suite.file) {
+        cmp("suite.file", format!("{:?}", first.suite.file), format!("{:?}", r.suite.file));
+    }
+    cmp("corpus.name", first.corpus.name.clone(), r.corpus.name.clone());
+    cmp("corpus.spec", first.corpus.spec.clone(), r.corpus.spec.clone());
+    cmp("corpus.meshes", first.corpus.meshes.to_string(), r.corpus.meshes.to_string());
+    cmp("corpus.content_sha256", first.corpus.content_sha256.clone(), r.corpus.content_sha256.clone());
+    cmp("options", first.options.to_string(), r.options.to_string());
+    cmp("groups", format!("{:?}", first.groups), format!("{:?}", r.groups));
+    cmp("git_revision", first.git_revision.clone(), r.git_revision.clone());
+    cmp("rows.text_columns", format!("{:?}", first.rows.text_columns), format!("{:?}", r.rows.text_columns));
+    cmp("rows.numeric_columns", format!("{:?}", first.rows.numeric_columns), format!("{:?}", r.rows.numeric_columns));
+    cmp("budgets", format!("{:?}", first.budgets), format!("{:?}", r.budgets));
+    out
 }
 
 fn copy_tree(from: &Path, to: &Path) -> Result<(), RecordError> {

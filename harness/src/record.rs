@@ -112,6 +112,45 @@ impl Record {
         serde_json::from_str(&text).map_err(|e| RecordError::Invalid { path: file, message: e.to_string() })
     }
 
+    /// [`Record::read`], then checks the record against the rows beside it: rows.csv must hash to
+    /// `rows.csv_sha256` and hold `rows.count` rows, rows.parquet must hold `rows.count` rows. A
+    /// mismatch (a run killed while rewriting the folder, a truncated copy, an edited file) is an
+    /// error naming the file and what differs, so that no command reports on rows the record does
+    /// not describe.
+    pub fn read_verified(path: &Path) -> Result<Record, RecordError> {
+        let record = Record::read(path)?;
+        let dir = if path.is_dir() { path.to_path_buf() } else { path.parent().unwrap_or(Path::new(".")).to_path_buf() };
+        record.verify_rows(&dir)?;
+        Ok(record)
+    }
+
+    /// The checks of [`Record::read_verified`] on the run folder `dir`.
+    pub fn verify_rows(&self, dir: &Path) -> Result<(), RecordError> {
+        let bad = |path: PathBuf, message: String| RecordError::Invalid { path, message: format!("{message}; record.json does not describe these rows (an interrupted or altered run?) — rerun it") };
+        let csv_path = dir.join("rows.csv");
+        let sha = sha256_file(&csv_path)?;
+        if sha != self.rows.csv_sha256 {
+            return Err(bad(csv_path, format!("SHA-256 {sha} differs from the record's rows.csv_sha256 {}", self.rows.csv_sha256)));
+        }
+        let mut reader = csv::Reader::from_path(&csv_path).map_err(|e| RecordError::Other(format!("{}: {e}", csv_path.display())))?;
+        let mut count = 0usize;
+        for r in reader.records() {
+            r.map_err(|e| bad(csv_path.clone(), e.to_string()))?;
+            count += 1;
+        }
+        if count != self.rows.count {
+            return Err(bad(csv_path, format!("{count} rows, the record says rows.count = {}", self.rows.count)));
+        }
+        let pq_path = dir.join("rows.parquet");
+        let file = File::open(&pq_path).map_err(io(&pq_path))?;
+        use polars::prelude::SerReader;
+        let n = polars::prelude::ParquetReader::new(file).num_rows().map_err(|e| bad(pq_path.clone(), e.to_string()))?;
+        if n != self.rows.count {
+            return Err(bad(pq_path, format!("{n} rows, the record says rows.count = {}", self.rows.count)));
+        }
+        Ok(())
+    }
+
     /// The record as written: pretty JSON with a trailing newline.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("records serialise") + "\n"
@@ -455,6 +494,7 @@ pub fn content_hash(items: &[CorpusItem]) -> Result<String, RecordError> {
                     let mut f = File::open(path).map_err(io(path))?;
                     std::io::copy(&mut f, &mut h).map_err(io(path))?;
                 }
+                ItemSource::Refused { reason, .. } => h.update(reason.as_bytes()),
                 ItemSource::Builtin(i) => {
                     let m = &crate::corpus::builtin_corpus()[*i].mesh;
                     for p in &m.positions {
@@ -524,6 +564,65 @@ pub fn record_groups(record: &Record) -> Vec<GroupMetrics> {
         .iter()
         .map(|g| (g.clone(), record.figures.iter().filter(|f| f.group == *g).map(|f| (f.metric.clone(), f.tolerance)).collect()))
         .collect()
+}
+
+/// Entries a run folder may hold; [`commit_dir`] refuses to replace a folder with anything else,
+/// so that `--out .` cannot wipe unrelated files.
+pub const RUN_FOLDER_ENTRIES: [&str; 7] = ["record.json", "rows.csv", "rows.parquet", "timing.json", "summary.md", "predictions", "paper-eval"];
+
+fn sibling(out: &Path, tag: &str) -> Result<PathBuf, RecordError> {
+    let name = out.file_name().ok_or_else(|| RecordError::Other(format!("{}: not a folder name", out.display())))?;
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Ok(parent.join(format!(".{}.{tag}-{}", name.to_string_lossy(), std::process::id())))
+}
+
+/// Starts writing the run folder `out`: returns a fresh temporary sibling (`.NAME.partial-PID`)
+/// to write everything into; [`commit_dir`] moves it into place once complete. A run killed
+/// before that leaves `out` as it was (the previous complete run, or nothing).
+pub fn stage_dir(out: &Path) -> Result<PathBuf, RecordError> {
+    check_replaceable(out)?;
+    let tmp = sibling(out, "partial")?;
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    Ok(tmp)
+}
+
+fn check_replaceable(out: &Path) -> Result<(), RecordError> {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !out.is_dir() {
+        return Err(RecordError::Other(format!("{} exists and is not a folder", out.display())));
+    }
+    for entry in std::fs::read_dir(out).map_err(io(out))? {
+        let name = entry.map_err(io(out))?.file_name();
+        if !RUN_FOLDER_ENTRIES.contains(&name.to_string_lossy().as_ref()) {
+            return Err(RecordError::Other(format!(
+                "{} holds {:?}, which is not part of a run folder; refusing to replace it (choose an empty or new --out)",
+                out.display(),
+                name
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Moves the completed temporary folder `tmp` to `out`, replacing a previous run folder there.
+pub fn commit_dir(tmp: &Path, out: &Path) -> Result<(), RecordError> {
+    if out.exists() {
+        check_replaceable(out)?;
+        let old = sibling(out, "old")?;
+        let _ = std::fs::remove_dir_all(&old);
+        std::fs::rename(out, &old).map_err(io(out))?;
+        std::fs::rename(tmp, out).map_err(io(tmp))?;
+        let _ = std::fs::remove_dir_all(&old);
+    } else {
+        if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(io(parent))?;
+        }
+        std::fs::rename(tmp, out).map_err(io(tmp))?;
+    }
+    Ok(())
 }
 
 /// Writes `record.json` into `dir`.

@@ -75,7 +75,27 @@ pub fn suite_items(suite: &Suite) -> Result<Vec<CorpusItem>, RecordError> {
 /// (record.json, rows.csv, rows.parquet, timing.json; eval perturbation methods also
 /// `predictions/<method>/`). Item failures are rows with an error status, not an `Err`; `Err`
 /// means the corpus cannot be resolved or the folder cannot be written.
+///
+/// Everything is written into a temporary sibling folder that replaces `out` only when complete
+/// ([`crate::record::stage_dir`]): a run killed half-way leaves the previous run untouched.
 pub fn run_suite(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> Result<RunOutput, RecordError> {
+    let final_dir = out;
+    let stage = crate::record::stage_dir(final_dir)?;
+    let result = run_into(suite, shard, &stage, progress);
+    match result {
+        Ok(mut output) => {
+            crate::record::commit_dir(&stage, final_dir)?;
+            output.dir = final_dir.to_path_buf();
+            Ok(output)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&stage);
+            Err(e)
+        }
+    }
+}
+
+fn run_into(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> Result<RunOutput, RecordError> {
     let start = std::time::Instant::now();
     let items = suite_items(suite)?;
     let corpus_hash = content_hash(&items)?;

@@ -51,7 +51,9 @@ pub struct CorpusSpec {
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpecSource {
     /// Every file under `root` matching `glob` (a glob crate pattern relative to `root`).
-    Dir { root: PathBuf, glob: String },
+    /// Symlinks are followed with loop detection; one leaving `root` only with `follow_outside`
+    /// (spec key `follow_symlinks_outside`, off by default; see [`crate::walk`]).
+    Dir { root: PathBuf, glob: String, follow_outside: bool },
     /// The rows of a CSV manifest with a `file` column; files live in `files_dir`.
     Manifest { manifest: PathBuf, files_dir: PathBuf, subset_column: Option<String> },
     /// The procedural corpus of `mesh::builtin`.
@@ -154,6 +156,7 @@ struct RawSpec {
     kind: String,
     path: Option<String>,
     glob: Option<String>,
+    follow_symlinks_outside: Option<bool>,
     manifest: Option<String>,
     files_dir: Option<String>,
     subset_column: Option<String>,
@@ -200,7 +203,7 @@ impl CorpusSpec {
         CorpusSpec {
             name: root.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| root.display().to_string()),
             description: None,
-            source: SpecSource::Dir { root: root.to_path_buf(), glob: DEFAULT_GLOB.into() },
+            source: SpecSource::Dir { root: root.to_path_buf(), glob: DEFAULT_GLOB.into(), follow_outside: false },
             filter: Filter::default(),
             preprocess: Preprocess::default(),
             missing_hint: None,
@@ -237,7 +240,7 @@ impl CorpusSpec {
         let invalid = |message: String| SpecError::Invalid { origin: origin.to_string(), message };
         let raw: RawSpec = toml::from_str(text).map_err(|e| invalid(e.to_string().trim_end().to_string()))?;
         let allowed: &[&str] = match raw.kind.as_str() {
-            "dir" => &["path", "glob"],
+            "dir" => &["path", "glob", "follow_symlinks_outside"],
             "manifest" => &["manifest", "files_dir", "subset_column"],
             "builtin" => &[],
             other => return Err(invalid(format!("kind = {other:?}: expected \"dir\", \"manifest\" or \"builtin\""))),
@@ -245,6 +248,7 @@ impl CorpusSpec {
         let present = [
             ("path", raw.path.is_some()),
             ("glob", raw.glob.is_some()),
+            ("follow_symlinks_outside", raw.follow_symlinks_outside.is_some()),
             ("manifest", raw.manifest.is_some()),
             ("files_dir", raw.files_dir.is_some()),
             ("subset_column", raw.subset_column.is_some()),
@@ -259,7 +263,7 @@ impl CorpusSpec {
                 let path = raw.path.ok_or_else(|| invalid("kind = \"dir\" needs `path`".into()))?;
                 let glob = raw.glob.unwrap_or_else(|| DEFAULT_GLOB.into());
                 glob::Pattern::new(&glob).map_err(|e| invalid(format!("glob {glob:?}: {e}")))?;
-                SpecSource::Dir { root: resolve_path(base_dir, &path), glob }
+                SpecSource::Dir { root: resolve_path(base_dir, &path), glob, follow_outside: raw.follow_symlinks_outside.unwrap_or(false) }
             }
             "manifest" => {
                 let manifest = raw.manifest.ok_or_else(|| invalid("kind = \"manifest\" needs `manifest`".into()))?;
@@ -360,8 +364,8 @@ pub fn resolve(spec: &CorpusSpec) -> Result<Vec<CorpusItem>, SpecError> {
                 .collect();
             (all.len(), apply_filter(all, &spec.filter))
         }
-        SpecSource::Dir { root, glob } => {
-            let all = resolve_dir(root, glob, spec)?;
+        SpecSource::Dir { root, glob, follow_outside } => {
+            let all = resolve_dir(root, glob, *follow_outside, spec)?;
             (all.len(), apply_filter(all, &spec.filter))
         }
         SpecSource::Manifest { manifest, files_dir, subset_column } => {
@@ -406,7 +410,7 @@ fn apply_filter(items: Vec<CorpusItem>, filter: &Filter) -> Vec<CorpusItem> {
         .collect()
 }
 
-fn resolve_dir(root: &Path, pattern: &str, spec: &CorpusSpec) -> Result<Vec<CorpusItem>, SpecError> {
+fn resolve_dir(root: &Path, pattern: &str, follow_outside: bool, spec: &CorpusSpec) -> Result<Vec<CorpusItem>, SpecError> {
     let origin = spec.origin_display();
     if !root.is_dir() {
         return Err(SpecError::Empty {
@@ -415,23 +419,19 @@ fn resolve_dir(root: &Path, pattern: &str, spec: &CorpusSpec) -> Result<Vec<Corp
             hint: spec.missing_hint.clone(),
         });
     }
-    let full = format!("{}/{}", glob::Pattern::escape(&root.to_string_lossy()), pattern);
-    let paths = glob::glob(&full).map_err(|e| SpecError::Invalid { origin: origin.clone(), message: format!("glob {pattern:?}: {e}") })?;
-    let mut items = Vec::new();
-    for entry in paths {
-        let path = entry.map_err(|e| SpecError::Empty {
-            origin: origin.clone(),
-            message: format!("cannot list {}: {}", e.path().display(), e.error()),
-            hint: None,
-        })?;
-        if !path.is_file() {
-            continue;
-        }
-        let rel = path.strip_prefix(root).unwrap_or(&path);
-        let name = rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/");
-        items.push(CorpusItem { name, source: ItemSource::File(path), faces_hint: None });
-    }
-    items.sort_by(|a, b| a.name.cmp(&b.name));
+    let pat = glob::Pattern::new(pattern).map_err(|e| SpecError::Invalid { origin: origin.clone(), message: format!("glob {pattern:?}: {e}") })?;
+    let listed = crate::walk::list_dir(root, &pat, follow_outside).map_err(|message| SpecError::Empty { origin: origin.clone(), message, hint: None })?;
+    let items: Vec<CorpusItem> = listed
+        .into_iter()
+        .map(|l| CorpusItem {
+            name: l.name,
+            source: match l.refused {
+                None => ItemSource::File(l.path),
+                Some(reason) => ItemSource::Refused { path: l.path, reason },
+            },
+            faces_hint: None,
+        })
+        .collect();
     if items.is_empty() {
         return Err(SpecError::Empty {
             origin,
@@ -532,7 +532,7 @@ mod tests {
 
         let s = parse("name = \"d\"\nkind = \"dir\"\npath = \"../meshes\"\nglob = \"*.glb\"").unwrap();
         assert_eq!(s.name, "d");
-        assert_eq!(s.source, SpecSource::Dir { root: PathBuf::from("/base/specs/../meshes"), glob: "*.glb".into() });
+        assert_eq!(s.source, SpecSource::Dir { root: PathBuf::from("/base/specs/../meshes"), glob: "*.glb".into(), follow_outside: false });
 
         let s = parse(
             "kind = \"manifest\"\nmanifest = \"/data/c/manifest.csv\"\nsubset_column = \"paperlike_subset\"\n\
@@ -555,7 +555,7 @@ mod tests {
     fn home_expansion() {
         let home = std::env::var("HOME").unwrap();
         let s = parse("kind = \"dir\"\npath = \"~/.objaverse/x\"").unwrap();
-        assert_eq!(s.source, SpecSource::Dir { root: Path::new(&home).join(".objaverse/x"), glob: DEFAULT_GLOB.into() });
+        assert_eq!(s.source, SpecSource::Dir { root: Path::new(&home).join(".objaverse/x"), glob: DEFAULT_GLOB.into(), follow_outside: false });
     }
 
     #[test]

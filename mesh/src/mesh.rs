@@ -69,6 +69,12 @@ impl Aabb {
     pub fn extent(&self) -> [f64; 3] {
         [0, 1, 2].map(|k| self.max[k] - self.min[k])
     }
+    /// Whether the box's extent or centre is not finite although its corners are (coordinates
+    /// near ±f64::MAX: `max − min` or `min + max` overflows). Every normalisation refuses such a
+    /// box with its own "coordinates overflow" error instead of collapsing the mesh.
+    pub fn overflows(&self) -> bool {
+        !(self.extent().iter().chain(self.center().iter()).all(|c| c.is_finite()))
+    }
     pub fn longest_side(&self) -> f64 {
         let e = self.extent();
         e[0].max(e[1]).max(e[2])

@@ -206,3 +206,64 @@ fn exponential_instancing_is_refused_before_allocating() {
     let p = write(d.path(), "cycle.gltf", &cyc);
     assert!(load_err(&p).contains("cycle"));
 }
+
+#[test]
+fn utf8_bom_is_skipped_in_text_formats() {
+    let d = tempfile::tempdir().unwrap();
+    let bom = "\u{feff}";
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n";
+    let plain = load(&write(d.path(), "plain.obj", obj)).unwrap();
+    let with = load(&write(d.path(), "bom.obj", format!("{bom}{obj}"))).unwrap();
+    assert_eq!(with.geometry, plain.geometry, "the BOM must not hide the first vertex");
+    assert!(with.report.warnings.iter().all(|w| !w.contains("unrecognised")), "{:?}", with.report.warnings);
+
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+               element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    let plain = load(&write(d.path(), "plain.ply", ply)).unwrap();
+    assert_eq!(load(&write(d.path(), "bom.ply", format!("{bom}{ply}"))).unwrap().geometry, plain.geometry);
+
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    let plain = load(&write(d.path(), "plain.stl", stl)).unwrap();
+    assert_eq!(load(&write(d.path(), "bom.stl", format!("{bom}{stl}"))).unwrap().geometry, plain.geometry);
+}
+
+#[test]
+fn warnings_that_would_change_the_mesh_are_errors() {
+    let d = tempfile::tempdir().unwrap();
+    // A BOM in the middle of the file glued to `v`: skipping the line would shift every index.
+    let e = load_err(&write(d.path(), "glued.obj", "v 0 0 0\n\u{feff}v 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n"));
+    assert!(e.contains("line 2") && e.contains("not an OBJ keyword"), "{e}");
+    // Ordinary unknown identifiers stay a warning.
+    let l = load(&write(d.path(), "vendor.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvendor_ext 1 2\nf 1 2 3\n")).unwrap();
+    assert!(l.report.warnings.iter().any(|w| w.contains("vendor_ext")));
+    // A binary STL whose header count leaves whole facets unread.
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&1u32.to_le_bytes());
+    for _ in 0..2 {
+        stl.extend_from_slice(&[0u8; 12]);
+        stl.extend(f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]));
+        stl.extend_from_slice(&[0u8; 2]);
+    }
+    let e = load_err(&write(d.path(), "count.stl", &stl));
+    assert!(e.contains("byte 80") && e.contains("1 facets) unread"), "{e}");
+    // A glTF TRIANGLES primitive whose index count is not a multiple of 3.
+    let mut bin = f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    for i in [0u16, 1, 2, 0] {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    let json = r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"buffers":[{"byteLength":44}],
+      "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":8}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                   {"bufferView":1,"componentType":5123,"count":4,"type":"SCALAR"}]}"#;
+    let e = load_err(&write(d.path(), "four.glb", glb(json, Some(&bin))));
+    assert!(e.contains("4 indices, not a multiple of 3"), "{e}");
+}
+
+#[test]
+fn a_newline_in_a_file_name_does_not_split_the_error_line() {
+    let d = tempfile::tempdir().unwrap();
+    let p = write(d.path(), "evil\nerror: fake.obj", "v 0 0 0\nf 1 2 3\n");
+    let e = load_err(&p);
+    assert!(!e.contains('\n') && e.contains("evil\\nerror: fake.obj"), "{e}");
+}

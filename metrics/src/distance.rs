@@ -48,6 +48,8 @@ pub enum DistanceError {
     EmptyPointSet,
     #[error("point set has a non-finite coordinate")]
     NonFinite,
+    #[error("coordinates overflow: the bounding box or its scale factor is not finite")]
+    CoordinatesOverflow,
     #[error("mesh has no referenced vertices to normalise")]
     NoVertices,
     #[error("mesh bounding box is a single point; it cannot be normalised")]
@@ -405,15 +407,21 @@ pub fn normalize_mesh(mesh: &Mesh, norm: Normalization) -> Result<Mesh, Distance
         Normalization::None => Ok(mesh.clone()),
         Normalization::LongestSide(target) => {
             let b = referenced_aabb(mesh).ok_or(DistanceError::NoVertices)?;
-            let longest = b.longest_side();
-            if !longest.is_finite() {
+            if b.min.iter().chain(&b.max).any(|c| !c.is_finite()) {
                 return Err(DistanceError::NonFinite);
             }
+            if b.overflows() {
+                return Err(DistanceError::CoordinatesOverflow);
+            }
+            let longest = b.longest_side();
             if longest <= 0.0 {
                 return Err(DistanceError::ZeroExtent);
             }
             let c = b.center();
             let s = target / longest;
+            if !(s.is_finite() && s > 0.0) {
+                return Err(DistanceError::CoordinatesOverflow);
+            }
             let positions = mesh
                 .positions
                 .iter()

@@ -109,10 +109,13 @@ pub fn missing_parts_to_samples(
 pub fn tau_for(gt: &Mesh, norm: Normalization, tau_fraction: f64) -> Result<f64, DistanceError> {
     match norm {
         Normalization::LongestSide(side) => Ok(tau_fraction * side),
-        Normalization::None => Ok(tau_fraction
-            * referenced_aabb(gt)
-                .ok_or(DistanceError::NoVertices)?
-                .longest_side()),
+        Normalization::None => {
+            let b = referenced_aabb(gt).ok_or(DistanceError::NoVertices)?;
+            if b.overflows() {
+                return Err(DistanceError::CoordinatesOverflow);
+            }
+            Ok(tau_fraction * b.longest_side())
+        }
     }
 }
 

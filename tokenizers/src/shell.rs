@@ -112,6 +112,7 @@ pub fn shells(m: &QuantizedMesh, traversal: Traversal, fix_orient: bool) -> Vec<
     let mut ends: Vec<u32> = Vec::new();
     let mut by_vertex: Vec<(u32, u32)> = Vec::new();
     let mut used: Vec<bool> = Vec::new();
+    let mut run_cursor: Vec<u32> = Vec::new();
     let mut neighbours: Vec<u32> = Vec::new();
 
     while remaining > 0 {
@@ -175,14 +176,23 @@ pub fn shells(m: &QuantizedMesh, traversal: Traversal, fix_orient: bool) -> Vec<
 
         let mut ring = vec![start];
         let mut shell_faces = Vec::new();
+        // Per run of `by_vertex` (the entries of one vertex), the position before which every
+        // entry is used: entries only ever become used, so advancing it past used ones is
+        // permanent and the walk is linear in the fan even when one edge carries 100k duplicate
+        // faces (scanning each run from its start made that quadratic). Same pick as scanning.
+        run_cursor.clear();
+        run_cursor.extend(0..by_vertex.len() as u32);
         while ring.len() <= fan.len() {
             let x = *ring.last().unwrap_or(&start);
             let lo = by_vertex.partition_point(|&(v, _)| v < x);
-            let next = by_vertex[lo..]
-                .iter()
-                .take_while(|&&(v, _)| v == x)
-                .map(|&(_, idx)| idx as usize)
-                .find(|&idx| !used[idx]);
+            let mut p = run_cursor.get(lo).map_or(lo, |&c| c as usize);
+            while p < by_vertex.len() && by_vertex[p].0 == x && used[by_vertex[p].1 as usize] {
+                p += 1;
+            }
+            if lo < run_cursor.len() {
+                run_cursor[lo] = p as u32;
+            }
+            let next = (p < by_vertex.len() && by_vertex[p].0 == x).then(|| by_vertex[p].1 as usize);
             let Some(idx) = next else { break };
             used[idx] = true;
             let (a, b, fi) = fan[idx];

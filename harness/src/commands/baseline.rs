@@ -35,7 +35,7 @@ pub fn baseline(cmd: &BaselineCommand) -> anyhow::Result<ExitCode> {
     if args.name.is_empty() || args.name.contains(['/', '\\']) || args.name.starts_with('.') {
         bail!("baseline name {:?}: use a plain folder name", args.name);
     }
-    let record = Record::read(&args.run)?;
+    let record = Record::read_verified(&args.run)?;
     let dest = args.dir.join(&args.name);
     std::fs::create_dir_all(&dest).with_context(|| format!("creating {}", dest.display()))?;
     for f in BASELINE_FILES {

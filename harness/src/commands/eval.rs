@@ -50,8 +50,8 @@ pub struct EvalArgs {
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub repeats: u64,
     /// Per-mesh normalisation: longest AABB side → 2·0.95 (0.95), 2·0.5 (0.5), 2·1 (1.0), or none.
-    #[arg(long, value_name = "0.95|0.5|1.0|none", default_value = "0.95")]
-    pub norm: String,
+    #[arg(long, value_enum, default_value = "0.95")]
+    pub norm: NormArg,
     /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
     #[arg(long, value_name = "MODE", default_value = "meshlab")]
     pub si_mode: SiMode,
@@ -70,6 +70,33 @@ pub struct EvalArgs {
     /// Evaluate only the ground truths of shard K of N (by stem).
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
+    /// Never draw the progress bar (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// The values `--norm` accepts (a closed list, so that `--norm 7` is a usage error).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormArg {
+    #[value(name = "0.95")]
+    Paper,
+    #[value(name = "0.5")]
+    Half,
+    #[value(name = "1.0")]
+    One,
+    #[value(name = "none")]
+    None,
+}
+
+impl NormArg {
+    pub fn normalization(self) -> Normalization {
+        match self {
+            NormArg::Paper => Normalization::LongestSide(2.0 * 0.95),
+            NormArg::Half => Normalization::LongestSide(2.0 * 0.5),
+            NormArg::One => Normalization::LongestSide(2.0),
+            NormArg::None => Normalization::None,
+        }
+    }
 }
 
 /// Parses `--norm`.
@@ -83,10 +110,50 @@ pub fn parse_norm(s: &str) -> Result<Normalization, String> {
     }
 }
 
-/// The command line as typed (for the reports).
+/// The command line as typed (for the reports), without the options that cannot change a figure
+/// (`--threads N`, `--no-progress`), so that reports are identical whatever the thread count.
 fn command_line() -> String {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    format!("meshbench {}", args.join(" ")).trim_end().to_string()
+    report_command(std::env::args().skip(1))
+}
+
+fn report_command(args: impl Iterator<Item = String>) -> String {
+    let mut kept: Vec<String> = Vec::new();
+    let mut skip_value = false;
+    for a in args {
+        if std::mem::take(&mut skip_value) {
+            continue;
+        }
+        if a == "--threads" {
+            skip_value = true;
+            continue;
+        }
+        if a.starts_with("--threads=") || a == "--no-progress" {
+            continue;
+        }
+        kept.push(a);
+    }
+    format!("meshbench {}", kept.join(" ")).trim_end().to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn report_command_drops_thread_and_progress_options() {
+        let a = |v: &[&str]| report_command(v.iter().map(|s| s.to_string()));
+        assert_eq!(a(&["--threads", "3", "eval", "--gt", "x", "--no-progress"]), "meshbench eval --gt x");
+        assert_eq!(a(&["eval", "--threads=8", "--gt", "x"]), "meshbench eval --gt x");
+        assert_eq!(a(&["eval", "--gt", "x"]), a(&["--threads", "1", "eval", "--gt", "x"]));
+    }
+
+    #[test]
+    fn norm_is_a_closed_list() {
+        use clap::ValueEnum;
+        assert!(NormArg::from_str("7", false).is_err());
+        assert_eq!(NormArg::from_str("0.5", false).unwrap().normalization(), Normalization::LongestSide(1.0));
+        assert_eq!(parse_norm("0.95").unwrap(), NormArg::Paper.normalization());
+    }
 }
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
@@ -98,7 +165,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         samples: args.samples as usize,
         seed: args.seed,
         repeats: args.repeats as usize,
-        normalization: parse_norm(&args.norm).map_err(anyhow::Error::msg)?,
+        normalization: args.norm.normalization(),
         si_mode: args.si_mode,
         missing: MissingPartsOptions { tau_fraction: args.tau, threshold: args.missing_threshold },
         dump_samples: args.dump_samples.clone(),
@@ -135,7 +202,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let result = (|| -> anyhow::Result<ExitCode> {
         let plan = plan(&gt_spec, &methods, args.shard).map_err(anyhow::Error::msg)?;
         let user_study = args.user_study.as_deref().map(read_user_study).transpose().map_err(anyhow::Error::msg)?;
-        let mut rows = crate::eval::run(&plan, &opts);
+        let mut rows = crate::eval::run_with_progress(&plan, &opts, !args.no_progress);
         let mut unpaired = plan.unpaired.clone();
         if let Some(dir) = &temp {
             // The temporary folder's name changes per run; reports must not.

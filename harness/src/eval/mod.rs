@@ -24,7 +24,22 @@ use rows::{evaluate_stem, EvalOptions, PairRow};
 /// meshes of the pairs being scored are in memory). Rows come back method by method, ground
 /// truths in corpus order within a method — the same bytes for any thread count.
 pub fn run(plan: &Plan, opts: &EvalOptions) -> Vec<PairRow> {
-    let per_stem: Vec<Vec<PairRow>> = plan.gt.par_iter().map(|(stem, item)| evaluate_stem(stem, item, &plan.methods, opts)).collect();
+    run_with_progress(plan, opts, false)
+}
+
+/// [`run`] with a progress bar over the ground truths (drawn only when stderr is a terminal).
+pub fn run_with_progress(plan: &Plan, opts: &EvalOptions, progress: bool) -> Vec<PairRow> {
+    let bar = crate::batch::progress_bar(plan.gt.len(), &crate::batch::BatchOptions { progress, label: "eval".into(), ..Default::default() });
+    let per_stem: Vec<Vec<PairRow>> = plan
+        .gt
+        .par_iter()
+        .map(|(stem, item)| {
+            let r = evaluate_stem(stem, item, &plan.methods, opts);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
     let mut rows = Vec::with_capacity(per_stem.len() * plan.methods.len());
     for m in 0..plan.methods.len() {
         rows.extend(per_stem.iter().map(|r| r[m].clone()));

@@ -140,6 +140,9 @@ fn normalise_cloud(points: &[[f64; 3]], norm: Normalization) -> Result<(Vec<[f64
     if !points.iter().flatten().all(|c| c.is_finite()) {
         return Err("ground-truth point cloud has a non-finite coordinate".into());
     }
+    if b.overflows() {
+        return Err("coordinates overflow: the ground-truth point cloud's bounding box has a non-finite size or centre".into());
+    }
     match norm {
         Normalization::None => Ok((points.to_vec(), b.longest_side())),
         Normalization::LongestSide(target) => {
@@ -149,6 +152,9 @@ fn normalise_cloud(points: &[[f64; 3]], norm: Normalization) -> Result<(Vec<[f64
             }
             let c = b.center();
             let s = target / l;
+            if !(s.is_finite() && s > 0.0) {
+                return Err(format!("coordinates overflow: the normalisation scale factor is {s}"));
+            }
             Ok((points.iter().map(|p| [0, 1, 2].map(|k| (p[k] - c[k]) * s)).collect(), target))
         }
     }

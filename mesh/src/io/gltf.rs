@@ -572,9 +572,9 @@ fn build(path: &Path, format: Format, gltf: &gltf::Gltf, limits: &Limits) -> Res
             };
             match mode {
                 Mode::Triangles => {
-                    let rest = indices.len() % 3;
-                    if rest > 0 {
-                        report.warnings.push(format!("{item}: {} indices is not a multiple of 3; the rest ignored", indices.len()));
+                    // glTF requires a multiple of 3; dropping the rest would change the mesh.
+                    if indices.len() % 3 > 0 {
+                        return Err(perr(item, format!("TRIANGLES primitive with {} indices, not a multiple of 3", indices.len())));
                     }
                     for t in indices.chunks_exact(3) {
                         push([t[0], t[1], t[2]]);

@@ -125,24 +125,34 @@ impl fmt::Display for Location {
 /// Why a file could not be loaded. Every variant names the file.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LoadError {
-    #[error("{path}: cannot read file: {message}")]
+    #[error("{}: cannot read file: {message}", shown(path))]
     Unreadable { path: PathBuf, message: String },
-    #[error("{path}: file is empty")]
+    #[error("{}: file is empty", shown(path))]
     Empty { path: PathBuf },
-    #[error("{path}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl or npy)")]
+    #[error("{}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl or npy)", shown(path))]
     UnsupportedExtension { path: PathBuf, extension: String },
-    #[error("{path}: not a {format} mesh: {reason}")]
+    #[error("{}: not a {format} mesh: {reason}", shown(path))]
     NotAMesh { path: PathBuf, format: Format, reason: String },
-    #[error("{path}: {at}: {message}")]
+    #[error("{}: {at}: {message}", shown(path))]
     Parse { path: PathBuf, at: Location, message: String },
-    #[error("{path}: {at}: vertex index {index} out of range (the file has {count} vertices)")]
+    #[error("{}: {at}: vertex index {index} out of range (the file has {count} vertices)", shown(path))]
     IndexOutOfRange { path: PathBuf, at: Location, index: i64, count: u64 },
-    #[error("{path}: {at}: non-finite coordinate {value}")]
+    #[error("{}: {at}: non-finite coordinate {value}", shown(path))]
     NonFinite { path: PathBuf, at: Location, value: String },
-    #[error("{path}: truncated at byte {at_byte}: {what} needs {needed} bytes, the file has {available}")]
+    #[error("{}: truncated at byte {at_byte}: {what} needs {needed} bytes, the file has {available}", shown(path))]
     Truncated { path: PathBuf, at_byte: u64, what: String, needed: u64, available: u64 },
-    #[error("{path}: no geometry: {reason}")]
+    #[error("{}: no geometry: {reason}", shown(path))]
     NoGeometry { path: PathBuf, reason: String },
+}
+
+/// A path as error messages show it: control characters (a newline in a downloaded file's name)
+/// escaped, so that one error stays one line.
+pub fn shown(path: &Path) -> String {
+    let s = path.display().to_string();
+    if !s.chars().any(char::is_control) {
+        return s;
+    }
+    s.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 impl LoadError {

@@ -46,6 +46,9 @@ pub(crate) fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Loaded, Lo
     // against the final vertex count, remembering the largest one and where it was.
     let mut max_forward: Option<(u64, u64)> = None;
     let mut unknown: Option<Unknown> = None;
+    // The first unrecognised keyword that is not even an identifier (binary garbage, a stray
+    // BOM mid-file, `v` glued to other bytes): skipping it could shift the vertex numbering.
+    let mut garbled: Option<(u64, String)> = None;
     let mut w_warned = false;
     let mut corners: Vec<u32> = Vec::with_capacity(8);
     let parse_err = |line: u64, message: String| LoadError::Parse {
@@ -62,6 +65,11 @@ pub(crate) fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Loaded, Lo
         }
         line_no += 1;
         let stmt_line = line_no;
+        // A UTF-8 byte-order mark (written by some Windows tools) is not part of the first
+        // statement; left in place it would hide the first `v` and shift every index after it.
+        if line_no == 1 && buf.starts_with(b"\xEF\xBB\xBF") {
+            buf.drain(..3);
+        }
         // A trailing backslash continues the statement on the next line.
         while ends_with_continuation(&buf) {
             trim_newline(&mut buf);
@@ -152,6 +160,9 @@ pub(crate) fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Loaded, Lo
             b"l" | b"p" => report.non_triangle_primitives_skipped += 1,
             kw if IGNORED_KEYWORDS.contains(&kw) => {}
             kw => {
+                if garbled.is_none() && !kw.iter().all(|&b| b.is_ascii_alphanumeric() || b == b'_') {
+                    garbled = Some((stmt_line, lossy(&kw[..kw.len().min(40)])));
+                }
                 let u = unknown.get_or_insert_with(|| Unknown {
                     count: 0,
                     first_line: stmt_line,
@@ -189,6 +200,12 @@ pub(crate) fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Loaded, Lo
             },
             None => LoadError::NoGeometry { path: path.to_path_buf(), reason: "no vertices and no faces".into() },
         });
+    }
+    if let (Some((line, kw)), false) = (&garbled, positions.is_empty() && faces.is_empty()) {
+        return Err(parse_err(
+            *line,
+            format!("statement {kw:?} is not an OBJ keyword; skipping it could change which vertices the faces use"),
+        ));
     }
     if let Some(u) = unknown {
         report.warnings.push(format!(

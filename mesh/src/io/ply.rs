@@ -110,7 +110,9 @@ pub(crate) fn load(path: &Path) -> Result<Loaded, LoadError> {
 pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Loaded, LoadError> {
     let p = path.to_path_buf();
     let perr = |at: Location, message: String| LoadError::Parse { path: p.clone(), at, message };
-    if !data.starts_with(b"ply") {
+    // A UTF-8 byte-order mark before the magic is skipped (byte offsets stay the file's).
+    let bom = if data.starts_with(b"\xEF\xBB\xBF") { 3 } else { 0 };
+    if !data[bom..].starts_with(b"ply") {
         return Err(LoadError::NotAMesh {
             path: path.to_path_buf(),
             format: Format::Ply,
@@ -118,7 +120,7 @@ pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Loaded, LoadError> {
         });
     }
     // Header: text lines up to and including `end_header`.
-    let mut pos = 0usize;
+    let mut pos = bom;
     let mut line_no = 0u64;
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();

@@ -26,7 +26,15 @@ pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Loaded, LoadError> {
     let head = &data[..data.len().min(512)];
     let looks_ascii = data.trim_ascii_start().starts_with(b"solid")
         && head.iter().all(|&b| b.is_ascii_graphic() || b.is_ascii_whitespace());
-    let mut loaded = if !binary_size_matches && looks_ascii {
+    // A UTF-8 byte-order mark before `solid` (some Windows exporters) is skipped; line numbers
+    // are unaffected.
+    let bom_ascii = !binary_size_matches && data.starts_with(b"\xEF\xBB\xBF") && {
+        let rest = &data[3..];
+        rest.trim_ascii_start().starts_with(b"solid") && rest[..rest.len().min(512)].iter().all(|&b| b.is_ascii_graphic() || b.is_ascii_whitespace())
+    };
+    let mut loaded = if bom_ascii {
+        parse_ascii(path, &data[3..])?
+    } else if !binary_size_matches && looks_ascii {
         parse_ascii(path, data)?
     } else {
         parse_binary(path, data)?
@@ -63,8 +71,18 @@ fn parse_binary(path: &Path, data: &[u8]) -> Result<Loaded, LoadError> {
         return Err(LoadError::NoGeometry { path: path.to_path_buf(), reason: "binary STL with 0 facets".into() });
     }
     let mut report = LoadReport::new(Format::Stl);
-    if (data.len() as u64) > needed {
-        report.warnings.push(format!("{} bytes after the last facet ignored", data.len() as u64 - needed));
+    let extra = data.len() as u64 - needed;
+    // Room for whole facets after the counted ones means the header count is wrong and geometry
+    // would be silently dropped: an error. Less than one facet of trailing bytes is padding.
+    if extra >= 50 {
+        return Err(LoadError::Parse {
+            path: path.to_path_buf(),
+            at: Location::Byte(80),
+            message: format!("facet count {n} in the header leaves {extra} bytes ({} facets) unread after the last facet", extra / 50),
+        });
+    }
+    if extra > 0 {
+        report.warnings.push(format!("{extra} bytes after the last facet ignored"));
     }
     let mut positions = Vec::with_capacity(3 * n as usize);
     let mut faces = Vec::with_capacity(n as usize);

@@ -84,6 +84,18 @@ mod tests {
     }
 
     #[test]
+    fn overflowing_coordinates_are_their_own_error_in_every_protocol() {
+        let m = Mesh::new(vec![[1.7e308, 0.0, 0.0], [-1.7e308, 1.0, 0.0], [0.0, 1.7e308, -1.7e308]], vec![[0, 1, 2]]);
+        let overflow = |r: Result<Prepared, PrepError>| matches!(r, Err(PrepError::CoordinatesOverflow(_)));
+        assert!(overflow(common_protocol(&m)));
+        assert!(overflow(crate::prep::reference::nautilus::nautilus_reference(&m)));
+        assert!(overflow(crate::prep::reference::nautilus::bpt_reference(&m)));
+        assert!(overflow(crate::prep::reference::amt::amt_reference(&m)));
+        assert!(overflow(crate::prep::reference::edgerunner::edgerunner_reference(&m)));
+        assert!(PrepError::CoordinatesOverflow(String::new()).to_string().starts_with("coordinates overflow"));
+    }
+
+    #[test]
     fn empty_and_nan_are_errors() {
         assert_eq!(common_protocol(&Mesh::default()), Err(PrepError::NoFaces));
         let m = Mesh::new(vec![[f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], vec![[0, 1, 2]]);

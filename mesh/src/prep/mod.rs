@@ -24,6 +24,9 @@ pub enum PrepError {
     NoVertices,
     #[error("mesh bounding box is a single point (all vertices coincide)")]
     ZeroExtent,
+    /// The bounding box or a scale derived from it is not finite (coordinates near ±1.8e308).
+    #[error("coordinates overflow: {0}")]
+    CoordinatesOverflow(String),
     #[error("non-finite coordinate in vertex {0}")]
     NonFinite(usize),
     #[error("no face survived cleanup ({0})")]

@@ -60,6 +60,7 @@ pub fn trimesh_merge_vertices(mesh: &Mesh) -> (Mesh, usize) {
 /// `(v − (min + max)/2) / max(max − min)`, then `clip(-0.5, 0.5)`, then [`amt_quantize`].
 pub fn amt_normalize_quantize(positions: &[[f64; 3]]) -> Result<Vec<[u32; 3]>, PrepError> {
     let (center, extent) = normalize::center_and_longest_side(positions)?;
+    normalize::check_scale(1.0 / extent)?;
     Ok(positions
         .iter()
         .map(|p| {

@@ -27,6 +27,7 @@ pub const EDGERUNNER_BOUND: f64 = 0.95;
 pub fn edgerunner_normalize(positions: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, PrepError> {
     let (center, extent) = normalize::center_and_longest_side(positions)?;
     let scale = 2.0 * EDGERUNNER_BOUND / extent;
+    normalize::check_scale(scale)?;
     Ok(positions.iter().map(|p| [0, 1, 2].map(|k| (p[k] - center[k]) * scale)).collect())
 }
 
