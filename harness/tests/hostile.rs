@@ -245,8 +245,11 @@ fn eval_reports_do_not_depend_on_the_thread_count() {
     for t in ["1", "2"] {
         let o = meshbench(&["--threads", t, "eval", "--gt", s(&gt), "--pred", &p, "--out", s(&out), "--no-progress"]);
         assert_eq!(code(&o), 0, "{}", text(&o));
-        let md: Vec<String> = ["table2.md", "tableS1.md", "tableS2.md", "rows.csv"].iter().map(|f| std::fs::read_to_string(out.join(f)).unwrap()).collect();
-        assert!(!md[0].contains("--threads"), "{}", md[0]);
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().path()).filter(|p| p.is_file()).collect();
+        files.sort();
+        assert!(files.iter().any(|f| f.ends_with("table2.md")), "{files:?}");
+        let md: Vec<String> = files.iter().map(|f| String::from_utf8_lossy(&std::fs::read(f).unwrap()).into_owned()).collect();
+        assert!(md.iter().all(|m| !m.contains("--threads")), "a report echoes --threads");
         reports.push(md);
     }
     assert_eq!(reports[0], reports[1]);

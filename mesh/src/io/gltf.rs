@@ -228,7 +228,15 @@ pub(crate) fn load(path: &Path, limits: &Limits) -> Result<Loaded, LoadError> {
         check_glb(path, &data)?;
     }
     let format = if is_glb { Format::Glb } else { Format::Gltf };
-    let gltf = gltf::Gltf::from_slice(&data).map_err(|e| match e {
+    // The gltf crate's validation indexes arrays with unchecked ids in places (a POSITION
+    // accessor id past the end panics in gltf-json 1.4.1, found by mesh/tests/fuzz_readers.rs):
+    // such a panic is this file's parse error, not the process's.
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(&data)).map_err(|_| LoadError::Parse {
+        path: path.to_path_buf(),
+        at: Location::Item("document".into()),
+        message: "invalid glTF: an index refers past the end of its array (the gltf crate's validation failed on it)".into(),
+    })?;
+    let gltf = parsed.map_err(|e| match e {
         gltf::Error::Deserialize(j) => {
             let at = if is_glb { Location::Item(format!("JSON chunk line {}", j.line())) } else { Location::Line(j.line() as u64) };
             if !is_glb && j.line() == 1 && j.column() <= 1 {
