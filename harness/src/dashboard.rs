@@ -56,7 +56,7 @@ pub struct Point {
 
 /// Writes `out/index.html` for the run folders `runs`; returns its path.
 pub fn write_dashboard(runs: &[PathBuf], out: &Path, opts: &DashboardOptions) -> Result<PathBuf, RecordError> {
-    let loaded: Vec<(PathBuf, Record)> = runs.iter().map(|d| Record::read(d).map(|r| (d.clone(), r))).collect::<Result<_, _>>()?;
+    let loaded: Vec<(PathBuf, Record)> = runs.iter().map(|d| Record::read_verified(d).map(|r| (d.clone(), r))).collect::<Result<_, _>>()?;
     let html = render_page(&loaded, opts)?;
     write_page(out, &html)
 }

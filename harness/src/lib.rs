@@ -4,6 +4,7 @@
 //!
 //! * [`spec`] — corpus spec files (TOML) and [`spec::resolve`] → [`corpus::CorpusItem`]s.
 //! * [`corpus`] — corpus items and how one is loaded (file or builtin mesh).
+//! * [`budgets`] — limits on user-controlled sizes (file bytes, glTF instancing, eval samples).
 //! * [`batch`] — the parallel, order-preserving, shardable per-item runner.
 //! * [`report`] — the row [`report::Table`] and its writers (Markdown, CSV, JSON, Parquet) + plots.
 //! * [`mesh_stats`] — face/vertex/component counts and corpus summaries.
@@ -12,9 +13,11 @@
 //! * [`suite`], [`run`], [`record`] — suites, running one, run records (record.json + rows).
 //! * [`compare`], [`merge`], [`dashboard`] — baselines vs runs, shard merging, the HTML dashboard.
 //! * [`jitter`] — synthetic large corpora for scale measurements.
+//! * [`walk`] — listing a directory corpus (symlinks with loop detection, special files kept).
 //! * [`table1`] — Table 1: per-mesh tokenization measurements, summaries, reports, token dumps.
 
 pub mod batch;
+pub mod budgets;
 pub mod cli;
 pub mod commands;
 pub mod compare;
@@ -32,3 +35,4 @@ pub mod run;
 pub mod spec;
 pub mod suite;
 pub mod table1;
+pub mod walk;

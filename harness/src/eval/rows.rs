@@ -242,19 +242,24 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// The frame `norm` gives a box; errors on a zero or non-finite extent.
+    /// The frame `norm` gives a box; errors on a zero extent, and "coordinates overflow" when
+    /// the box's size or centre or the scale factor is not finite (finite coordinates near ±f64::MAX).
     pub fn of(b: &Aabb, norm: Normalization) -> Result<Option<Frame>, String> {
+        if b.overflows() {
+            return Err("coordinates overflow: the bounding box has a non-finite size or centre".into());
+        }
         match norm {
             Normalization::None => Ok(None),
             Normalization::LongestSide(target) => {
                 let l = b.longest_side();
-                if !l.is_finite() {
-                    return Err("non-finite coordinates".into());
-                }
                 if l <= 0.0 {
                     return Err("all points coincide; it cannot be normalised".into());
                 }
-                Ok(Some(Frame { centre: b.center(), scale: target / l }))
+                let scale = target / l;
+                if !(scale.is_finite() && scale > 0.0) {
+                    return Err(format!("coordinates overflow: the normalisation scale factor is {scale}"));
+                }
+                Ok(Some(Frame { centre: b.center(), scale }))
             }
         }
     }

@@ -138,24 +138,34 @@ impl fmt::Display for Location {
 /// Why a file could not be loaded. Every variant names the file.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LoadError {
-    #[error("{path}: cannot read file: {message}")]
+    #[error("{}: cannot read file: {message}", shown(path))]
     Unreadable { path: PathBuf, message: String },
-    #[error("{path}: file is empty")]
+    #[error("{}: file is empty", shown(path))]
     Empty { path: PathBuf },
-    #[error("{path}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl, npy, npz, xyz, txt or pts)")]
+    #[error("{}: unsupported file extension {extension:?} (expected obj, gltf, glb, ply, stl, npy, npz, xyz, txt or pts)", shown(path))]
     UnsupportedExtension { path: PathBuf, extension: String },
-    #[error("{path}: not a {format} mesh: {reason}")]
+    #[error("{}: not a {format} mesh: {reason}", shown(path))]
     NotAMesh { path: PathBuf, format: Format, reason: String },
-    #[error("{path}: {at}: {message}")]
+    #[error("{}: {at}: {message}", shown(path))]
     Parse { path: PathBuf, at: Location, message: String },
-    #[error("{path}: {at}: vertex index {index} out of range (the file has {count} vertices)")]
+    #[error("{}: {at}: vertex index {index} out of range (the file has {count} vertices)", shown(path))]
     IndexOutOfRange { path: PathBuf, at: Location, index: i64, count: u64 },
-    #[error("{path}: {at}: non-finite coordinate {value}")]
+    #[error("{}: {at}: non-finite coordinate {value}", shown(path))]
     NonFinite { path: PathBuf, at: Location, value: String },
-    #[error("{path}: truncated at byte {at_byte}: {what} needs {needed} bytes, the file has {available}")]
+    #[error("{}: truncated at byte {at_byte}: {what} needs {needed} bytes, the file has {available}", shown(path))]
     Truncated { path: PathBuf, at_byte: u64, what: String, needed: u64, available: u64 },
-    #[error("{path}: no geometry: {reason}")]
+    #[error("{}: no geometry: {reason}", shown(path))]
     NoGeometry { path: PathBuf, reason: String },
+}
+
+/// A path as error messages show it: control characters (a newline in a downloaded file's name)
+/// escaped, so that one error stays one line.
+pub fn shown(path: &Path) -> String {
+    let s = path.display().to_string();
+    if !s.chars().any(char::is_control) {
+        return s;
+    }
+    s.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 impl LoadError {
@@ -175,6 +185,40 @@ impl LoadError {
     }
 }
 
+/// Budgets a load may not exceed; each excess is a clear error before the memory is allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Limits {
+    /// Largest mesh file read, in bytes (for glTF also the external buffers together).
+    pub max_file_bytes: u64,
+    /// Largest number of triangles (and of vertices) a glTF scene may instantiate.
+    pub max_instanced_faces: u64,
+}
+
+impl Limits {
+    pub const DEFAULT_MAX_FILE_BYTES: u64 = 2 << 30;
+    pub const DEFAULT_MAX_INSTANCED_FACES: u64 = 50_000_000;
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_file_bytes: Self::DEFAULT_MAX_FILE_BYTES, max_instanced_faces: Self::DEFAULT_MAX_INSTANCED_FACES }
+    }
+}
+
+static PROCESS_LIMITS: std::sync::RwLock<Limits> =
+    std::sync::RwLock::new(Limits { max_file_bytes: Limits::DEFAULT_MAX_FILE_BYTES, max_instanced_faces: Limits::DEFAULT_MAX_INSTANCED_FACES });
+
+/// Sets the limits [`load`] uses for the rest of the process (the CLI does this once from its
+/// global options, so every command that loads files honours them).
+pub fn set_process_limits(limits: Limits) {
+    *PROCESS_LIMITS.write().unwrap_or_else(|e| e.into_inner()) = limits;
+}
+
+/// The limits [`load`] currently uses.
+pub fn process_limits() -> Limits {
+    *PROCESS_LIMITS.read().unwrap_or_else(|e| e.into_inner())
+}
+
 /// The extensions [`load`] accepts (lower case, without the dot).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &["obj", "gltf", "glb", "ply", "stl", "npy", "npz", "xyz", "txt", "pts"];
 
@@ -184,6 +228,8 @@ pub struct LoadOptions {
     /// `.npz`: the member array to load (`points` or `points.npy`); default: the first member of
     /// shape `(N, 3..9)` in archive order.
     pub npz_key: Option<String>,
+    /// Budgets; `None` = [`process_limits`] (what the CLI's global options set).
+    pub limits: Option<Limits>,
 }
 
 /// Loads one mesh or point file, choosing the reader by extension (case-insensitive).
@@ -191,13 +237,15 @@ pub struct LoadOptions {
 /// Contract: on success the geometry's indices are in range and every coordinate is finite
 /// (`Mesh::validate` holds); vertex and face order are the file's; nothing is welded or removed.
 /// A file without faces but with vertices (PLY, OBJ, NPY) gives `Geometry::Points`. Never panics on
-/// malformed input; every error names `path`.
+/// malformed input; every error names `path`. Uses [`process_limits`].
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     load_with(path, &LoadOptions::default())
 }
 
-/// [`load`] with format options (see [`LoadOptions`]).
+/// [`load`] with format options and budgets (see [`LoadOptions`]). Only regular files are read (a
+/// FIFO, device or socket is an error before it is opened, so it cannot hang or stream forever).
 pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    let limits = &options.limits.unwrap_or_else(process_limits);
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -210,12 +258,24 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError
     if meta.is_dir() {
         return Err(LoadError::Unreadable { path: path.to_path_buf(), message: "is a directory".into() });
     }
+    if !meta.is_file() {
+        return Err(LoadError::Unreadable {
+            path: path.to_path_buf(),
+            message: "not a regular file (a device, FIFO or socket)".into(),
+        });
+    }
     if meta.len() == 0 {
         return Err(LoadError::Empty { path: path.to_path_buf() });
     }
+    if meta.len() > limits.max_file_bytes {
+        return Err(LoadError::Unreadable {
+            path: path.to_path_buf(),
+            message: format!("{} bytes, more than --max-file-bytes {}", meta.len(), limits.max_file_bytes),
+        });
+    }
     let loaded = match ext.as_str() {
         "obj" => obj::load(path)?,
-        "gltf" | "glb" => gltf::load(path)?,
+        "gltf" | "glb" => gltf::load(path, limits)?,
         "ply" => ply::load(path)?,
         "stl" => stl::load(path)?,
         "npy" => npy::load(path)?,
