@@ -167,18 +167,11 @@ pub fn compare_records(baseline: &Record, run: &Record, strict: bool) -> Vec<Fig
     out
 }
 
-<<<<<<< HEAD
 /// Compares two run folders (each with record.json and rows.csv); `top` meshes per metric;
 /// `strict` makes every figure's tolerance strict.
 pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize, strict: bool) -> Result<Comparison, RecordError> {
-    let baseline = Record::read(baseline_dir)?;
-    let run = Record::read(run_dir)?;
-=======
-/// Compares two run folders (each with record.json and rows.csv); `top` meshes per metric.
-pub fn compare(baseline_dir: &Path, run_dir: &Path, top: usize) -> Result<Comparison, RecordError> {
     let baseline = Record::read_verified(baseline_dir)?;
     let run = Record::read_verified(run_dir)?;
->>>>>>> hostile
     let mut notes = Vec::new();
     if baseline.suite.name != run.suite.name {
         notes.push(format!("different suites: baseline {:?}, run {:?}", baseline.suite.name, run.suite.name));

@@ -250,12 +250,8 @@ struct EvalPlan<'a> {
 
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
-<<<<<<< HEAD
-        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, ..EvalOptions::default() };
-=======
         crate::budgets::check_samples(e.samples as u64, 1).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
-        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, ..EvalOptions::default() };
->>>>>>> hostile
+        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, ..EvalOptions::default() };
         let dir_inputs: Vec<MethodInput> = e
             .methods
             .iter()

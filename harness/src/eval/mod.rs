@@ -31,28 +31,23 @@ use rows::{evaluate_group, EvalOptions, PairRow};
 /// plan order), ground truths in plan order within a method, then pair order — the same bytes for
 /// any thread count.
 pub fn run(plan: &Plan, opts: &EvalOptions) -> Vec<PairRow> {
-<<<<<<< HEAD
-    let per_group: Vec<Vec<PairRow>> = plan.groups.par_iter().map(|g| evaluate_group(g, &plan.methods, opts)).collect();
-    let mut rows = Vec::with_capacity(plan.pairs());
-=======
     run_with_progress(plan, opts, false)
 }
 
 /// [`run`] with a progress bar over the ground truths (drawn only when stderr is a terminal).
 pub fn run_with_progress(plan: &Plan, opts: &EvalOptions, progress: bool) -> Vec<PairRow> {
-    let bar = crate::batch::progress_bar(plan.gt.len(), &crate::batch::BatchOptions { progress, label: "eval".into(), ..Default::default() });
-    let per_stem: Vec<Vec<PairRow>> = plan
-        .gt
+    let bar = crate::batch::progress_bar(plan.groups.len(), &crate::batch::BatchOptions { progress, label: "eval".into(), ..Default::default() });
+    let per_group: Vec<Vec<PairRow>> = plan
+        .groups
         .par_iter()
-        .map(|(stem, item)| {
-            let r = evaluate_stem(stem, item, &plan.methods, opts);
+        .map(|g| {
+            let r = evaluate_group(g, &plan.methods, opts);
             bar.inc(1);
             r
         })
         .collect();
     bar.finish_and_clear();
-    let mut rows = Vec::with_capacity(per_stem.len() * plan.methods.len());
->>>>>>> hostile
+    let mut rows = Vec::with_capacity(plan.pairs());
     for m in 0..plan.methods.len() {
         for (g, group_rows) in plan.groups.iter().zip(&per_group) {
             rows.extend(g.pairs.iter().zip(group_rows).filter(|(p, _)| p.method == m).map(|(_, r)| r.clone()));
