@@ -206,7 +206,7 @@ pub fn options_from_args(args: &EvalArgs, demo: bool) -> anyhow::Result<EvalOpti
         norm_frame: args.norm_frame,
         align: args.align,
         weld: args.weld.mode(),
-        load: LoadOptions { npz_key: args.npz_key.clone() },
+        load: LoadOptions { npz_key: args.npz_key.clone(), limits: None },
         paper_rows: args.paper_rows.as_deref().map_or(demo, |p| p == "nautilus"),
     })
 }
