@@ -199,6 +199,20 @@ impl Tokenizer for Amt {
     fn keeps_orientation(&self) -> bool {
         false
     }
+    /// MeshAnythingV2's loader: BOS 0, every token + 3 (`&` → 131 on the 128 grid), EOS 1.
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        Some(shifted_model_ids(&enc.tokens, 0, 3, 1))
+    }
+}
+
+/// `[bos] + (tokens + shift) + [eos]`: the model ids of the schemes whose loader shifts every
+/// token past its special ids (AMT, EdgeRunner).
+pub(crate) fn shifted_model_ids(tokens: &[Token], bos: i64, shift: i64, eos: i64) -> Vec<i64> {
+    let mut ids = Vec::with_capacity(tokens.len() + 2);
+    ids.push(bos);
+    ids.extend(tokens.iter().map(|&t| i64::from(t) + shift));
+    ids.push(eos);
+    ids
 }
 
 #[cfg(test)]

@@ -666,6 +666,10 @@ impl Tokenizer for EdgeRunner {
     fn keeps_orientation(&self) -> bool {
         true
     }
+    /// EdgeRunner's loader (`core/provider.py`): BOS 1, every token + 3, EOS 2.
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        Some(crate::amt::shifted_model_ids(&enc.tokens, 1, 3, 2))
+    }
 }
 
 #[cfg(test)]

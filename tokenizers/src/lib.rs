@@ -22,6 +22,10 @@ pub mod nautilus;
 pub mod nautilus_rep_only;
 pub mod nautilus_comp_only;
 pub mod bpt;
+pub mod deepmesh;
+pub mod deepmesh_reference;
+pub mod meshxl;
+pub mod meshxl_reference;
 
 /// One token id. Vocabularies are small; ids are whatever the reference code emits.
 pub type Token = u32;
@@ -164,6 +168,8 @@ pub fn registry() -> &'static [(&'static str, Constructor)] {
         ("nautilus-rep-only", nautilus_rep_only::new),
         ("nautilus-comp-only", nautilus_comp_only::new),
         ("bpt", bpt::new),
+        ("deepmesh", deepmesh::new),
+        ("meshxl", meshxl::MeshXl::boxed),
     ]
 }
 

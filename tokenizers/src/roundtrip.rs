@@ -30,3 +30,26 @@ pub fn face_multiset(m: &QuantizedMesh, keep_orientation: bool) -> HashMap<[[u32
 pub fn same_faces(a: &QuantizedMesh, b: &QuantizedMesh, keep_orientation: bool) -> bool {
     a.faces.len() == b.faces.len() && face_multiset(a, keep_orientation) == face_multiset(b, keep_orientation)
 }
+
+/// Undirected edges of a quantised mesh by corner coordinates (each edge once, smaller corner
+/// first, sorted); edges of a collapsed corner pair are left out.
+pub fn edge_set(m: &QuantizedMesh) -> Vec<[[u32; 3]; 2]> {
+    let mut out: Vec<[[u32; 3]; 2]> = Vec::with_capacity(m.faces.len() * 3);
+    for f in m.face_coords() {
+        for k in 0..3 {
+            let (a, b) = (f[k], f[(k + 1) % 3]);
+            if a != b {
+                out.push(if a < b { [a, b] } else { [b, a] });
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// True when `a` and `b` have the same edge graph on the grid ([`edge_set`]): the round trip of a
+/// scheme whose reference decoder recovers faces lossily ([`crate::Tokenizer::lossy_faces`]).
+pub fn same_edges(a: &QuantizedMesh, b: &QuantizedMesh) -> bool {
+    edge_set(a) == edge_set(b)
+}

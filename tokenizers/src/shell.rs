@@ -336,9 +336,14 @@ pub(crate) fn encode_register_shells(
 /// Checks what every shell scheme needs of its input: a 128-level grid, coordinates on it and
 /// face indices in range.
 pub(crate) fn check_grid(m: &QuantizedMesh) -> Result<(), crate::EncodeError> {
+    check_grid_levels(m, crate::coords::LEVELS)
+}
+
+/// [`check_grid`] for a scheme defined on `levels` levels (DeepMesh: 512).
+pub(crate) fn check_grid_levels(m: &QuantizedMesh, levels: u32) -> Result<(), crate::EncodeError> {
     use crate::EncodeError;
-    if m.levels != crate::coords::LEVELS {
-        return Err(EncodeError::Levels { got: m.levels, need: crate::coords::LEVELS.to_string() });
+    if m.levels != levels {
+        return Err(EncodeError::Levels { got: m.levels, need: levels.to_string() });
     }
     if let Some(i) = m.vertices.iter().position(|q| q.iter().any(|&c| c >= m.levels)) {
         return Err(EncodeError::Other(format!("vertex {i} lies outside the {}-level grid", m.levels)));

@@ -21,6 +21,10 @@ fn goldens(root: &Path, suffix: &str) -> Vec<(PathBuf, Value)> {
 }
 
 /// Golden `vertex_occurrences` rows `[vertex, start, end, slot]`.
+fn ints(v: &Value) -> Vec<i64> {
+    v.as_array().expect("array").iter().map(|x| x.as_i64().expect("int")).collect()
+}
+
 fn occurrences(v: &Value) -> Vec<[u32; 4]> {
     rows::<4>(v)
 }
@@ -51,6 +55,9 @@ fn amt_goldens_match_element_for_element() {
         }
         if enc.tokens != u32s(&g["tokens"]) {
             failures.push(format!("{name}: tokens differ ({} vs {})", enc.tokens.len(), g["n_tokens"]));
+        }
+        if tokenizers::amt::Amt.model_input_ids(&enc) != Some(ints(&g["model_input_ids"])) {
+            failures.push(format!("{name}: model input ids differ"));
         }
         if ours(&enc) != occurrences(&g["vertex_occurrences"]) {
             failures.push(format!("{name}: occurrences differ"));
@@ -123,6 +130,9 @@ fn edgerunner_goldens_match_element_for_element() {
             let golden = u32s(&g["tokens"]);
             let first = enc.tokens.iter().zip(&golden).position(|(a, b)| a != b);
             failures.push(format!("{name}: tokens differ ({} vs {}), first at {first:?}", enc.tokens.len(), golden.len()));
+        }
+        if tokenizers::edgerunner::EdgeRunner.model_input_ids(&enc) != Some(ints(&g["model_input_ids"])) {
+            failures.push(format!("{name}: model input ids differ"));
         }
         // The golden generator maps an occurrence back to a vertex by its grid point, i.e. to the
         // lowest vertex id with those coordinates; our encoder reports the vertex it emitted.

@@ -99,11 +99,20 @@ fn reference_prep(mesh: &Mesh, order: VertexOrder) -> Result<Prepared, PrepError
 /// by sorted triple, drop unreferenced vertices. Idempotent: applied to its own output it returns
 /// the same mesh. Face indices must be in range.
 pub fn order_mesh(m: &QuantizedMesh, order: VertexOrder) -> (QuantizedMesh, CleanReport) {
+    order_mesh_by(m, |q| order.key(q))
+}
+
+/// [`order_mesh`] with any vertex sort key: the same weld, face rotation, stable face sort and
+/// compaction, for references of this family whose vertex sort differs (DeepMesh's 512-level
+/// block key lives with its tokenizer). The key must be injective on grid points (any key that
+/// ends with the full coordinate triple is), so equal points sort next to each other and welding
+/// neighbours is welding equals.
+pub fn order_mesh_by<K: Ord>(m: &QuantizedMesh, key: impl Fn([u32; 3]) -> K) -> (QuantizedMesh, CleanReport) {
     let mut report = CleanReport::default();
     // Weld and sort in one pass: sorting by the full key puts equal grid points next to each
     // other, and the welded list is in sorted order either way (as `np.unique` + `lexsort`).
     let mut perm: Vec<u32> = (0..m.vertices.len() as u32).collect();
-    perm.sort_unstable_by_key(|&i| (order.key(m.vertices[i as usize]), i));
+    perm.sort_unstable_by_key(|&i| (key(m.vertices[i as usize]), i));
     let mut rank = vec![0u32; perm.len()];
     let mut vertices: Vec<[u32; 3]> = Vec::with_capacity(perm.len());
     for &old in &perm {
