@@ -12,7 +12,8 @@
 //!
 //! Figures are computed from the rows alone, in corpus order ([`Accumulator`]): a mean is
 //! `Σ v / n` summed in corpus order over the `ok` rows that have the value, `failed` counts the
-//! rows that are not `ok`. [`crate::merge`] replays the shards' rows in corpus order through the
+//! rows that are neither `ok` nor `rejected: …`, `rejected` the rows the reference code refuses and
+//! `over_limit` the ok rows flagged over the reference loader's size limit. [`crate::merge`] replays the shards' rows in corpus order through the
 //! same accumulator and sink, so it reproduces the single run exactly.
 
 use std::fs::File;
@@ -152,9 +153,21 @@ pub struct Layout {
     pub numeric: Vec<String>,
 }
 
-/// Per-mesh numeric columns of a Table 1 part.
-pub const TABLE1_COLUMNS: [&str; 7] =
-    ["faces_input", "faces_encoded", "tokens", "compression_ratio", "compression_ratio_input", "local_ratio", "round_trip"];
+/// Per-mesh numeric columns of a Table 1 part (booleans as 0/1; `repo_ratio` only where the
+/// scheme's repository defines its own ratio, `faces_recovered` only for lossy-face schemes).
+pub const TABLE1_COLUMNS: [&str; 11] = [
+    "faces_input",
+    "faces_encoded",
+    "tokens",
+    "compression_ratio",
+    "compression_ratio_input",
+    "local_ratio",
+    "round_trip",
+    "local_ratio_coord",
+    "repo_ratio",
+    "over_limit",
+    "faces_recovered",
+];
 /// Per-mesh numeric columns of an eval part.
 pub const EVAL_COLUMNS: [&str; 11] = [
     "pred_faces",
@@ -204,12 +217,16 @@ impl Layout {
     }
 }
 
-/// The per-mesh column a metric is the mean of (`None` for `failed`, which counts statuses).
+/// The per-mesh column a metric is the mean of (`None` for the counts `failed`, `rejected` and
+/// `over_limit`).
 pub fn metric_column(metric: &str) -> Option<&'static str> {
     Some(match metric {
         "compression_ratio" => "compression_ratio",
         "compression_ratio_input" => "compression_ratio_input",
         "local_ratio" => "local_ratio",
+        "local_ratio_coord" => "local_ratio_coord",
+        "repo_ratio" => "repo_ratio",
+        "face_recovery_rate" => "faces_recovered",
         "cd" => "cd",
         "hd" => "hd",
         "manifold_rate" => "manifold",
@@ -231,6 +248,13 @@ pub struct Accumulator {
     metrics: Vec<Vec<MetricSlot>>,
     /// `[group][metric] = (sum, n)`.
     sums: Vec<Vec<(f64, usize)>>,
+    /// The `over_limit` column, which the `over_limit` count reads.
+    over_limit_col: Option<usize>,
+}
+
+/// Whether a row's status is a reference rejection (`rejected: <reason>`).
+pub fn is_rejected(status: &str) -> bool {
+    status.starts_with("rejected:")
 }
 
 /// A group and the metrics (with tolerances) its figures report.
@@ -254,17 +278,25 @@ impl Accumulator {
             metrics.push(per);
         }
         let sums = metrics.iter().map(|m| vec![(0.0, 0usize); m.len()]).collect();
-        Ok(Accumulator { groups: groups.iter().map(|g| g.0.clone()).collect(), metrics, sums })
+        let over_limit_col = layout.numeric.iter().position(|n| n == "over_limit");
+        Ok(Accumulator { groups: groups.iter().map(|g| g.0.clone()).collect(), metrics, sums, over_limit_col })
     }
 
     pub fn add(&mut self, row: &MeshRow) -> Result<(), String> {
         let g = self.groups.iter().position(|g| *g == row.group).ok_or_else(|| format!("row of unknown group {:?}", row.group))?;
         let ok = row.status == "ok";
-        for (m, (_, col, _, _)) in self.metrics[g].iter().enumerate() {
+        let rejected = is_rejected(&row.status);
+        let over_limit = ok && self.over_limit_col.is_some_and(|c| row.values[c] == Some(1.0));
+        for (m, (metric, col, _, _)) in self.metrics[g].iter().enumerate() {
             let slot = &mut self.sums[g][m];
             match col {
                 None => {
-                    slot.0 += if ok { 0.0 } else { 1.0 };
+                    let counted = match metric.as_str() {
+                        "rejected" => rejected,
+                        "over_limit" => over_limit,
+                        _ => !ok && !rejected,
+                    };
+                    slot.0 += if counted { 1.0 } else { 0.0 };
                     slot.1 += 1;
                 }
                 Some(c) => {

@@ -204,6 +204,10 @@ impl<'a> Table1Plan<'a> {
                                 ("compression_ratio_input", f.and_then(|m| m.compression_ratio_input)),
                                 ("local_ratio", f.and_then(|m| m.local.as_ref().map(|l| l.tok_occ))),
                                 ("round_trip", f.map(|m| if m.round_trip { 1.0 } else { 0.0 })),
+                                ("local_ratio_coord", f.and_then(|m| m.local_ratio_coord)),
+                                ("repo_ratio", f.and_then(|m| m.repo_ratio)),
+                                ("over_limit", f.map(|m| if m.over_limit { 1.0 } else { 0.0 })),
+                                ("faces_recovered", f.and_then(|m| m.faces_recovered.map(|r| if r { 1.0 } else { 0.0 }))),
                             ],
                         ));
                     }

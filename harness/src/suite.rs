@@ -53,8 +53,21 @@ impl Tolerance {
     }
 }
 
+/// The `[table1] tokenizers` entry that stands for every registered tokenizer.
+pub const ALL_TOKENIZERS: &str = "all";
+
 /// Table 1 metrics (per tokenizer variant × protocol), in summary order.
-pub const TABLE1_METRICS: [&str; 4] = ["compression_ratio", "compression_ratio_input", "local_ratio", "failed"];
+pub const TABLE1_METRICS: [&str; 9] = [
+    "compression_ratio",
+    "compression_ratio_input",
+    "local_ratio",
+    "failed",
+    "rejected",
+    "over_limit",
+    "repo_ratio",
+    "local_ratio_coord",
+    "face_recovery_rate",
+];
 /// Eval metrics (per method), in summary order.
 pub const EVAL_METRICS: [&str; 8] =
     ["cd", "hd", "manifold_rate", "two_manifold_rate", "hole_rate", "intersect_rate", "missing_rate", "failed"];
@@ -63,8 +76,8 @@ pub const EVAL_METRICS: [&str; 8] =
 pub fn metric_direction(metric: &str) -> Option<Direction> {
     Some(match metric {
         "compression_ratio" | "compression_ratio_input" | "cd" | "hd" | "hole_rate" | "intersect_rate"
-        | "missing_rate" | "failed" => Direction::Lower,
-        "local_ratio" | "manifold_rate" | "two_manifold_rate" => Direction::Higher,
+        | "missing_rate" | "failed" | "rejected" | "over_limit" | "repo_ratio" => Direction::Lower,
+        "local_ratio" | "local_ratio_coord" | "face_recovery_rate" | "manifold_rate" | "two_manifold_rate" => Direction::Higher,
         _ => return None,
     })
 }
@@ -271,10 +284,13 @@ impl Suite {
         let table1 = match raw.table1 {
             None => None,
             Some(t) => {
+                // `"all"` stands for every registered tokenizer, in registry order, so a suite
+                // picks up new schemes without an edit.
                 let mut variants: Vec<TokenizerVariant> = t
                     .tokenizers
                     .unwrap_or_default()
                     .into_iter()
+                    .flat_map(|n| if n == ALL_TOKENIZERS { tokenizers::names().into_iter().map(String::from).collect() } else { vec![n] })
                     .map(|n| TokenizerVariant { label: n.clone(), tokenizer: n, options: Options::default() })
                     .collect();
                 for v in t.tokenizer {

@@ -18,13 +18,20 @@ fn ok(o: &Output, what: &str) -> String {
 const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/golden");
 
 /// Golden JSON suffix → (tokenizer, field holding the sequence).
-const SUFFIXES: [(&str, &str, &str); 5] = [
+const SUFFIXES: [(&str, &str, &str); 7] = [
     (".nautilus_v1_continuous.json", "nautilus", "codes"),
     (".nautilus.json", "nautilus-release", "codes"),
     (".amt.json", "amt", "tokens"),
     (".edgerunner.json", "edgerunner", "tokens"),
     (".bpt.json", "bpt", "codes"),
+    (".deepmesh.json", "deepmesh", "tokens"),
+    (".meshxl.json", "meshxl", "tokens"),
 ];
+
+/// Every registered tokenizer, so new schemes are covered without an edit here.
+fn registered() -> Vec<&'static str> {
+    tokenizers::names()
+}
 
 /// Every golden, grouped by tokenizer, as (golden JSON, its OBJ).
 fn goldens() -> Option<BTreeMap<&'static str, Vec<(PathBuf, PathBuf)>>> {
@@ -68,12 +75,20 @@ fn tokenize_matches_every_golden_token_for_token() {
             let keys: Vec<&str> = got.as_object().unwrap().keys().map(String::as_str).collect();
             let mut sorted = keys.clone();
             sorted.sort_unstable();
-            assert_eq!(
-                sorted,
-                ["compression_ratio", "compression_ratio_input", "faces", "faces_input", "local_ratio", "protocol", "tokenizer", "tokens"],
-                "tokenize --json keys"
-            );
+            // `model_input_ids` is printed exactly where the reference adds BOS/EOS/offsets, which
+            // is where its golden records them.
+            let mut want_keys = vec!["compression_ratio", "compression_ratio_input", "faces", "faces_input", "local_ratio"];
+            if g.get("model_input_ids").is_some() {
+                want_keys.push("model_input_ids");
+            }
+            want_keys.extend(["protocol", "tokenizer", "tokens"]);
+            assert_eq!(sorted, want_keys, "tokenize --json keys ({tok})");
             let name = golden.file_name().unwrap().to_string_lossy().to_string();
+            if let Some(want) = g.get("model_input_ids") {
+                if got["model_input_ids"] != *want {
+                    failures.push(format!("{name} [{tok}]: model_input_ids differ"));
+                }
+            }
             if got["tokens"] != g[field] {
                 let a = got["tokens"].as_array().unwrap();
                 let b = g[field].as_array().unwrap();
@@ -91,7 +106,7 @@ fn tokenize_matches_every_golden_token_for_token() {
             checked += 1;
         }
     }
-    assert!(checked >= 100, "only {checked} goldens found");
+    assert!(checked >= 160, "only {checked} goldens found");
     assert!(failures.is_empty(), "{} of {checked} goldens differ:\n{}", failures.len(), failures.join("\n"));
     eprintln!("tokenize parity: {checked} goldens equal element for element");
 }
@@ -155,7 +170,7 @@ fn read_obj(path: &Path, levels: u32) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
 fn dump_then_detokenize_gives_the_encoded_faces_back() {
     let dir = tempfile::tempdir().unwrap();
     let obj = write_obj(dir.path(), "octa.obj");
-    for tok in ["naive", "amt", "amt-comp", "edgerunner", "nautilus", "nautilus-release", "nautilus-rep-only", "nautilus-comp-only", "bpt"] {
+    for tok in registered() {
         for protocol in ["reference", "common"] {
             let dump = dir.path().join(format!("{tok}.{protocol}.dump.json"));
             ok(
@@ -167,7 +182,9 @@ fn dump_then_detokenize_gives_the_encoded_faces_back() {
             assert_eq!(d["round_trip"], true, "{tok} {protocol}");
             assert_eq!(d["faces_input"], 9);
             let levels = d["levels"].as_u64().unwrap() as u32;
-            assert_eq!(levels, if tok == "edgerunner" && protocol == "reference" { 512 } else { 128 });
+            let t = tokenizers::by_name(tok, &tokenizers::Options::default()).unwrap();
+            let p = if protocol == "reference" { harness::spec::Protocol::Reference } else { harness::spec::Protocol::Common };
+            assert_eq!(Some(levels), harness::table1::measure::protocol_levels(t.as_ref(), p), "{tok} {protocol}");
             let n_tokens = d["tokens"].as_array().unwrap().len();
             assert_eq!(d["n_tokens"].as_u64().unwrap() as usize, n_tokens);
             let faces = d["faces_encoded"].as_u64().unwrap() as f64;
@@ -220,7 +237,7 @@ fn garbage_token_files_give_counts_not_panics() {
         });
     }
     std::fs::write(&garbage, format!("[{}]", values.join(","))).unwrap();
-    for tok in ["naive", "amt", "amt-comp", "edgerunner", "nautilus", "nautilus-release", "nautilus-rep-only", "nautilus-comp-only", "bpt"] {
+    for tok in registered() {
         let out = dir.path().join(format!("{tok}.obj"));
         let o = meshbench(&["detokenize", "--tokenizer", tok, garbage.to_str().unwrap(), "-o", out.to_str().unwrap()]);
         let text = ok(&o, tok);
@@ -296,20 +313,40 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
     let headers = reader.headers().unwrap().clone();
     let col = |n: &str| headers.iter().position(|h| h == n).unwrap_or_else(|| panic!("no column {n}"));
     let (c_mesh, c_status, c_tok, c_rt) = (col("mesh"), col("status"), col("tokenizer"), col("round_trip"));
-    for c in ["faces_input", "faces_encoded", "tokens", "compression_ratio", "compression_ratio_input", "local_ratio", "local_vtx_uniq", "decoded_invalid_tokens", "fits_12000", "fits_17200"] {
+    for c in [
+        "faces_input",
+        "faces_encoded",
+        "tokens",
+        "compression_ratio",
+        "compression_ratio_input",
+        "local_ratio",
+        "local_vtx_uniq",
+        "local_ratio_coord",
+        "repo_ratio",
+        "over_limit",
+        "faces_recovered",
+        "decoded_invalid_tokens",
+        "fits_12000",
+        "fits_17200",
+    ] {
         col(c);
     }
     let mut per_mesh: BTreeMap<String, usize> = BTreeMap::new();
     let mut rows = 0;
     for r in reader.records() {
         let r = r.unwrap();
-        assert_eq!(&r[c_status], "ok", "{:?}", r);
-        assert_eq!(&r[c_rt], "true");
+        // A reference rejection is a finding (its own status), never an error.
+        if r[c_status].starts_with("rejected: ") {
+            assert!(r[c_rt].is_empty(), "{:?}", r);
+        } else {
+            assert_eq!(&r[c_status], "ok", "{:?}", r);
+            assert_eq!(&r[c_rt], "true");
+        }
         assert!(!r[c_tok].is_empty());
         *per_mesh.entry(r[c_mesh].to_string()).or_default() += 1;
         rows += 1;
     }
-    let n_tok = 9;
+    let n_tok = registered().len();
     assert_eq!(rows, meshes.len() * n_tok * 2);
     assert_eq!(per_mesh.len(), meshes.len());
     assert!(per_mesh.values().all(|&n| n == n_tok * 2));
@@ -322,7 +359,21 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
     for r in jrows {
         let mut keys: Vec<&str> = r.as_object().unwrap().keys().map(String::as_str).collect();
         keys.sort_unstable();
-        assert_eq!(keys, ["compression_ratio", "compression_ratio_input", "failed", "local_ratio", "protocol", "tokenizer"]);
+        assert_eq!(
+            keys,
+            [
+                "compression_ratio",
+                "compression_ratio_input",
+                "failed",
+                "local_ratio",
+                "local_ratio_coord",
+                "over_limit",
+                "protocol",
+                "rejected",
+                "repo_ratio",
+                "tokenizer"
+            ]
+        );
         assert_eq!(r["failed"], 0);
     }
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();

@@ -233,6 +233,39 @@ pub fn local_ratio_variants(enc: &Encoding, window: u32) -> Option<LocalRatioVar
     local_ratio_variants_of(&enc.occurrences, &enc.mesh.faces, enc.mesh.vertices.len(), window)
 }
 
+/// Local ratio (`tok_occ`, token window `window`) with vertices identified by their **grid
+/// coordinates** instead of their ids: every vertex is replaced by the first vertex of
+/// `enc.mesh` at the same grid point, in the occurrences and in the faces the 1-ring comes from
+/// (a face whose corners collapse loses those edges, as a self-loop is no neighbour). It differs from
+/// [`local_ratio`] only where distinct vertices share a grid point (EdgeRunner's 512 bins on 476
+/// corpus meshes, MeshXL's and DeepMesh's unwelded or collapsed corners). This is the reading a
+/// measurement from decoded coordinates can make: EdgeRunner's reference figure on the shared
+/// corpus (0.5646) is this one, the id reading gives 0.5687. `None` as for [`local_ratio`].
+pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
+    let verts = &enc.mesh.vertices;
+    let mut order: Vec<u32> = (0..verts.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| (verts[i as usize], i));
+    let mut canon = vec![0u32; verts.len()];
+    let mut first = 0u32;
+    for (k, &i) in order.iter().enumerate() {
+        if k == 0 || verts[i as usize] != verts[order[k - 1] as usize] {
+            first = i;
+        }
+        canon[i as usize] = first;
+    }
+    let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
+    let faces: Vec<[u32; 3]> = enc.mesh.faces.iter().map(|f| f.map(|v| canon[v as usize])).collect();
+    local_ratio_of(&occ, &faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
+}
+
+/// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals
+/// [`local_ratio`]'s `tok_occ` exactly).
+pub fn grid_points_unique(m: &mesh::QuantizedMesh) -> bool {
+    let mut v = m.vertices.clone();
+    v.sort_unstable();
+    v.windows(2).all(|w| w[0] != w[1])
+}
+
 /// Whether a sequence of `tokens` tokens fits a context budget of `budget` tokens.
 pub fn fits_budget(tokens: usize, budget: usize) -> bool {
     tokens <= budget

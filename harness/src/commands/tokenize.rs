@@ -85,7 +85,7 @@ pub fn tokenize(args: &TokenizeArgs) -> anyhow::Result<ExitCode> {
             eprintln!("error: {}: {}", o.source, measure::round_trip_error(m));
         }
         if args.json {
-            writeln!(stdout, "{}", serde_json::to_string(&TokenizeJson::new(tok.name(), protocol, enc, m))?)?;
+            writeln!(stdout, "{}", serde_json::to_string(&TokenizeJson::new(tok_ref, protocol, enc, m))?)?;
         } else {
             let f = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |v| format!("{v:.6}"));
             writeln!(
@@ -101,7 +101,7 @@ pub fn tokenize(args: &TokenizeArgs) -> anyhow::Result<ExitCode> {
                 f(m.compression_ratio_input),
                 f(m.local.map(|l| l.tok_occ))
             )?;
-            let text: Vec<String> = enc.tokens.iter().map(u32::to_string).collect();
+            let text: Vec<String> = tok.reference_ids(&enc.tokens).iter().map(i64::to_string).collect();
             writeln!(stdout, "{}", text.join(" "))?;
         }
         let target = match (&args.dump, &args.out) {

@@ -1,7 +1,10 @@
 //! What `tokenize` prints and writes, and what `detokenize` reads.
 //!
 //! * [`TokenizeJson`] — `tokenize --json`: exactly `tokenizer, protocol, faces, faces_input, tokens,
-//!   compression_ratio, compression_ratio_input, local_ratio` (`faces` = faces encoded).
+//!   compression_ratio, compression_ratio_input, local_ratio` (`faces` = faces encoded; `tokens` =
+//!   the ids as the reference emits them, [`tokenizers::Tokenizer::reference_ids`]), plus
+//!   `model_input_ids` (BOS/EOS/offsets as the reference's loader adds them) for the schemes whose
+//!   [`tokenizers::Tokenizer::model_input_ids`] gives some.
 //! * [`TokenDump`] — `tokenize --dump FILE` / `--out DIR`: everything an independent re-derivation
 //!   needs (python-checks, issue 5): the tokens, the grid, the mesh exactly as encoded, and the mesh
 //!   the harness's decoder got back, so `len(tokens) / (9 · len(decoded faces))` and the round trip
@@ -24,7 +27,11 @@ pub struct TokenizeJson<'a> {
     /// N_encoded.
     pub faces: usize,
     pub faces_input: usize,
-    pub tokens: &'a [Token],
+    /// The ids exactly as the reference emits them (signed: TreeMeshGPT's STOP/EOS are -1/-2).
+    pub tokens: Vec<i64>,
+    /// What the reference's loader feeds the model, where it adds BOS/EOS/offsets.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_input_ids: Option<Vec<i64>>,
     pub compression_ratio: Option<f64>,
     pub compression_ratio_input: Option<f64>,
     /// `tok_occ`, window 100.
@@ -32,13 +39,14 @@ pub struct TokenizeJson<'a> {
 }
 
 impl<'a> TokenizeJson<'a> {
-    pub fn new(tokenizer: &'a str, protocol: Protocol, enc: &'a Encoding, m: &Measured) -> Self {
+    pub fn new(tok: &'a dyn tokenizers::Tokenizer, protocol: Protocol, enc: &Encoding, m: &Measured) -> Self {
         TokenizeJson {
-            tokenizer,
+            tokenizer: tok.name(),
             protocol: protocol.to_string(),
             faces: m.faces_encoded,
             faces_input: m.faces_input,
-            tokens: &enc.tokens,
+            tokens: tok.reference_ids(&enc.tokens),
+            model_input_ids: tok.model_input_ids(enc),
             compression_ratio: m.compression_ratio,
             compression_ratio_input: m.compression_ratio_input,
             local_ratio: m.local.map(|l| l.tok_occ),

@@ -26,22 +26,46 @@ pub fn encode(tok: &dyn Tokenizer, prepared: &Prepared) -> Result<Encoding, Stri
     tok.encode(&prepared.mesh).map_err(|e| format!("{} encode: {e}", tok.name()))
 }
 
+/// Why a prepared mesh has no encoding.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum EncodeFailure {
+    /// The reference code refuses the mesh ([`tokenizers::EncodeError::Rejected`]): a finding of
+    /// the table, counted per tokenizer, not a harness failure. Holds the reference's reason.
+    Rejected(String),
+    /// Anything else; the message names the step.
+    Failed(String),
+}
+
+/// [`encode`], keeping a reference rejection apart from a failure.
+pub fn encode_or_reject(tok: &dyn Tokenizer, prepared: &Prepared) -> Result<Encoding, EncodeFailure> {
+    tok.encode(&prepared.mesh).map_err(|e| match e {
+        tokenizers::EncodeError::Rejected(reason) => EncodeFailure::Rejected(reason),
+        e => EncodeFailure::Failed(format!("{} encode: {e}", tok.name())),
+    })
+}
+
 /// Grid levels `tok`'s reference protocol quantises to (128 for most schemes, 512 for EdgeRunner),
 /// read off the reference pipeline applied to a unit tetrahedron so no table of names can drift
 /// from the tokenizers themselves. `None` if the pipeline rejects the tetrahedron.
 pub fn reference_levels(tok: &dyn Tokenizer) -> Option<u32> {
-    let tet = Mesh {
-        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        faces: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
-    };
-    tok.prepare_reference(&tet).ok().map(|p| p.mesh.levels)
+    tok.prepare_reference(&tetrahedron()).ok().map(|p| p.mesh.levels)
 }
 
-/// Levels a token stream of `tok` under `protocol` is written on.
+/// Levels a token stream of `tok` under `protocol` is written on: read off the protocol's
+/// preparation of a unit tetrahedron (128 under `common` for every scheme on the common grid,
+/// 512 for DeepMesh, whose `common` is the common mesh on its own grid).
 pub fn protocol_levels(tok: &dyn Tokenizer, protocol: Protocol) -> Option<u32> {
     match protocol {
         Protocol::Reference => reference_levels(tok),
-        Protocol::Common => Some(mesh::prep::common::COMMON_LEVELS),
+        Protocol::Common if tok.shares_common_protocol() => Some(mesh::prep::common::COMMON_LEVELS),
+        Protocol::Common => tok.prepare_common(&tetrahedron()).ok().map(|p| p.mesh.levels),
+    }
+}
+
+fn tetrahedron() -> Mesh {
+    Mesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        faces: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
     }
 }
 
@@ -58,8 +82,20 @@ pub struct Measured {
     pub compression_ratio_input: Option<f64>,
     /// The six local-ratio variants with the default window (100); `tok_occ` is Table 1's figure.
     pub local: Option<LocalRatioVariants>,
-    /// decode(encode(m)) holds exactly the encoded faces (multiset; orientation where kept).
+    /// [`sequence::local_ratio_coord`]: `tok_occ` with vertices identified by grid coordinates.
+    pub local_ratio_coord: Option<f64>,
+    /// decode(encode(m)) holds exactly the encoded faces (multiset; orientation where kept); for
+    /// a scheme whose reference decoder is lossy ([`Tokenizer::lossy_faces`]) the same edge graph.
     pub round_trip: bool,
+    /// Lossy-face schemes only: whether the decoder also recovered exactly the encoded faces (the
+    /// face recovery rate of Table 1); `None` for every other scheme.
+    pub faces_recovered: Option<bool>,
+    /// The reference's training loader would skip this mesh for its size ([`Tokenizer::over_limit`];
+    /// golden status `ok_over_limit`). The row stays `ok` and counts in the means.
+    pub over_limit: bool,
+    /// The ratio as the scheme's own repository defines it ([`Tokenizer::repo_ratio`]), where that
+    /// differs from `compression_ratio`.
+    pub repo_ratio: Option<f64>,
     pub decoded_faces: usize,
     pub decoded_invalid_tokens: usize,
     pub decoded_ignored_tokens: usize,
@@ -70,10 +106,15 @@ pub struct Measured {
     pub locality: Vec<(u32, u32)>,
 }
 
-/// Decodes `enc.tokens` on `enc.mesh.levels` and reports whether the faces came back.
+/// Decodes `enc.tokens` on `enc.mesh.levels` and reports whether the faces came back (the edge
+/// graph for a lossy-face scheme, see [`Measured::round_trip`]).
 pub fn round_trip(tok: &dyn Tokenizer, enc: &Encoding) -> (bool, Decoded) {
     let dec = tok.decode(&enc.tokens, enc.mesh.levels);
-    let ok = same_face_multiset(&dec.mesh, &enc.mesh, tok.keeps_orientation());
+    let ok = if tok.lossy_faces() {
+        tokenizers::roundtrip::same_edges(&dec.mesh, &enc.mesh)
+    } else {
+        same_face_multiset(&dec.mesh, &enc.mesh, tok.keeps_orientation())
+    };
     (ok, dec)
 }
 
@@ -139,6 +180,13 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
             _ => locality.push((d, 1)),
         }
     }
+    // The coordinate reading differs from the id reading only where vertices share a grid point.
+    let local_ratio_coord = if sequence::grid_points_unique(&enc.mesh) {
+        fused.variants.map(|v| v.tok_occ)
+    } else {
+        sequence::local_ratio_coord(enc, DEFAULT_WINDOW)
+    };
+    let faces_recovered = tok.lossy_faces().then(|| same_face_multiset(&dec.mesh, &enc.mesh, tok.keeps_orientation()));
     let m = Measured {
         faces_input,
         faces_encoded: enc.faces_encoded(),
@@ -147,7 +195,11 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
         compression_ratio: sequence::compression_ratio(tokens, enc.faces_encoded()),
         compression_ratio_input: sequence::compression_ratio(tokens, faces_input),
         local: fused.variants,
+        local_ratio_coord,
         round_trip: ok,
+        faces_recovered,
+        over_limit: tok.over_limit(enc),
+        repo_ratio: tok.repo_ratio(enc),
         decoded_faces: dec.mesh.faces.len(),
         decoded_invalid_tokens: dec.invalid_tokens,
         decoded_ignored_tokens: dec.ignored_tokens,
@@ -159,6 +211,12 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
 
 /// Why a round trip failed, for a row's status.
 pub fn round_trip_error(m: &Measured) -> String {
+    if m.faces_recovered.is_some() {
+        return format!(
+            "round trip: the {} decoded faces ({} invalid, {} ignored tokens) do not span the edge graph of the {} encoded faces",
+            m.decoded_faces, m.decoded_invalid_tokens, m.decoded_ignored_tokens, m.faces_encoded
+        );
+    }
     format!(
         "round trip: decoded {} faces ({} invalid, {} ignored tokens) but {} were encoded, and the face multisets differ",
         m.decoded_faces, m.decoded_invalid_tokens, m.decoded_ignored_tokens, m.faces_encoded

@@ -5,7 +5,8 @@
 //! ([`measure::measure`]); the chunk's per-mesh rows are kept (they are small) and its locality
 //! profiles are folded into per-(tokenizer, protocol) histograms, so memory does not grow with the
 //! meshes' size, only with the row count. Every (mesh, tokenizer, protocol) yields exactly one
-//! [`Row`], `ok` or `error: …` (load, preprocessing, encoding or round-trip failure); failures are
+//! [`Row`], `ok`, `rejected: <reason>` (the reference code refuses the mesh: a finding, counted in its
+//! own column) or `error: …` (load, preprocessing, encoding or round-trip failure); failures are
 //! counted in the summary, never dropped. Results are in corpus order and aggregated sequentially,
 //! so outputs are bit-identical whatever the thread count.
 //!
@@ -90,15 +91,35 @@ pub struct RowError {
     pub message: String,
     /// Figures measured before the failure (a failed round trip has them all).
     pub measured: Option<Measured>,
+    /// The reference code refuses this mesh (`message` is its reason): a finding counted in the
+    /// tokenizer's *rejected* column, not a harness failure.
+    pub rejected: bool,
+}
+
+impl RowError {
+    /// A failure with nothing measured.
+    pub fn failed(message: String) -> RowError {
+        RowError { message, measured: None, rejected: false }
+    }
 }
 
 impl Row {
-    /// `"ok"` or `"error: <message>"`.
+    /// `"ok"`, `"rejected: <reason>"` (the reference refuses the mesh) or `"error: <message>"`.
+    /// Over-limit meshes are `ok` (their `over_limit` column says so).
     pub fn status(&self) -> String {
         match &self.result {
             Ok(_) => "ok".into(),
+            Err(e) if e.rejected => format!("rejected: {}", e.message),
             Err(e) => format!("error: {}", e.message),
         }
+    }
+    /// Whether the reference code refused the mesh.
+    pub fn rejected(&self) -> bool {
+        matches!(&self.result, Err(e) if e.rejected)
+    }
+    /// Whether the row failed (an error other than a reference rejection).
+    pub fn failed(&self) -> bool {
+        matches!(&self.result, Err(e) if !e.rejected)
     }
     /// Figures of the row whether or not it failed (`None` when nothing was measured).
     pub fn figures(&self) -> Option<&Measured> {
@@ -155,7 +176,7 @@ pub fn run(items: &[CorpusItem], config: &Config, batch: &BatchOptions) -> Table
                 Ok(v) => v,
                 Err(message) => combos
                     .iter()
-                    .map(|_| (None, Err(RowError { message: message.clone(), measured: None })))
+                    .map(|_| (None, Err(RowError::failed(message.clone()))))
                     .collect(),
             };
             for (c, (faces_input, mut result)) in per_combo.into_iter().enumerate() {
@@ -189,7 +210,7 @@ type ComboResult = (Option<usize>, Result<Measured, RowError>);
 /// Loads one item and measures it for every combo. Never fails as a whole: a load failure is an
 /// error on each combo.
 fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]) -> Vec<ComboResult> {
-    let err = |message: String| RowError { message, measured: None };
+    let err = RowError::failed;
     let mesh = match item.load() {
         Ok(loaded) => match loaded.geometry {
             Geometry::Mesh(m) => m,
@@ -222,12 +243,18 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
                     own.as_ref().map_err(Clone::clone)
                 }
             };
-            let result = prepared.and_then(|p| measure::encode(tok, p)).map_err(err).and_then(|enc| {
+            let encoded = prepared.map_err(err).and_then(|p| {
+                measure::encode_or_reject(tok, p).map_err(|e| match e {
+                    measure::EncodeFailure::Rejected(reason) => RowError { message: reason, measured: None, rejected: true },
+                    measure::EncodeFailure::Failed(message) => err(message),
+                })
+            });
+            let result = encoded.and_then(|enc| {
                 let m = measure::measure(tok, &enc, faces_input);
                 if m.round_trip {
                     Ok(m)
                 } else {
-                    Err(RowError { message: measure::round_trip_error(&m), measured: Some(m) })
+                    Err(RowError { message: measure::round_trip_error(&m), measured: Some(m), rejected: false })
                 }
             });
             (Some(faces_input), result)

@@ -31,7 +31,11 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
     ];
     schema.extend(VARIANT_COLUMNS.iter().map(|c| (*c, Kind::F64)));
     schema.extend([
+        ("local_ratio_coord", Kind::F64),
+        ("repo_ratio", Kind::F64),
+        ("over_limit", Kind::Bool),
         ("round_trip", Kind::Bool),
+        ("faces_recovered", Kind::Bool),
         ("decoded_faces", Kind::I64),
         ("decoded_invalid_tokens", Kind::I64),
         ("decoded_ignored_tokens", Kind::I64),
@@ -66,7 +70,11 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
             .map(Value::from),
         );
         row.extend([
+            m.and_then(|m| m.local_ratio_coord).into(),
+            m.and_then(|m| m.repo_ratio).into(),
+            m.map(|m| m.over_limit).into(),
             m.map(|m| m.round_trip).into(),
+            m.and_then(|m| m.faces_recovered).into(),
             m.map(|m| m.decoded_faces).into(),
             m.map(|m| m.decoded_invalid_tokens).into(),
             m.map(|m| m.decoded_ignored_tokens).into(),
@@ -86,7 +94,11 @@ pub struct JsonRow {
     pub compression_ratio: Option<f64>,
     pub compression_ratio_input: Option<f64>,
     pub local_ratio: Option<f64>,
+    pub local_ratio_coord: Option<f64>,
+    pub repo_ratio: Option<f64>,
     pub failed: usize,
+    pub rejected: usize,
+    pub over_limit: usize,
 }
 
 /// The `--json` document.
@@ -110,7 +122,11 @@ pub fn json_summary(corpus: &str, run: &Table1Run, summaries: &[Summary]) -> Jso
                 compression_ratio: s.compression_ratio,
                 compression_ratio_input: s.compression_ratio_input,
                 local_ratio: s.local_ratio,
+                local_ratio_coord: s.local_ratio_coord,
+                repo_ratio: s.repo_ratio,
                 failed: s.failed,
+                rejected: s.rejected,
+                over_limit: s.over_limit,
             })
             .collect(),
     }
@@ -152,30 +168,32 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
     let mut md = String::new();
     let failed_meshes = {
         let n = run.combos.len().max(1);
-        run.rows.chunks(n).filter(|rows| rows.iter().any(|r| r.result.is_err())).count()
+        run.rows.chunks(n).filter(|rows| rows.iter().any(|r| r.failed())).count()
     };
-    let failed_rows = run.rows.iter().filter(|r| r.result.is_err()).count();
+    let failed_rows = run.rows.iter().filter(|r| r.failed()).count();
+    let rejected_rows = run.rows.iter().filter(|r| r.rejected()).count();
     let _ = writeln!(md, "# Table 1 — tokenization: corpus `{}`\n", prov.corpus);
     let _ = writeln!(
         md,
         "Corpus `{}` ({}): **{} meshes**, {} with at least one failed row; {} of {} rows (mesh × tokenizer × \
-         protocol) failed. Every mesh is in `rows.csv` with its status.\n",
+         protocol) failed, and the reference code refuses {} rows (`rejected`, a finding, not a failure). Every mesh          is in `rows.csv` with its status.\n",
         prov.corpus,
         prov.corpus_source,
         grouped(run.meshes),
         failed_meshes,
         failed_rows,
-        run.rows.len()
+        run.rows.len(),
+        rejected_rows
     );
     let _ = writeln!(md, "Made by: `{}` (meshbench {})\n", prov.command, env!("CARGO_PKG_VERSION"));
 
     let _ = writeln!(md, "## Compression and locality (means over meshes of per-mesh values)\n");
     let _ = writeln!(
         md,
-        "| tokenizer | protocol | meshes ok | failed | compression_ratio | compression_ratio_input | local_ratio | \
-         paper comp. | paper local | original code | orig. comp. | orig. comp. input | orig. local |"
+        "| tokenizer | protocol | meshes ok | failed | rejected | over limit | compression_ratio | compression_ratio_input | \
+         local_ratio | local_ratio_coord | paper comp. | paper local | original code | orig. comp. | orig. comp. input | orig. local |"
     );
-    let _ = writeln!(md, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|---:|");
+    let _ = writeln!(md, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|---:|");
     for s in summaries {
         let paper = anchors::paper(&s.tokenizer);
         // The original code's figures are reference-protocol figures on the shared corpus only.
@@ -184,20 +202,23 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
             .flatten();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             s.tokenizer,
             s.protocol,
             s.ok,
             s.failed,
+            s.rejected,
+            s.over_limit,
             f3(s.compression_ratio),
             f3(s.compression_ratio_input),
             f3(s.local_ratio),
+            f3(s.local_ratio_coord),
             f3(paper.and_then(|p| p.compression_ratio)),
             f3(paper.and_then(|p| p.local_ratio)),
             orig.map_or(markdown::NULL_CELL, |o| o.pipeline),
             f3(orig.map(|o| o.compression_ratio)),
             f3(orig.map(|o| o.compression_ratio_input)),
-            f3(orig.map(|o| o.local_ratio)),
+            f3(orig.and_then(|o| o.local_ratio)),
         );
     }
     let _ = writeln!(
@@ -206,9 +227,13 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
          Sec. 4.4 ablation compression ratios (Comp. only, Rep. only), on the authors' 311K Objaverse set — a \
          different corpus. *original code*: the authors' code run unchanged on the shared {}-mesh CC0 corpus \
          (tokenizers.md §5.1b); comparable with the `reference` rows only when this corpus is that one. Neither is \
-         measured by this run.\n",
+         measured by this run. *rejected*: meshes the reference code refuses (status `rejected: <reason>`), counted \
+         apart from *failed*; *over limit*: ok meshes the reference's training loader would skip for size (still in \
+         the means). *local_ratio_coord*: `tok_occ` with vertices identified by their quantised coordinates instead \
+         of their ids (Definitions).\n",
         grouped(anchors::SHARED_CORPUS_MESHES)
     );
+    md.push_str(&newer_schemes_section(summaries));
 
     let _ = writeln!(md, "## Local-ratio variants (means over meshes, window 100)\n");
     let _ = writeln!(md, "| tokenizer | protocol | tok_occ | {} | ok rows without a value |", VARIANT_COLUMNS.map(|c| c.trim_start_matches("local_")).join(" | "));
@@ -268,7 +293,7 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
         );
     }
 
-    let failures: Vec<&super::Row> = run.rows.iter().filter(|r| r.result.is_err()).collect();
+    let failures: Vec<&super::Row> = run.rows.iter().filter(|r| r.failed()).collect();
     if !failures.is_empty() {
         const LISTED: usize = 30;
         let _ = writeln!(md, "\n## Failures ({} rows{})\n", failures.len(), if failures.len() > LISTED { format!("; first {LISTED} listed, all in rows.csv") } else { String::new() });
@@ -278,8 +303,87 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
         }
     }
 
+    let rejections: Vec<&super::Row> = run.rows.iter().filter(|r| r.rejected()).collect();
+    if !rejections.is_empty() {
+        // Per (tokenizer, protocol, reason): the reference's own wording, so causes can be counted.
+        let mut causes: Vec<((String, String, String), usize)> = Vec::new();
+        for r in &rejections {
+            let key = (r.tokenizer.clone(), r.protocol.to_string(), r.status());
+            match causes.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, n)) => *n += 1,
+                None => causes.push((key, 1)),
+            }
+        }
+        let _ = writeln!(md, "\n## Rejections by the reference code ({} rows; every one in rows.csv)\n", rejections.len());
+        let _ = writeln!(md, "| tokenizer | protocol | status | meshes |\n|:---|:---|:---|---:|");
+        for ((t, p, status), n) in &causes {
+            let _ = writeln!(md, "| {t} | {p} | {} | {n} |", status.replace('|', "\\|"));
+        }
+    }
+
     let _ = writeln!(md, "\n## Definitions\n");
     md.push_str(DEFINITIONS);
+    md
+}
+
+/// Whether the registered scheme `name` has the property `f` (false for unknown names).
+fn scheme_has(name: &str, f: impl Fn(&dyn tokenizers::Tokenizer) -> bool) -> bool {
+    tokenizers::by_name(name, &tokenizers::Options::default()).is_some_and(|t| f(t.as_ref()))
+}
+
+/// The columns only some schemes have (repo ratio, face recovery, vertex-once locality), and the
+/// claimed figures of the schemes published after Nautilus beside the measured reference means.
+fn newer_schemes_section(summaries: &[Summary]) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "## Scheme-specific figures\n");
+    let _ = writeln!(
+        md,
+        "| tokenizer | protocol | repo's own ratio | face recovery (lossy decoder) | vertex-once | claimed comp. | \
+         orig. code comp. (shared corpus) | orig. code rejected |"
+    );
+    let _ = writeln!(md, "|:---|:---|---:|---:|:---|---:|---:|---:|");
+    for s in summaries {
+        let claimed = anchors::claimed_compression(&s.tokenizer);
+        let orig = (s.protocol == crate::spec::Protocol::Reference)
+            .then(|| anchors::original_code_shared_corpus(&s.tokenizer))
+            .flatten();
+        let recovery = s.faces_recovered.map_or_else(
+            || markdown::NULL_CELL.to_string(),
+            |(r, n)| format!("{} ({r}/{n})", pct(if n == 0 { 0.0 } else { r as f64 / n as f64 })),
+        );
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            s.tokenizer,
+            s.protocol,
+            f3(s.repo_ratio),
+            recovery,
+            if scheme_has(&s.tokenizer, |t| t.vertex_once()) { "yes" } else { "no" },
+            f3(claimed.map(|c| c.0)),
+            f3(orig.map(|o| o.compression_ratio)),
+            orig.and_then(|o| o.rejected).map_or_else(|| markdown::NULL_CELL.to_string(), |n| n.to_string()),
+        );
+    }
+    let (er_coord, er_id) = anchors::EDGERUNNER_LOCAL_COORD_VS_ID;
+    let _ = writeln!(
+        md,
+        "\n*claimed*: the authors' figures, measured on their own training data, which is much denser than the low-poly \
+         CC0 meshes here; on this kind of corpus the authors' own code measures higher ratios: mean ratio over the 1,500 \
+         shared meshes (N = faces tokenized) DeepMesh 0.388 (claimed ≈ 0.28), Mesh Silksong 0.263 with 75 rejected \
+         (claimed ≈ 0.22), TreeMeshGPT 0.227 with 822 rejected at 7 bits (claimed 0.22), MeshXL 1.000 \
+         (tokenizers-2.md). *repo's own ratio*: where a repository defines the ratio differently from tokens / \
+         (9 · faces encoded) (TreeMeshGPT counts steps without the two start steps per segment; Silksong divides by \
+         its faces after processing). *face recovery*: for a scheme whose reference decoder recovers faces lossily \
+         (Silksong), its round trip compares the edge graph the tokens encode and this column is the share of ok \
+         meshes whose faces also come back exactly. *vertex-once*: every vertex is emitted once, so `tok_occ` equals \
+         `tok_first` (there are no revisits to reward) and measures how many of a vertex's neighbours are already in \
+         the window when it is emitted; that is the locality variant that applies to these schemes.\n\n\
+         *local_ratio vs local_ratio_coord*: EdgeRunner's original-code figure on the shared corpus, {er_coord:.4}, \
+         identifies vertices by their quantised coordinates; meshbench's id reading of the same sequences gives \
+         {er_id:.4} (its 512-bin grid puts distinct vertices on one grid point on 476 meshes). The paper's Table 1 most \
+         likely used the coordinate reading: a locality measured from a token sequence sees only coordinates (AMT, \
+         EdgeRunner and Nautilus emit no vertex ids), so coincident vertices are one vertex there.\n"
+    );
     md
 }
 
@@ -299,8 +403,15 @@ tokenizer × protocol; failed rows are counted in *failed*, never dropped from `
 EdgeRunner) and cleanup; `common` = one shared preprocessing for every tokenizer (AABB centre, longest side to \
 2·0.95, 128 levels round-half-to-even, weld equal grid points, drop faces with a repeated index and duplicate faces \
 in any orientation, drop unreferenced vertices), then each tokenizer applies only its own ordering rules.
+- **local_ratio_coord**: `tok_occ` with every vertex replaced by the first vertex at the same grid point (in the \
+occurrences and in the faces the 1-ring comes from); equal to local_ratio unless distinct vertices share a grid point.
 - **Round trip**: decode(encode(m)) must hold exactly the encoded faces (multiset of grid-coordinate triangles, with \
-orientation where the scheme keeps it); a failure makes the row an error.
+orientation where the scheme keeps it); for a lossy-face scheme the same undirected edge graph on the grid, with the \
+exact-face result reported as *face recovery*; a failure makes the row an error. A mesh the reference code refuses \
+(its encoder returns the reference's rejection) is `rejected: <reason>`, counted in *rejected*, not in *failed*.
+- **DeepMesh** works on 512 levels: under `reference` its own 9-bit preprocessing; under `common` the common \
+128-level mesh (the same faces as every other scheme) with each grid value moved to the 512-level bin holding the \
+128-level bin centre (q → 4q + 2).
 - **Token budget**: a mesh fits budget B when its token count is ≤ B; *max faces fitting* is the largest N_encoded \
 among the fitting meshes.
 - **Locality profile**: for each vertex occurrence, the token distance from its first token back to the first token \
@@ -331,10 +442,16 @@ pub fn summary_table(summaries: &[Summary]) -> Result<Table, ReportError> {
         ("meshes", Kind::I64),
         ("ok", Kind::I64),
         ("failed", Kind::I64),
+        ("rejected", Kind::I64),
+        ("over_limit", Kind::I64),
         ("round_trip_failures", Kind::I64),
         ("compression_ratio", Kind::F64),
         ("compression_ratio_input", Kind::F64),
+        ("repo_ratio", Kind::F64),
         ("local_ratio", Kind::F64),
+        ("local_ratio_coord", Kind::F64),
+        ("faces_recovered", Kind::I64),
+        ("faces_recovery_of", Kind::I64),
     ];
     schema.extend(VARIANT_COLUMNS.iter().map(|c| (*c, Kind::F64)));
     let budget_cols: Vec<(String, String)> =
@@ -352,10 +469,16 @@ pub fn summary_table(summaries: &[Summary]) -> Result<Table, ReportError> {
             s.meshes.into(),
             s.ok.into(),
             s.failed.into(),
+            s.rejected.into(),
+            s.over_limit.into(),
             s.round_trip_failures.into(),
             s.compression_ratio.into(),
             s.compression_ratio_input.into(),
+            s.repo_ratio.into(),
             s.local_ratio.into(),
+            s.local_ratio_coord.into(),
+            s.faces_recovered.map(|f| f.0).into(),
+            s.faces_recovered.map(|f| f.1).into(),
         ];
         row.extend(s.local_variants.map(Value::from));
         for b in &s.budgets {

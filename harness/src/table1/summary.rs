@@ -75,7 +75,18 @@ pub struct Summary {
     /// Rows (= meshes) of this combo.
     pub meshes: usize,
     pub ok: usize,
+    /// Rows that failed (rejections not included).
     pub failed: usize,
+    /// Rows the reference code refuses (`rejected: <reason>`), a finding of the table.
+    pub rejected: usize,
+    /// Ok rows the reference's training loader would skip for size.
+    pub over_limit: usize,
+    /// Mean of the repository's own ratio over the ok rows that have one.
+    pub repo_ratio: Option<f64>,
+    /// Lossy-face schemes: ok rows whose decoder recovered exactly the encoded faces, of the ok rows.
+    pub faces_recovered: Option<(usize, usize)>,
+    /// Mean `tok_occ` with vertices identified by grid coordinates.
+    pub local_ratio_coord: Option<f64>,
     /// Failed rows whose failure is the round trip.
     pub round_trip_failures: usize,
     pub compression_ratio: Option<f64>,
@@ -126,7 +137,15 @@ pub fn summarise<'a>(
         protocol,
         meshes: all.len(),
         ok: ok.len(),
-        failed: all.len() - ok.len(),
+        failed: all.iter().filter(|r| r.failed()).count(),
+        rejected: all.iter().filter(|r| r.rejected()).count(),
+        over_limit: ok.iter().filter(|m| m.over_limit).count(),
+        repo_ratio: mean(ok.iter().filter_map(|m| m.repo_ratio)),
+        faces_recovered: {
+            let lossy: Vec<bool> = ok.iter().filter_map(|m| m.faces_recovered).collect();
+            (!lossy.is_empty()).then(|| (lossy.iter().filter(|&&r| r).count(), lossy.len()))
+        },
+        local_ratio_coord: mean(ok.iter().filter_map(|m| m.local_ratio_coord)),
         round_trip_failures,
         compression_ratio: mean(ok.iter().filter_map(|m| m.compression_ratio)),
         compression_ratio_input: mean(ok.iter().filter_map(|m| m.compression_ratio_input)),
