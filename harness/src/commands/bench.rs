@@ -41,6 +41,24 @@ fn tokenize_one(tok: &dyn Tokenizer, mesh: &Mesh) -> Option<usize> {
     tok.encode(&p.mesh).ok().map(|e| e.faces_encoded())
 }
 
+/// What [`tokenize_one`]'s work ended in, for the throughput counts.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Outcome {
+    Ok,
+    /// The reference code refuses the mesh (a finding; the work up to the refusal is timed).
+    Rejected,
+    Failed,
+}
+
+fn tokenize_outcome(tok: &dyn Tokenizer, mesh: &Mesh) -> Outcome {
+    let Ok(p) = tok.prepare_reference(mesh) else { return Outcome::Failed };
+    match tok.encode(&p.mesh) {
+        Ok(_) => Outcome::Ok,
+        Err(tokenizers::EncodeError::Rejected(_)) => Outcome::Rejected,
+        Err(_) => Outcome::Failed,
+    }
+}
+
 fn load_mesh(item: &CorpusItem) -> Option<Mesh> {
     match item.load().ok()?.geometry {
         Geometry::Mesh(m) => Some(m),
@@ -54,6 +72,7 @@ struct Throughput {
     meshes: usize,
     faces_input: usize,
     failed: usize,
+    rejected: usize,
 }
 
 pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
@@ -77,38 +96,62 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         let loaded: Vec<&Mesh> = meshes.iter().flatten().collect();
         for (t, tok) in config.tokenizers.iter().enumerate() {
             let tok = tok.as_ref();
-            let mut failed = [0usize; 2];
+            let mut counts = [(0usize, 0usize); 2];
             for (k, pool_threads) in [1usize, all_threads].into_iter().enumerate() {
-                let work = || loaded.par_iter().filter(|m| tokenize_one(tok, m).is_none()).count();
+                let work = || {
+                    let outcomes: Vec<Outcome> = loaded.par_iter().map(|m| tokenize_outcome(tok, m)).collect();
+                    let n = |o: Outcome| outcomes.iter().filter(|&&x| x == o).count();
+                    (n(Outcome::Failed), n(Outcome::Rejected))
+                };
                 let t0 = Instant::now();
-                failed[k] = if pool_threads == 1 { single.install(work) } else { work() };
+                counts[k] = if pool_threads == 1 { single.install(work) } else { work() };
                 per_tok[t].time[k] += t0.elapsed();
             }
             per_tok[t].meshes += loaded.len();
             per_tok[t].faces_input += loaded.iter().map(|m| m.faces.len()).sum::<usize>();
-            per_tok[t].failed += failed[0];
+            per_tok[t].failed += counts[0].0;
+            per_tok[t].rejected += counts[0].1;
         }
     }
     let unloadable = face_counts.iter().filter(|c| c.is_none()).count();
     writeln!(out, "## Throughput: reference preprocessing + encode (loading excluded: {:.2} s on {all_threads} threads; {unloadable} unloadable meshes skipped)\n", load_time.as_secs_f64())?;
-    writeln!(out, "| tokenizer | meshes | failed | 1 thread: meshes/s | faces/s | {all_threads} threads: meshes/s | faces/s | speed-up |")?;
-    writeln!(out, "|:---|---:|---:|---:|---:|---:|---:|---:|")?;
+    writeln!(
+        out,
+        "| tokenizer | meshes | failed | rejected | 1 thread: meshes/s | faces/s | mean ms/mesh | {all_threads} threads: meshes/s | faces/s | \
+         speed-up | reference code ms/mesh, median / mean (measured elsewhere, not this run) |"
+    )?;
+    writeln!(out, "|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")?;
     for (tok, th) in config.tokenizers.iter().zip(&per_tok) {
         let rate = |n: usize, d: Duration| n as f64 / d.as_secs_f64().max(1e-12);
+        let reference = anchors::original_code_shared_corpus(tok.name()).and_then(|a| a.median_ms_per_mesh.map(|m| (m, a.mean_ms_per_mesh)));
+        let reference = match reference {
+            Some((median, Some(mean))) => format!("{median} / {mean}"),
+            Some((median, None)) => format!("{median} / —"),
+            None => "—".into(),
+        };
         writeln!(
             out,
-            "| {} | {} | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2}× |",
+            "| {} | {} | {} | {} | {:.0} | {:.0} | {:.3} | {:.0} | {:.0} | {:.2}× | {reference} |",
             tok.name(),
             th.meshes,
             th.failed,
+            th.rejected,
             rate(th.meshes, th.time[0]),
             rate(th.faces_input, th.time[0]),
+            1e3 * th.time[0].as_secs_f64() / th.meshes.max(1) as f64,
             rate(th.meshes, th.time[1]),
             rate(th.faces_input, th.time[1]),
             th.time[0].as_secs_f64() / th.time[1].as_secs_f64().max(1e-12)
         )?;
     }
-    writeln!(out, "\nfaces/s counts faces of the mesh as loaded. Peak RSS so far: {}\n", rss_text())?;
+    writeln!(
+        out,
+        "\nfaces/s counts faces of the mesh as loaded; *rejected* = meshes the reference code refuses (timed up to the refusal). \
+         The last column is the authors' own code on the shared 1,500-mesh corpus (tokenizers.md §5.1b, tokenizers-2.md; \
+         preprocessing + tokenizer + their round-trip check, in-process, on a shared 2-core machine): measured elsewhere, \
+         not in this run and not on this corpus unless it is that one. Peak RSS so far: {}\n",
+        rss_text()
+    )?;
 
     // Single-mesh encode time on the mesh closest to the target face count.
     let pick = face_counts
@@ -192,11 +235,12 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
     writeln!(out, "Peak RSS (VmHWM): {}\n", rss_text())?;
     writeln!(out, "## Published anchors — not measured in this run\n")?;
     writeln!(out, "The authors' code on the shared 1,500-mesh CC0 corpus (tokenizers.md §5.1b), median time per mesh; no Python pipeline runs here, so no ratio is computed:\n")?;
-    writeln!(out, "| tokenizer | original pipeline | median per mesh (ms) |\n|:---|:---|---:|")?;
+    writeln!(out, "| tokenizer | original pipeline | median per mesh (ms) | mean per mesh (ms) |\n|:---|:---|---:|---:|")?;
     for tok in &config.tokenizers {
         if let Some(a) = anchors::original_code_shared_corpus(tok.name()) {
             if let Some(t) = a.median_ms_per_mesh {
-                writeln!(out, "| {} | {} | {t} |", tok.name(), a.pipeline)?;
+                let mean = a.mean_ms_per_mesh.map_or_else(|| "—".to_string(), |m| m.to_string());
+                writeln!(out, "| {} | {} | {t} | {mean} |", tok.name(), a.pipeline)?;
             }
         }
     }
