@@ -234,13 +234,14 @@ pub fn local_ratio_variants(enc: &Encoding, window: u32) -> Option<LocalRatioVar
 }
 
 /// Local ratio (`tok_occ`, token window `window`) with vertices identified by their **grid
-/// coordinates** instead of their ids: every vertex is replaced by the first vertex of
-/// `enc.mesh` at the same grid point, in the occurrences and in the faces the 1-ring comes from
-/// (a face whose corners collapse loses those edges, as a self-loop is no neighbour). It differs from
-/// [`local_ratio`] only where distinct vertices share a grid point (EdgeRunner's 512 bins on 476
-/// corpus meshes, MeshXL's and DeepMesh's unwelded or collapsed corners). This is the reading a
-/// measurement from decoded coordinates can make: EdgeRunner's reference figure on the shared
-/// corpus (0.5646) is this one, the id reading gives 0.5687. `None` as for [`local_ratio`].
+/// coordinates** instead of their ids, as the golden generator reads a sequence: every occurrence
+/// is credited to the lowest vertex id of `enc.mesh` at its grid point, while the 1-rings stay
+/// those of the true faces (so a vertex that shares its grid point with a lower one is never seen
+/// to occur, and its neighbours miss it). It differs from [`local_ratio`] only where distinct
+/// vertices share a grid point (EdgeRunner's 512 bins on 476 corpus meshes, MeshXL's unwelded
+/// corners). EdgeRunner's original-code figure on the shared corpus, 0.5646, is this reading
+/// (the golden `local_ratio_variants` are reproduced with it); the id reading gives 0.5687.
+/// `None` as for [`local_ratio`].
 pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
     let verts = &enc.mesh.vertices;
     let mut order: Vec<u32> = (0..verts.len() as u32).collect();
@@ -254,8 +255,7 @@ pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
         canon[i as usize] = first;
     }
     let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
-    let faces: Vec<[u32; 3]> = enc.mesh.faces.iter().map(|f| f.map(|v| canon[v as usize])).collect();
-    local_ratio_of(&occ, &faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
+    local_ratio_of(&occ, &enc.mesh.faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
 }
 
 /// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals

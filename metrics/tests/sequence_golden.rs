@@ -85,6 +85,12 @@ fn our_amt_and_edgerunner_encodings_reproduce_the_variants() {
             let name = path.file_name().unwrap().to_string_lossy().to_string();
             let prep = tok.prepare_reference(&load_mesh(&obj_for(&path, suffix))).unwrap();
             let mut enc = tok.encode(&prep.mesh).unwrap();
+            // The coordinate reading of the library is the golden generator's reading.
+            let coord = metrics::sequence::local_ratio_coord(&enc, DEFAULT_WINDOW).unwrap();
+            let want = golden_variants(&read_json(&path)).tok_occ;
+            if (coord - want).abs() > 1e-12 {
+                failures.push(format!("{name}: local_ratio_coord {coord} vs golden tok_occ {want}"));
+            }
             if suffix == "edgerunner" {
                 // The golden generator maps each occurrence to the lowest vertex id with its grid
                 // point (distinct vertices can share one of the 512 bins) while its neighbourhoods

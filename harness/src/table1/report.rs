@@ -403,8 +403,9 @@ tokenizer × protocol; failed rows are counted in *failed*, never dropped from `
 EdgeRunner) and cleanup; `common` = one shared preprocessing for every tokenizer (AABB centre, longest side to \
 2·0.95, 128 levels round-half-to-even, weld equal grid points, drop faces with a repeated index and duplicate faces \
 in any orientation, drop unreferenced vertices), then each tokenizer applies only its own ordering rules.
-- **local_ratio_coord**: `tok_occ` with every vertex replaced by the first vertex at the same grid point (in the \
-occurrences and in the faces the 1-ring comes from); equal to local_ratio unless distinct vertices share a grid point.
+- **local_ratio_coord**: `tok_occ` with every occurrence credited to the lowest vertex id at its grid point, the \
+1-rings staying those of the true faces (the golden generator's reading of a sequence); equal to local_ratio unless \
+distinct vertices share a grid point.
 - **Round trip**: decode(encode(m)) must hold exactly the encoded faces (multiset of grid-coordinate triangles, with \
 orientation where the scheme keeps it); for a lossy-face scheme the same undirected edge graph on the grid, with the \
 exact-face result reported as *face recovery*; a failure makes the row an error. A mesh the reference code refuses \
