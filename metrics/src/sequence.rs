@@ -233,6 +233,39 @@ pub fn local_ratio_variants(enc: &Encoding, window: u32) -> Option<LocalRatioVar
     local_ratio_variants_of(&enc.occurrences, &enc.mesh.faces, enc.mesh.vertices.len(), window)
 }
 
+/// Local ratio (`tok_occ`, token window `window`) with vertices identified by their **grid
+/// coordinates** instead of their ids, as the golden generator reads a sequence: every occurrence
+/// is credited to the lowest vertex id of `enc.mesh` at its grid point, while the 1-rings stay
+/// those of the true faces (so a vertex that shares its grid point with a lower one is never seen
+/// to occur, and its neighbours miss it). It differs from [`local_ratio`] only where distinct
+/// vertices share a grid point (EdgeRunner's 512 bins on 476 corpus meshes, MeshXL's unwelded
+/// corners). EdgeRunner's original-code figure on the shared corpus, 0.5646, is this reading
+/// (the golden `local_ratio_variants` are reproduced with it); the id reading gives 0.5687.
+/// `None` as for [`local_ratio`].
+pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
+    let verts = &enc.mesh.vertices;
+    let mut order: Vec<u32> = (0..verts.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| (verts[i as usize], i));
+    let mut canon = vec![0u32; verts.len()];
+    let mut first = 0u32;
+    for (k, &i) in order.iter().enumerate() {
+        if k == 0 || verts[i as usize] != verts[order[k - 1] as usize] {
+            first = i;
+        }
+        canon[i as usize] = first;
+    }
+    let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
+    local_ratio_of(&occ, &enc.mesh.faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
+}
+
+/// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals
+/// [`local_ratio`]'s `tok_occ` exactly).
+pub fn grid_points_unique(m: &mesh::QuantizedMesh) -> bool {
+    let mut v = m.vertices.clone();
+    v.sort_unstable();
+    v.windows(2).all(|w| w[0] != w[1])
+}
+
 /// Whether a sequence of `tokens` tokens fits a context budget of `budget` tokens.
 pub fn fits_budget(tokens: usize, budget: usize) -> bool {
     tokens <= budget

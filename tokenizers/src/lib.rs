@@ -22,8 +22,12 @@ pub mod nautilus;
 pub mod nautilus_rep_only;
 pub mod nautilus_comp_only;
 pub mod bpt;
+pub mod deepmesh;
+pub mod deepmesh_reference;
 pub mod silksong;
 pub mod treemeshgpt;
+pub mod meshxl;
+pub mod meshxl_reference;
 
 /// One token id. Vocabularies are small; ids are whatever the reference code emits.
 pub type Token = u32;
@@ -166,8 +170,10 @@ pub fn registry() -> &'static [(&'static str, Constructor)] {
         ("nautilus-rep-only", nautilus_rep_only::new),
         ("nautilus-comp-only", nautilus_comp_only::new),
         ("bpt", bpt::new),
+        ("deepmesh", deepmesh::new),
         ("silksong", silksong::Silksong::boxed),
         ("treemeshgpt", treemeshgpt::TreeMeshGpt::boxed),
+        ("meshxl", meshxl::MeshXl::boxed),
     ]
 }
 
