@@ -5,7 +5,9 @@
 #      the project tests in, so dependencies are compiled once);
 #   3. the regression gate: run the CI suite (datasets-spec/suites/ci.toml) and compare it with the
 #      committed baseline reports/baselines/ci (exit 1 on a figure beyond its tolerance);
-#   4. pytest python-checks, when python-checks/tests holds tests.
+#   4. the Python package (python/): maturin build --release into the same CARGO_TARGET_DIR, pip
+#      install of the wheel into the venv, pytest python/tests;
+#   5. pytest python-checks, when python-checks/tests holds tests.
 # Environment: CARGO_TARGET_DIR (default ~/.cache/meshbench/target), MESHBENCH_VENV (default
 # ~/.cache/meshbench/venv). Tests that need ../shared skip with a message when it is absent.
 set -euo pipefail
@@ -51,6 +53,20 @@ if [ "$status" -gt 1 ]; then
     exit "$status"
 fi
 "$meshbench" compare reports/baselines/ci "$ci_out" --markdown "$ci_out/compare.md"
+
+step "python package: maturin build --release, pip install, pytest python/tests"
+# maturin is a build tool of the package, not a cross-check reference: pinned here, installed once.
+maturin_version=1.16.0
+if [ "$("$venv/bin/python" -m maturin --version 2>/dev/null || true)" != "maturin $maturin_version" ]; then
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "maturin==$maturin_version"
+fi
+wheels="$CARGO_TARGET_DIR/wheels"
+rm -rf "$wheels"
+# Same target dir and release profile as the workspace build above: only pyo3, numpy and the
+# extension itself are compiled here.
+"$venv/bin/python" -m maturin build --release --quiet --manifest-path python/Cargo.toml --out "$wheels"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheels"/meshbench-*.whl
+"$venv/bin/python" -m pytest -p no:cacheprovider python/tests
 
 step "pytest python-checks"
 if [ -d python-checks/tests ]; then

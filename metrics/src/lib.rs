@@ -4,6 +4,7 @@
 pub mod check;
 pub mod distance;
 pub mod intersection;
+pub mod pair;
 pub mod parts;
 pub mod sampling;
 pub mod sequence;

@@ -196,6 +196,11 @@ impl Tokenizer for Amt {
         ignored += 3 * flush_strip(&mut strip, &mut out);
         Decoded { mesh: out.finish(), invalid_tokens: invalid, ignored_tokens: ignored }
     }
+    /// MeshAnythingV2's loader: BOS 0, coordinate q -> q + 3, `&` -> 131 (= 128 + 3), EOS 1.
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        let body = enc.tokens.iter().map(|&t| i64::from(t) + 3);
+        Some(std::iter::once(0).chain(body).chain(std::iter::once(1)).collect())
+    }
     fn keeps_orientation(&self) -> bool {
         false
     }

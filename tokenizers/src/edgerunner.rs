@@ -663,6 +663,11 @@ impl Tokenizer for EdgeRunner {
         }
         Decoded { mesh: out.finish(), invalid_tokens: invalid, ignored_tokens: ignored }
     }
+    /// EdgeRunner's loader (`core/provider.py`): BOS 1, meto token t -> t + 3, EOS 2.
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        let body = enc.tokens.iter().map(|&t| i64::from(t) + 3);
+        Some(std::iter::once(1).chain(body).chain(std::iter::once(2)).collect())
+    }
     fn keeps_orientation(&self) -> bool {
         true
     }

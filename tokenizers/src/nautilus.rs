@@ -70,6 +70,11 @@ impl Tokenizer for Nautilus {
         decode_uv_shells(tokens, levels)
     }
 
+    /// The Nautilus model: a learned SOS embedding (no id), the codes, EOS 4096.
+    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
+        let eos = std::iter::once(i64::from(CODE_END));
+        Some(enc.tokens.iter().map(|&t| i64::from(t)).chain(eos).collect())
+    }
     fn keeps_orientation(&self) -> bool {
         false
     }
