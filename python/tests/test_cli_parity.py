@@ -61,8 +61,10 @@ def read_rows(path: Path) -> list[dict]:
 def same(csv_value: str, ours) -> bool:
     if ours is None:
         return csv_value == ""
+    if isinstance(ours, str):
+        return csv_value == ours
     if isinstance(ours, bool):
-        return csv_value == str(ours).lower()
+        return csv_value.lower() == str(ours).lower()
     if isinstance(ours, float):
         return math.isclose(float(csv_value), ours, rel_tol=1e-12, abs_tol=1e-15)
     return int(csv_value) == ours
