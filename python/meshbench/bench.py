@@ -136,7 +136,7 @@ def bench_check(mesh: "meshbench.Mesh", path: Path, repeats: int) -> list[str]:
 def main(argv: Optional[list[str]] = None) -> int:
     here = Path(__file__).resolve()
     default_shared = None
-    for parent in here.parents:
+    for parent in [Path.cwd(), *Path.cwd().parents, *here.parents]:
         if (parent.parent / "shared" / "corpus" / "obj").is_dir():
             default_shared = parent.parent / "shared"
             break
@@ -153,7 +153,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         "# meshbench Python package benchmark",
         "",
         f"`python -m meshbench.bench --repeats {args.repeats}`; Python {sys.version.split()[0]}, numpy {np.__version__}, "
-        f"{os.cpu_count()} cores, CLI {cli or 'not found'}.",
+        f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the start, CLI {cli or 'not found'}.",
         "",
     ]
     with tempfile.TemporaryDirectory() as tmp:

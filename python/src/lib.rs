@@ -1,4 +1,4 @@
-//! `meshbench._core`: the Python extension behind `import meshbench` (see python/README.md).
+//! `meshbench._core`: the Python extension behind `import meshbench` (README.md, "Use from Python").
 //!
 //! Depends on the `mesh`, `tokenizers` and `metrics` crates only. Every function checks its
 //! arrays ([`arrays`]), does the work with the GIL released, and turns every failure — errors
