@@ -198,15 +198,10 @@ impl Tokenizer for Amt {
     }
     /// MeshAnythingV2's loader: BOS 0, coordinate q -> q + 3, `&` -> 131 (= 128 + 3), EOS 1.
     fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
-        let body = enc.tokens.iter().map(|&t| i64::from(t) + 3);
-        Some(std::iter::once(0).chain(body).chain(std::iter::once(1)).collect())
+        Some(shifted_model_ids(&enc.tokens, 0, 3, 1))
     }
     fn keeps_orientation(&self) -> bool {
         false
-    }
-    /// MeshAnythingV2's loader: BOS 0, every token + 3 (`&` → 131 on the 128 grid), EOS 1.
-    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
-        Some(shifted_model_ids(&enc.tokens, 0, 3, 1))
     }
 }
 

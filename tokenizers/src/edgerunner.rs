@@ -665,15 +665,10 @@ impl Tokenizer for EdgeRunner {
     }
     /// EdgeRunner's loader (`core/provider.py`): BOS 1, meto token t -> t + 3, EOS 2.
     fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
-        let body = enc.tokens.iter().map(|&t| i64::from(t) + 3);
-        Some(std::iter::once(1).chain(body).chain(std::iter::once(2)).collect())
+        Some(crate::amt::shifted_model_ids(&enc.tokens, 1, 3, 2))
     }
     fn keeps_orientation(&self) -> bool {
         true
-    }
-    /// EdgeRunner's loader (`core/provider.py`): BOS 1, every token + 3, EOS 2.
-    fn model_input_ids(&self, enc: &Encoding) -> Option<Vec<i64>> {
-        Some(crate::amt::shifted_model_ids(&enc.tokens, 1, 3, 2))
     }
 }
 
