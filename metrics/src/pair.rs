@@ -49,10 +49,7 @@ impl Default for PairOptions {
 impl PairOptions {
     /// The defect check run on both sides: the given SI mode, exact-position weld.
     pub fn check_options(&self) -> CheckOptions {
-        CheckOptions {
-            mode: self.si_mode,
-            topology: TopologyOptions::default(),
-        }
+        CheckOptions { mode: self.si_mode, topology: TopologyOptions::default(), ..CheckOptions::default() }
     }
 }
 
