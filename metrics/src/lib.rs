@@ -5,6 +5,8 @@ pub mod check;
 pub mod distance;
 pub mod intersection;
 pub mod parts;
+pub mod protocol;
+pub mod ptme;
 pub mod sampling;
 pub mod sequence;
 pub mod topology;

@@ -19,6 +19,7 @@ use crate::{Geometry, Mesh};
 
 mod gltf;
 mod npy;
+pub mod npz;
 mod obj;
 mod ply;
 mod stl;
