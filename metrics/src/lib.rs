@@ -6,6 +6,8 @@ pub mod distance;
 pub mod intersection;
 pub mod pair;
 pub mod parts;
+pub mod protocol;
+pub mod ptme;
 pub mod sampling;
 pub mod sequence;
 pub mod topology;

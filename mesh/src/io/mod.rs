@@ -22,6 +22,8 @@ use crate::{Geometry, Mesh};
 mod gltf;
 mod npy;
 mod npz;
+/// Any numeric `.npz` member as an n-d array (the protocol goldens' point sets, CD matrices).
+pub mod npz_array;
 mod obj;
 mod ply;
 mod stl;
