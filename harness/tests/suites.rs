@@ -412,7 +412,7 @@ fn history_keeps_every_entry_and_the_dashboard_draws_series_across_revisions() {
     // Every point links to its entry's record, and the links resolve from the page's folder.
     let dir = page.parent().unwrap();
     let mut links = 0;
-    for href in html.split("<a href=\"").skip(1).map(|h| &h[..h.find('"').unwrap()]) {
+    for href in html.split("<a href=\"").skip(1).map(|h| &h[..h.find('"').unwrap()]).filter(|h| !h.starts_with('#')) {
         assert!(href.ends_with("record.json"), "{href}");
         assert!(dir.join(href).is_file(), "{href} does not resolve from {}", dir.display());
         links += 1;

@@ -77,9 +77,16 @@ fn tokenize_matches_every_golden_token_for_token() {
             sorted.sort_unstable();
             // `model_input_ids` is printed exactly where the reference adds BOS/EOS/offsets, which
             // is where its golden records them.
+            // The Nautilus goldens record only the codes; its model reads them followed by EOS
+            // 4096 (tokenizers.md: no BOS id, a learned start embedding), which is checked here.
             let mut want_keys = vec!["compression_ratio", "compression_ratio_input", "faces", "faces_input", "local_ratio"];
-            if g.get("model_input_ids").is_some() {
+            if g.get("model_input_ids").is_some() || tok.starts_with("nautilus") {
                 want_keys.push("model_input_ids");
+            }
+            if g.get("model_input_ids").is_none() && tok.starts_with("nautilus") {
+                let mut want = got["tokens"].as_array().unwrap().clone();
+                want.push(Value::from(4096));
+                assert_eq!(got["model_input_ids"].as_array().unwrap(), &want, "{tok}: model ids = codes + EOS 4096");
             }
             want_keys.extend(["protocol", "tokenizer", "tokens"]);
             assert_eq!(sorted, want_keys, "tokenize --json keys ({tok})");
@@ -203,12 +210,18 @@ fn dump_then_detokenize_gives_the_encoded_faces_back() {
             assert_eq!(face_set(&v, &f), enc, "{tok} {protocol}: detokenized OBJ");
 
             // `tokenize --json` output and a bare array decode the same (levels from protocol / --levels).
+            // TreeMeshGPT's `tokens` there are the reference's own ids (vertex ranks, STOP -1,
+            // EOS -2), not the coordinate steps the decoder reads: only the dump and the bare
+            // array are decoder inputs for it.
             let json = dir.path().join(format!("{tok}.{protocol}.tokens.json"));
+            let reference_ids_are_tokens = tok != "treemeshgpt";
             let line = ok(&meshbench(&["tokenize", "--tokenizer", tok, "--protocol", protocol, "--json", obj.to_str().unwrap()]), tok);
             std::fs::write(&json, &line).unwrap();
             let out2 = dir.path().join(format!("{tok}.{protocol}.2.obj"));
-            ok(&meshbench(&["detokenize", "--tokenizer", tok, json.to_str().unwrap(), "-o", out2.to_str().unwrap()]), tok);
-            assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&out2).unwrap());
+            if reference_ids_are_tokens {
+                ok(&meshbench(&["detokenize", "--tokenizer", tok, json.to_str().unwrap(), "-o", out2.to_str().unwrap()]), tok);
+                assert!(std::fs::read(&out).unwrap() == std::fs::read(&out2).unwrap(), "{tok} {protocol}: detokenize of the dump and of tokenize --json differ");
+            }
             let bare = dir.path().join(format!("{tok}.{protocol}.bare.json"));
             std::fs::write(&bare, serde_json::to_string(&d["tokens"]).unwrap()).unwrap();
             let out3 = dir.path().join(format!("{tok}.{protocol}.3.obj"));
@@ -291,9 +304,7 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
     let out = dir.path().join("t1");
     let json = dir.path().join("t1.json");
     let args = |threads: &'static str| {
-        // the nine schemes of Table 1 (later schemes may reject meshes and decode lossily)
-        let nine = "naive,amt,amt-comp,edgerunner,nautilus,nautilus-release,nautilus-rep-only,nautilus-comp-only,bpt";
-        vec!["--threads", threads, "table1", "--out", out.to_str().unwrap().to_string().leak(), "--json", json.to_str().unwrap().to_string().leak(), "--tokenizers", nine]
+        vec!["--threads", threads, "table1", "--out", out.to_str().unwrap().to_string().leak(), "--json", json.to_str().unwrap().to_string().leak()]
     };
     let text = ok(&meshbench(&args("1")), "table1 --threads 1");
     assert!(text.contains("| nautilus | reference |"), "{text}");
@@ -342,7 +353,11 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
             assert!(r[c_rt].is_empty(), "{:?}", r);
         } else {
             assert_eq!(&r[c_status], "ok", "{:?}", r);
-            assert_eq!(&r[c_rt], "true");
+            // Silksong's reference decoder is lossy: its edge graph need not come back either.
+            let lossy = tokenizers::by_name(&r[c_tok], &tokenizers::Options::default()).is_some_and(|t| t.lossy_faces());
+            if !lossy {
+                assert_eq!(&r[c_rt], "true", "{:?}", r);
+            }
         }
         assert!(!r[c_tok].is_empty());
         *per_mesh.entry(r[c_mesh].to_string()).or_default() += 1;

@@ -259,7 +259,7 @@ fn npy_and_extension_and_directory_cases() {
 
     // A directory without meshes lists no files (and that is not an error).
     let empty = tempfile::tempdir().unwrap();
-    write(empty.path(), "readme.txt", "no meshes");
+    write(empty.path(), "readme.md", "no meshes");
     assert!(list_mesh_files(empty.path()).unwrap().is_empty());
     let listed = list_mesh_files(d.path()).unwrap();
     assert!(listed.iter().all(|p| p.is_file()));

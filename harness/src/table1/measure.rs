@@ -282,7 +282,12 @@ mod tests {
                 let got: Vec<u32> = m.locality.iter().flat_map(|&(d, n)| std::iter::repeat_n(d, n as usize)).collect();
                 assert_eq!(got, want, "{name} {}", b.name);
                 let dec = tok.decode(&enc.tokens, enc.mesh.levels);
-                assert_eq!(m.round_trip, tokenizers::roundtrip::same_faces(&dec.mesh, &enc.mesh, tok.keeps_orientation()));
+                let want_round_trip = if tok.lossy_faces() {
+                    tokenizers::roundtrip::same_edges(&dec.mesh, &enc.mesh)
+                } else {
+                    tokenizers::roundtrip::same_faces(&dec.mesh, &enc.mesh, tok.keeps_orientation())
+                };
+                assert_eq!(m.round_trip, want_round_trip, "{name} {}", b.name);
                 let mut broken = dec.mesh.clone();
                 if let Some(f) = broken.faces.first_mut() {
                     f.swap(0, 1);

@@ -251,7 +251,10 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
             });
             let result = encoded.and_then(|enc| {
                 let m = measure::measure(tok, &enc, faces_input);
-                if m.round_trip {
+                // A lossy reference decoder (Silksong) does not give every edge graph back
+                // either (its goldens' `roundtrip_edges_match`): a finding in the round_trip
+                // column, not a harness failure. For every other scheme a failed round trip is one.
+                if m.round_trip || tok.lossy_faces() {
                     Ok(m)
                 } else {
                     Err(RowError { message: measure::round_trip_error(&m), measured: Some(m), rejected: false })
