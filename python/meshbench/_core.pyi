@@ -16,7 +16,7 @@ MeshLike = Union["Mesh", Tuple[ArrayLike, ArrayLike], Tuple[ArrayLike, ArrayLike
 GroundTruthLike = Union["Mesh", "PointCloud", Tuple[ArrayLike, ArrayLike], PathLike]
 Protocol = Literal["reference", "common"]
 SiMode = Literal["meshlab", "exact"]
-Weld = Literal["exact", "none", "pymeshlab"]
+Weld = Literal["exact", "none", "pymeshlab", "pymeshlab-compat"]
 OnError = Literal["raise", "return"]
 
 class MeshbenchError(ValueError):

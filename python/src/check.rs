@@ -2,7 +2,7 @@
 
 use metrics::check::{check_mesh_with, CheckOptions, CheckReport};
 use metrics::intersection::{self_intersections, SiMode};
-use metrics::topology::{prepare, TopologyOptions};
+use metrics::topology::{prepare, TopologyOptions, WeldMode};
 use pyo3::prelude::*;
 use serde::Serialize;
 
@@ -13,22 +13,19 @@ pub fn si_mode(s: &str) -> PyResult<SiMode> {
     s.parse::<SiMode>().map_err(MeshbenchError::new_err)
 }
 
-/// `weld="exact"` (the CLI default), `"none"` (`--no-weld`), `"pymeshlab"` (`--pymeshlab-compat`).
+/// `weld=` as the CLI's `--weld`: `"exact"` (default), `"none"` (`--no-weld`), `"pymeshlab"`
+/// (PyMeshLab's load + `meshing_merge_close_vertices`), `"pymeshlab-compat"` (`--pymeshlab-compat`).
+pub fn weld_mode(weld: &str) -> PyResult<WeldMode> {
+    weld.parse::<WeldMode>().map_err(MeshbenchError::new_err)
+}
+
 pub fn topology(weld: &str) -> PyResult<TopologyOptions> {
-    match weld {
-        "exact" => Ok(TopologyOptions {
-            weld: true,
-            drop_repeated_index_faces: false,
-        }),
-        "none" => Ok(TopologyOptions {
-            weld: false,
-            drop_repeated_index_faces: false,
-        }),
-        "pymeshlab" => Ok(TopologyOptions::PYMESHLAB),
-        other => Err(MeshbenchError::new_err(format!(
-            "unknown weld {other:?} (expected exact, none or pymeshlab)"
-        ))),
-    }
+    Ok(weld_mode(weld)?.topology())
+}
+
+fn check_options(si_mode: &str, weld: &str, pairs: bool) -> PyResult<(CheckOptions, WeldMode)> {
+    let weld = weld_mode(weld)?;
+    Ok((CheckOptions { mode: self::si_mode(si_mode)?, topology: weld.topology(), pairs, ..CheckOptions::default() }, weld))
 }
 
 /// The record of `check --json` without `file` and `status`: the report's fields in its order,
@@ -37,13 +34,13 @@ pub fn topology(weld: &str) -> PyResult<TopologyOptions> {
 struct Record<'a> {
     #[serde(flatten)]
     report: &'a CheckReport,
-    weld: bool,
+    weld: &'static str,
 }
 
 fn to_dict(
     py: Python<'_>,
     mut r: CheckReport,
-    opts: &CheckOptions,
+    weld: WeldMode,
     pairs: bool,
 ) -> PyResult<Py<PyAny>> {
     if !pairs {
@@ -53,7 +50,7 @@ fn to_dict(
         py,
         &Record {
             report: &r,
-            weld: opts.topology.weld,
+            weld: weld.name(),
         },
     )
 }
@@ -68,9 +65,9 @@ fn check_source(src: &Source, opts: &CheckOptions) -> Result<CheckReport, String
 /// ``meshbench check --json`` (without ``file`` and ``status``): ``faces``, ``vertices``,
 /// ``boundary_edges``, ``boundary_loops``, ``non_manifold_edges``, ``non_manifold_vertices``,
 /// ``components``, ``degenerate_faces``, ``duplicate_faces``, ``self_intersecting_faces``,
-/// ``two_manifold``, then ``si_mode``, ``welded_vertices``, ``faces_dropped_repeated_index``,
+/// ``two_manifold``, then ``si_mode``, ``vertices_after_weld``, ``vertices_merged``, ``faces_dropped_repeated_index``,
 /// ``components_vertex``, ``pymeshlab_holes``, ``euler_characteristic``, ``genus``,
-/// ``orientation_consistent``, ``orientable``, ``closed_and_oriented``, ``weld`` (and
+/// ``orientation_consistent``, ``orientable``, ``closed_and_oriented``, the SI budget keys, ``weld`` (the mode name; and
 /// ``self_intersecting_pairs`` with ``pairs=True`` when there are any).
 ///
 /// ``si_mode="meshlab"`` reproduces PyMeshLab's self-intersection selection, ``"exact"`` CGAL's
@@ -88,14 +85,11 @@ pub fn check(
     pairs: bool,
 ) -> PyResult<Py<PyAny>> {
     let src = geometry::mesh_args(vertices, faces)?;
-    let opts = CheckOptions {
-        mode: self::si_mode(si_mode)?,
-        topology: topology(weld)?,
-    };
+    let (opts, weld) = check_options(si_mode, weld, pairs)?;
     let r = py.detach(|| {
         crate::guard(|| check_source(&src, &opts).map_err(|e| batch::with_label(&src, e)))
     })?;
-    to_dict(py, r, &opts, pairs)
+    to_dict(py, r, weld, pairs)
 }
 
 /// :func:`check` over many meshes (:class:`Mesh`, ``(vertices, faces)`` tuples or paths) in
@@ -113,13 +107,10 @@ pub fn check_many(
     on_error: &str,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let sources = batch::sources(meshes)?;
-    let opts = CheckOptions {
-        mode: self::si_mode(si_mode)?,
-        topology: topology(weld)?,
-    };
+    let (opts, weld) = check_options(si_mode, weld, pairs)?;
     let mode = batch::OnError::parse(on_error)?;
     let results = py.detach(|| batch::run(&sources, threads, |src| check_source(src, &opts)))?;
-    batch::collect(py, results, mode, |py, r| to_dict(py, r, &opts, pairs))
+    batch::collect(py, results, mode, |py, r| to_dict(py, r, weld, pairs))
 }
 
 /// Ids (int64, ascending, in the given face order) of the faces that intersect another face,
@@ -143,13 +134,17 @@ pub fn self_intersecting_faces(
                 .mesh()
                 .map_err(|e| batch::with_label(&src, format!("{e} to check")))?;
             // Face ids of the prepared mesh -> input ids (only the pymeshlab preparation drops faces).
-            let kept: Vec<u32> = (0..m.faces.len() as u32)
-                .filter(|&i| {
-                    let f = m.faces[i as usize];
-                    !topo.drop_repeated_index_faces
-                        || (f[0] != f[1] && f[1] != f[2] && f[0] != f[2])
-                })
+            let distinct = |f: [u32; 3]| f[0] != f[1] && f[1] != f[2] && f[0] != f[2];
+            let mut kept: Vec<u32> = (0..m.faces.len() as u32)
+                .filter(|&i| !topo.drop_repeated_index_faces || distinct(m.faces[i as usize]))
                 .collect();
+            if topo.merge_close {
+                // The merge drops, in order, the faces that then repeat an index.
+                let loaded = mesh::Mesh { positions: m.positions.clone(), faces: kept.iter().map(|&i| m.faces[i as usize]).collect() };
+                let r = mesh::prep::merge_close::merge_close_vertices(&loaded, mesh::prep::merge_close::default_threshold(&loaded));
+                let remapped = |f: [u32; 3]| f.map(|v| r.remap[v as usize]);
+                kept.retain(|&i| distinct(remapped(m.faces[i as usize])));
+            }
             let (prepared, _, _) = prepare(&m, &topo);
             let si = self_intersections(&prepared, mode);
             let mut hit = vec![false; prepared.faces.len()];

@@ -142,7 +142,7 @@ def test_detokenize_counts_invalid_tokens_and_non_u32_entries():
 
 def test_check_and_self_intersecting_faces_agree():
     r = meshbench.check(OCTA_V, OCTA_F)
-    assert (r["boundary_edges"], r["components"], r["genus"], r["two_manifold"], r["weld"]) == (0, 1, 0, True, True)
+    assert (r["boundary_edges"], r["components"], r["genus"], r["two_manifold"], r["weld"]) == (0, 1, 0, True, "exact")
     # two crossing triangles
     v = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0], [0.5, 0.5, -1], [0.5, 0.5, 1], [3, 3, 0]], dtype=float)
     f = np.array([[0, 1, 2], [3, 4, 5]])
@@ -154,8 +154,8 @@ def test_check_and_self_intersecting_faces_agree():
     assert "self_intersecting_pairs" not in meshbench.check(v, f)
     # pymeshlab preparation drops a repeated-index face: ids stay in the input numbering
     f2 = np.array([[0, 0, 1], [0, 1, 2], [3, 4, 5]])
-    np.testing.assert_array_equal(meshbench.self_intersecting_faces(v, f2, weld="pymeshlab"), [1, 2])
-    assert meshbench.check(v, f2, weld="pymeshlab")["faces_dropped_repeated_index"] == 1
+    np.testing.assert_array_equal(meshbench.self_intersecting_faces(v, f2, weld="pymeshlab-compat"), [1, 2])
+    assert meshbench.check(v, f2, weld="pymeshlab-compat")["faces_dropped_repeated_index"] == 1
 
 
 def test_sampling_and_distances():

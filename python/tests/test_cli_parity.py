@@ -41,7 +41,7 @@ def test_the_builtin_corpus_in_memory_equals_its_obj_files(builtin_files):
         np.testing.assert_array_equal(m.vertices, by_name[f.stem].vertices)
 
 
-@pytest.mark.parametrize("flags,kwargs", [([], {}), (["--no-weld"], {"weld": "none"}), (["--pymeshlab-compat"], {"weld": "pymeshlab"}),
+@pytest.mark.parametrize("flags,kwargs", [([], {}), (["--no-weld"], {"weld": "none"}), (["--pymeshlab-compat"], {"weld": "pymeshlab-compat"}), (["--weld", "pymeshlab"], {"weld": "pymeshlab"}),
                                           (["--si-mode", "exact"], {"si_mode": "exact"}), (["--pairs"], {"pairs": True})])
 def test_check_equals_the_cli_json_on_the_builtin_corpus(cli, builtin_files, flags, kwargs):
     want = json_lines(run_cli(cli, ["check", "--json", "--no-progress", *flags, *map(str, builtin_files)]))
