@@ -59,6 +59,10 @@ pub enum Command {
     Check(CheckArgs),
     /// Evaluate predictions against ground truth: CD/HD, holes, self-intersections, missing parts (Tables 2, S1, S2).
     Eval(Box<crate::commands::eval::EvalArgs>),
+    /// A peer paper's point metrics on fixed point sets (.npz: gt_p, gt_n, pred_p, pred_n, bounds), no sampling.
+    EvalPoints(crate::commands::eval_points::EvalPointsArgs),
+    /// Set metrics of unconditional generation (PivotMesh/MeshGPT): MMD-CD, COV-CD, 1-NNA-CD, JSD.
+    EvalSet(crate::commands::eval_set::EvalSetArgs),
     /// Write predictions with known injected defects (and injected.csv) for each input mesh.
     Perturb(crate::commands::perturb::PerturbArgs),
     /// Run a suite (datasets-spec/suites/*.toml) and write its run record, rows and summary.

@@ -13,6 +13,8 @@ pub mod compare;
 pub mod corpus;
 pub mod dashboard;
 pub mod eval;
+pub mod eval_points;
+pub mod eval_set;
 pub mod history;
 pub mod merge;
 pub mod mesh;
@@ -52,6 +54,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(BenchCommand::Tokenize(args)) => bench::tokenize(&args),
         Command::Check(args) => check::check(&args),
         Command::Eval(args) => eval::eval(&args),
+        Command::EvalPoints(args) => eval_points::eval_points(&args),
+        Command::EvalSet(args) => eval_set::eval_set(&args),
         Command::Perturb(args) => perturb::perturb(&args),
         Command::Bench(BenchCommand::Eval(args)) => bench_eval::bench_eval(&args),
         Command::Corpus(CorpusCommand::Jitter(args)) => corpus::jitter(&args),
