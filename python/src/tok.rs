@@ -65,6 +65,8 @@ pub struct Tokenized {
     round_trip: bool,
     reference_ids: Vec<i64>,
     model_input_ids: Option<Vec<i64>>,
+    /// What `tokenize --json` prints as `model_input_ids` (the hook, where the loader adds ids).
+    json_model_ids: Option<Vec<i64>>,
     over_limit: bool,
     repo_ratio: Option<f64>,
 }
@@ -111,6 +113,7 @@ pub fn tokenize_mesh(
         } else {
             None
         },
+        json_model_ids: tok.model_input_ids(&enc),
         over_limit: tok.over_limit(&enc),
         repo_ratio: tok.repo_ratio(&enc),
         enc,
@@ -163,6 +166,8 @@ pub struct Encoding {
     occurrences: Py<PyAny>,
     reference_ids: Py<PyAny>,
     model_input_ids: Py<PyAny>,
+    json_tokens: Vec<i64>,
+    json_model_ids: Option<Vec<i64>>,
 }
 
 #[pymethods]
@@ -203,7 +208,10 @@ impl Encoding {
         d.set_item("protocol", &self.protocol)?;
         d.set_item("faces", self.n_faces)?;
         d.set_item("faces_input", self.n_faces_input)?;
-        d.set_item("tokens", self.tokens.bind(py).call_method0("tolist")?)?;
+        d.set_item("tokens", self.json_tokens.clone())?;
+        if let Some(ids) = &self.json_model_ids {
+            d.set_item("model_input_ids", ids.clone())?;
+        }
         d.set_item("compression_ratio", self.compression_ratio)?;
         d.set_item("compression_ratio_input", self.compression_ratio_input)?;
         d.set_item("local_ratio", self.local_ratio)?;
@@ -241,6 +249,8 @@ impl Tokenized {
             processed_vertices: arrays::i64_rows(py, &self.enc.mesh.vertices)?,
             processed_faces: arrays::i64_rows(py, &self.enc.mesh.faces)?,
             occurrences: arrays::i64_rows(py, &occ)?,
+            json_tokens: self.reference_ids.clone(),
+            json_model_ids: self.json_model_ids,
             reference_ids: arrays::i64_vec(py, self.reference_ids)?,
             model_input_ids: match self.model_input_ids {
                 Some(ids) => arrays::i64_vec(py, ids)?,

@@ -107,7 +107,7 @@ def test_errors_carry_the_cli_messages(tmp_path):
     with pytest.raises(ValueError, match=r"bad\.obj: line 4: vertex index 9 out of range"):
         meshbench.load(bad)
     with pytest.raises(ValueError, match="unsupported file extension"):
-        meshbench.load(tmp_path / "x.txt")
+        meshbench.load(tmp_path / "x.fbx")
     # a mesh the preprocessing rejects: every vertex in one point
     with pytest.raises(ValueError, match="reference preprocessing: mesh bounding box is a single point"):
         meshbench.tokenize(np.zeros((3, 3)), [[0, 1, 2]])
