@@ -539,6 +539,18 @@ def canonical_faces(vertices: np.ndarray, faces: np.ndarray, keeps_orientation: 
     return rows[np.lexsort(rows.T[::-1])]
 
 
+def edge_set(m: dict) -> set:
+    """Undirected edges of a grid mesh, as pairs of vertex coordinates (so vertex ids do not matter)."""
+    v = [tuple(p) for p in np.asarray(m["vertices"]).reshape(-1, 3).tolist()]
+    out = set()
+    for f in np.asarray(m["faces"]).reshape(-1, 3).tolist():
+        for i in range(3):
+            a, b = v[f[i]], v[f[(i + 1) % 3]]
+            if a != b:
+                out.add((min(a, b), max(a, b)))
+    return out
+
+
 def check_token_dumps(dump_dir: Path) -> tuple[list[Figure], dict]:
     """Round trip and compression ratio of every `*.json` token dump, recomputed with numpy."""
     rt = Figure("round trip", "numpy (decoded vs encoded face multiset)", "tokenize dump round_trip")
@@ -555,12 +567,16 @@ def check_token_dumps(dump_dir: Path) -> tuple[list[Figure], dict]:
         a = canonical_faces(np.asarray(enc["vertices"]).reshape(-1, 3), np.asarray(enc["faces"]).reshape(-1, 3), d["keeps_orientation"])
         b = canonical_faces(np.asarray(dec["vertices"]).reshape(-1, 3), np.asarray(dec["faces"]).reshape(-1, 3), d["keeps_orientation"])
         same = a.shape == b.shape and bool((a == b).all())
-        rt.add(label, bool(d["round_trip"]), same)
+        lossy = bool(d.get("lossy_faces", False))
+        # A lossy reference decoder (Silksong) is judged on the edge graph the tokens encode, and
+        # its ratio is over the encoded faces (the decoder may recover fewer).
+        rt.add(label, bool(d["round_trip"]), edge_set(enc) == edge_set(dec) if lossy else same)
         n_dec = len(dec["faces"])
         nd.add(label, d["decoded_faces"], n_dec)
         tokens = np.asarray(d["tokens"], dtype=np.int64)
-        if n_dec > 0 and d["compression_ratio"] is not None:
-            cr.add(label, d["compression_ratio"], len(tokens) / (9.0 * n_dec), tol_rel=1e-12)
+        n_ratio = len(enc["faces"]) if lossy else n_dec
+        if n_ratio > 0 and d["compression_ratio"] is not None:
+            cr.add(label, d["compression_ratio"], len(tokens) / (9.0 * n_ratio), tol_rel=1e-12)
         s = per_tok.setdefault(f"{d['tokenizer']} ({d['protocol']})", [0, 0, 0])
         s[0] += 1
         s[1] += int(same)
@@ -777,7 +793,8 @@ def main(argv: list[str] | None = None) -> int:
                 gt = tmp / "gt"
                 gt.mkdir()
                 for f in sel:
-                    os.symlink(f.resolve(), gt / f.name)
+                    # a copy, not a symlink: a corpus folder does not follow symlinks that leave it
+                    shutil.copyfile(f, gt / f.name)
                 pert = tmp / "perturbed"
                 run([str(meshbench), "perturb", "--in", str(gt), "--out", str(pert)], ok_codes=(0, 1))
                 preds = [p for p in sorted(pert.iterdir()) if p.is_dir()]

@@ -110,7 +110,7 @@ pub fn tokenize(args: &TokenizeArgs) -> anyhow::Result<ExitCode> {
             (None, None) => None,
         };
         if let Some(path) = target {
-            let dump = TokenDump::new(&o.source, tok.name(), tok.keeps_orientation(), protocol, enc, m, decoded);
+            let dump = TokenDump::new(&o.source, tok.name(), tok.keeps_orientation(), tok.lossy_faces(), protocol, enc, m, decoded);
             let text = serde_json::to_string(&dump)?;
             std::fs::write(&path, text + "\n").with_context(|| format!("writing {}", path.display()))?;
         }

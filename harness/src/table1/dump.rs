@@ -89,7 +89,11 @@ pub struct TokenDump<'a> {
     pub compression_ratio: Option<f64>,
     pub compression_ratio_input: Option<f64>,
     pub local_ratio: Option<f64>,
-    /// The harness's verdict: decoded faces == encoded faces (multiset).
+    /// The scheme's reference decoder recovers faces lossily (Silksong): `round_trip` is then the
+    /// edge-graph comparison, and decoded faces may be fewer than encoded ones.
+    pub lossy_faces: bool,
+    /// The harness's verdict: decoded faces == encoded faces (multiset), or for a lossy decoder
+    /// the same edge graph.
     pub round_trip: bool,
     pub decoded_faces: usize,
     pub decoded_invalid_tokens: usize,
@@ -106,6 +110,7 @@ impl<'a> TokenDump<'a> {
         mesh: &'a str,
         tokenizer: &'a str,
         keeps_orientation: bool,
+        lossy_faces: bool,
         protocol: Protocol,
         enc: &'a Encoding,
         m: &Measured,
@@ -125,6 +130,7 @@ impl<'a> TokenDump<'a> {
             compression_ratio: m.compression_ratio,
             compression_ratio_input: m.compression_ratio_input,
             local_ratio: m.local.map(|l| l.tok_occ),
+            lossy_faces,
             round_trip: m.round_trip,
             decoded_faces: decoded.mesh.faces.len(),
             decoded_invalid_tokens: decoded.invalid_tokens,
