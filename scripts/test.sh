@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # The test command of README.md (and of CI, via .ci/run):
 #   1. create or update the Python venv of the cross-checks from python-checks/requirements.txt;
-#   2. cargo build --release --workspace --tests, then cargo test --release --workspace (the same
-#      feature resolution, so dependencies such as polars are compiled once; release is the only profile
-#      the project tests in, so dependencies are compiled once);
+#   2. cargo build --release --workspace --tests, then cargo test --release --workspace (one feature
+#      resolution and one profile, release, so dependencies such as polars are compiled once);
 #   3. the regression gate: run the CI suite (datasets-spec/suites/ci.toml) and compare it with the
 #      committed baseline reports/baselines/ci (exit 1 on a figure beyond its tolerance);
 #   4. the Python package (python/): maturin build --release into the same CARGO_TARGET_DIR, pip
