@@ -58,7 +58,7 @@ pub fn options_json(suite: &Suite) -> serde_json::Value {
 pub struct RunOutput {
     pub record: Record,
     pub dir: PathBuf,
-    /// Rows whose status is not `ok`.
+    /// Rows whose status is neither `ok` nor `rejected: …` (a reference's refusal is a finding).
     pub failed_rows: usize,
     pub wall_seconds: f64,
 }
@@ -130,7 +130,7 @@ fn run_into(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> 
         }
         for row in per_mesh.into_iter().flatten() {
             acc.add(&row).map_err(RecordError::Other)?;
-            failed_rows += usize::from(row.status != "ok");
+            failed_rows += usize::from(row.status != "ok" && !crate::record::is_rejected(&row.status));
             sink.push(row)?;
         }
     }
