@@ -18,7 +18,7 @@ mkdir -p "$out"
 if [ -n "${MESHBENCH_BIN:-}" ]; then
     mb="$MESHBENCH_BIN"
 else
-    cargo build --release -p harness --quiet
+    cargo build --release --workspace --tests --quiet
     mb="$CARGO_TARGET_DIR/release/meshbench"
 fi
 start=$(date +%s)

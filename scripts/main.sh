@@ -9,7 +9,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/meshbench/target}"
 out="${1:-reports/_scratch/main}"
 
-cargo build --release -p harness
+cargo build --release --workspace --tests  # the same build as scripts/test.sh: polars is compiled once for both
 meshbench="$CARGO_TARGET_DIR/release/meshbench"
 
 "$meshbench" reproduce --out "$out" --no-progress

@@ -9,7 +9,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/meshbench/target}"
 suite="${1:-datasets-spec/suites/table1.toml}"
 work="${2:-/tmp/meshbench-scale}"
-cargo build --release -p harness
+cargo build --release --workspace --tests  # the same build as scripts/test.sh: polars is compiled once for both
 meshbench="$CARGO_TARGET_DIR/release/meshbench"
 mkdir -p "$work"
 if [ ! -d "$work/corpus/copy-019" ]; then
