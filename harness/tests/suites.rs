@@ -281,16 +281,15 @@ fn dashboard_is_one_self_contained_page() {
     assert!(html.matches("src=\"data:image/png;base64,").count() >= 4, "thumbnails");
 }
 
-#[test]
-fn dashboard_renders_in_headless_chromium() {
+/// Headless Chromium's screenshot of `page` (window `width`×`height`) as decoded RGB(A) pixels
+/// and samples per pixel; `None` (after [`test_support::skip`]) when Chromium is not installed.
+fn chromium_screenshot(page: &Path, tmp: &Path, width: u32, height: u32) -> Option<(Vec<u8>, usize)> {
     let Some(chromium) = ["chromium", "chromium-browser"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success())) else {
         test_support::skip(test_support::REQUIRE_CHROMIUM, "chromium is not installed (Debian: apt-get install chromium)");
-        return;
+        return None;
     };
-    let tmp = tempfile::tempdir().unwrap();
-    let page = dashboard(tmp.path());
-    let shot = tmp.path().join("shot.png");
-    let profile = tmp.path().join("profile");
+    let shot = tmp.join("shot.png");
+    let profile = tmp.join("profile");
     let o = Command::new(chromium)
         .args([
             "--headless",
@@ -303,19 +302,26 @@ fn dashboard_renders_in_headless_chromium() {
             "--disable-sync",
             &format!("--user-data-dir={}", profile.display()),
             &format!("--screenshot={}", shot.display()),
-            "--window-size=1280,2000",
+            &format!("--window-size={width},{height}"),
             &format!("file://{}", page.display()),
         ])
         .output()
         .unwrap();
     assert!(shot.is_file(), "no screenshot: {}", text(&o));
-    // Non-blank: decode the PNG and require many distinct colours and non-white pixels.
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
-    let px = info.color_type.samples();
-    let data = &buf[..info.buffer_size()];
+    buf.truncate(info.buffer_size());
+    Some((buf, info.color_type.samples()))
+}
+
+#[test]
+fn dashboard_renders_in_headless_chromium() {
+    let tmp = tempfile::tempdir().unwrap();
+    let page = dashboard(tmp.path());
+    let Some((data, px)) = chromium_screenshot(&page, tmp.path(), 1280, 2000) else { return };
+    // Non-blank: decode the PNG and require many distinct colours and non-white pixels.
     let mut colours = std::collections::HashSet::new();
     let mut non_white = 0usize;
     for p in data.chunks(px) {
@@ -434,38 +440,9 @@ fn history_add_refuses_a_folder_without_a_record() {
 
 #[test]
 fn history_dashboard_renders_in_headless_chromium() {
-    let Some(chromium) = ["chromium", "chromium-browser"].into_iter().find(|c| Command::new(c).arg("--version").output().is_ok_and(|o| o.status.success())) else {
-        test_support::skip(test_support::REQUIRE_CHROMIUM, "chromium is not installed (Debian: apt-get install chromium)");
-        return;
-    };
     let tmp = tempfile::tempdir().unwrap();
     let (_, page) = history_dashboard(tmp.path());
-    let shot = tmp.path().join("shot.png");
-    let profile = tmp.path().join("profile");
-    let o = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            &format!("--user-data-dir={}", profile.display()),
-            &format!("--screenshot={}", shot.display()),
-            "--window-size=1280,2400",
-            &format!("file://{}", page.display()),
-        ])
-        .output()
-        .unwrap();
-    assert!(shot.is_file(), "no screenshot: {}", text(&o));
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let px = info.color_type.samples();
-    let data = &buf[..info.buffer_size()];
+    let Some((data, px)) = chromium_screenshot(&page, tmp.path(), 1280, 2400) else { return };
     // The failure marker's red (#d62728) is on screen.
     let red = data.chunks(px).filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60).count();
     assert!(red > 20, "the red failure markers are drawn ({red} red pixels)");
