@@ -64,7 +64,7 @@ pub fn write_dashboard(runs: &[PathBuf], out: &Path, opts: &DashboardOptions) ->
 /// Writes `out/index.html` for the entries of a history (see [`crate::history::list`]).
 pub fn write_history_dashboard(entries: &[Entry], out: &Path, opts: &DashboardOptions) -> Result<PathBuf, RecordError> {
     std::fs::create_dir_all(out).map_err(|source| RecordError::Io { path: out.to_path_buf(), source })?;
-    let loaded: Vec<(PathBuf, Record)> = entries.iter().map(|e| Record::read(&e.dir).map(|r| (e.dir.clone(), r))).collect::<Result<_, _>>()?;
+    let loaded: Vec<(PathBuf, Record)> = entries.iter().map(|e| Record::read_verified(&e.dir).map(|r| (e.dir.clone(), r))).collect::<Result<_, _>>()?;
     let points: Vec<Point> = entries
         .iter()
         .map(|e| Point { date: e.info.date.clone(), revision: e.info.revision.clone(), href: relative_link(out, &e.dir.join("record.json")) })
@@ -367,16 +367,13 @@ fn history_svg(metric: &str, groups: &[String], rs: &[&(PathBuf, Record)], point
 
 /// The file a row's mesh can be drawn from: the prediction of an eval row, else the corpus item
 /// of that name (builtin or resolved from the record's corpus spec).
-fn row_mesh_spec(record: &Record, row: &MeshRow, layout: &Layout) -> Option<String> {
+fn row_mesh_spec(row: &MeshRow, layout: &Layout, corpus: &Option<Vec<crate::corpus::CorpusItem>>) -> Option<String> {
     if let Some(i) = layout.text.iter().position(|c| c == "pred_file") {
         if !row.text[i].is_empty() {
             return Some(row.text[i].clone());
         }
     }
-    let spec = crate::spec::CorpusSpec::from_cli_arg(Some(&record.corpus.spec)).ok()?;
-    let items = crate::spec::resolve(&spec).ok()?;
-    let item = items.into_iter().find(|it| it.name == row.mesh)?;
-    Some(item.source_display())
+    corpus.as_ref()?.iter().find(|it| it.name == row.mesh).map(|it| it.source_display())
 }
 
 /// Thumbnails of the meshes that changed most between the last two history entries (each mesh
@@ -393,10 +390,12 @@ fn changed_thumbnails(h: &mut String, dir: &Path, record: &Record, changes: &[Me
     }
     let layout = Layout { text: record.rows.text_columns.clone(), numeric: record.rows.numeric_columns.clone() };
     let rows: Vec<MeshRow> = read_rows(dir, &layout)?.collect::<Result<_, _>>()?;
+    // The record's corpus, resolved once for all the meshes drawn.
+    let corpus = crate::spec::CorpusSpec::from_cli_arg(Some(&record.corpus.spec)).ok().and_then(|spec| crate::spec::resolve(&spec).ok());
     h.push_str("<h3>Meshes whose figures changed most between the last two entries</h3>\n");
     for (mesh, group) in meshes {
         let _ = write!(h, "<div class=\"thumb\"><b>{}</b> (<code>{}</code>)<br>", esc(mesh), esc(group));
-        let spec = rows.iter().find(|r| r.mesh == mesh && r.group == group).and_then(|r| row_mesh_spec(record, r, &layout));
+        let spec = rows.iter().find(|r| r.mesh == mesh && r.group == group).and_then(|r| row_mesh_spec(r, &layout, &corpus));
         match spec.ok_or_else(|| "its file could not be found from the record".to_string()).and_then(|s| thumbnail(&s, dir, opts.thumb_size, None, mesh)) {
             Ok((uri, _)) => {
                 let _ = write!(h, "<img alt=\"{0}\" src=\"{uri}\">", esc(mesh));

@@ -83,14 +83,11 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), RecordError> {
 }
 
 /// Adds the run folder `run` to the history `history` (created if missing) under `date` (UTC,
-/// RFC 3339); returns the new entry. The record is read first, so a folder without a valid
-/// record is refused; the copy goes to a temporary folder renamed into place, so an interrupted
+/// RFC 3339); returns the new entry. The record is read and checked against its rows first, so a
+/// folder without a valid, complete record is refused; the copy goes to a temporary folder renamed into place, so an interrupted
 /// `add` leaves no half entry.
 pub fn add(run: &Path, history: &Path, date: &str) -> Result<Entry, RecordError> {
-    let record = Record::read(run)?;
-    if !run.join("rows.csv").is_file() {
-        return Err(RecordError::Invalid { path: run.to_path_buf(), message: "no rows.csv beside record.json: not a complete run folder".into() });
-    }
+    let record = Record::read_verified(run)?;
     let suite_dir = history.join(component(&record.suite.name));
     std::fs::create_dir_all(&suite_dir).map_err(io(&suite_dir))?;
     let rev: String = record.git_revision.chars().take(12).collect();
