@@ -77,13 +77,6 @@ pub struct BatchOptions {
     pub label: String,
 }
 
-impl BatchOptions {
-    /// Options from the shared CLI flags.
-    pub fn from_args(args: &crate::cli::BatchArgs, label: &str) -> Self {
-        BatchOptions { shard: args.shard, progress: !args.no_progress, label: label.to_string() }
-    }
-}
-
 /// What happened to one item.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ItemOutcome<T> {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::batch::Shard;
+use crate::batch::{BatchOptions, Shard};
 
 /// meshbench: measure mesh tokenizers and mesh-generation outputs, and reproduce the Nautilus tables.
 ///
@@ -64,23 +64,23 @@ pub enum Command {
     /// Set metrics of unconditional generation (PivotMesh/MeshGPT): MMD-CD, COV-CD, 1-NNA-CD, JSD.
     EvalSet(crate::commands::eval_set::EvalSetArgs),
     /// Write predictions with known injected defects (and injected.csv) for each input mesh.
-    Perturb(crate::commands::perturb::PerturbArgs),
+    Perturb(PerturbArgs),
     /// Run a suite (datasets-spec/suites/*.toml) and write its run record, rows and summary.
-    Run(crate::commands::run::RunArgs),
+    Run(RunArgs),
     /// Run every suite on the embedded builtin corpus and write reports/ with the dashboard.
-    Reproduce(crate::commands::reproduce::ReproduceArgs),
+    Reproduce(ReproduceArgs),
     /// Store run records as named baselines.
     #[command(subcommand)]
-    Baseline(crate::commands::baseline::BaselineCommand),
+    Baseline(BaselineCommand),
     /// Compare a run with a baseline: figures, deltas, regressions (exit 1 on a regression).
-    Compare(crate::commands::compare::CompareArgs),
+    Compare(CompareArgs),
     /// Write one self-contained HTML dashboard over run folders or a history folder.
-    Dashboard(crate::commands::dashboard::DashboardArgs),
+    Dashboard(DashboardArgs),
     /// Keep run records across revisions in a history folder (for `dashboard --history`).
     #[command(subcommand)]
-    History(crate::commands::history::HistoryCommand),
+    History(HistoryCommand),
     /// Combine shard runs into the record a single run writes.
-    Merge(crate::commands::merge::MergeArgs),
+    Merge(MergeArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -288,7 +288,7 @@ pub enum BenchCommand {
     /// Tokenizer throughput (1 thread vs all cores), 5,000-face encode time, full Table 1 wall time.
     Tokenize(BenchTokenizeArgs),
     /// Evaluation throughput: self-intersection, topology, CD/HD per mesh (1 thread vs all cores), 500 pairs end to end.
-    Eval(crate::commands::bench_eval::BenchEvalArgs),
+    Eval(BenchEvalArgs),
 }
 
 #[derive(Debug, Args)]
@@ -403,6 +403,191 @@ pub struct BatchArgs {
     /// Never draw a progress bar (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BaselineCommand {
+    /// Copy RUN's record.json, rows.csv and rows.parquet to DIR/NAME (replacing an older one).
+    Save(BaselineSaveArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BaselineSaveArgs {
+    /// Run folder written by `meshbench run` or `meshbench merge`.
+    #[arg(value_name = "RUN")]
+    pub run: PathBuf,
+    /// Baseline name (a folder name: no '/').
+    #[arg(long = "as", value_name = "NAME")]
+    pub name: String,
+    /// Where baselines live.
+    #[arg(long, value_name = "DIR", default_value = "reports/baselines")]
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Baseline folder (reports/baselines/NAME or any run folder).
+    #[arg(value_name = "BASELINE")]
+    pub baseline: PathBuf,
+    /// Run folder to check.
+    #[arg(value_name = "RUN")]
+    pub run: PathBuf,
+    /// Meshes listed per metric among those that changed most.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub top: usize,
+    /// Also write the comparison as Markdown to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<PathBuf>,
+    /// Also write the comparison as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Fail on any change beyond tolerance in either direction (every figure strict); without
+    /// it only the metrics whose suite tolerance says `strict = true` are.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct DashboardArgs {
+    /// Run folders, oldest first (per suite: the first is the baseline, the last the current run).
+    #[arg(required_unless_present = "history", conflicts_with = "history", value_name = "RUN")]
+    pub runs: Vec<PathBuf>,
+    /// A history folder (`meshbench history add`): every figure as a series across its entries.
+    #[arg(long, value_name = "HIST")]
+    pub history: Option<PathBuf>,
+    /// Folder for index.html.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Meshes listed per metric among those that changed most.
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    pub top: usize,
+    /// Leave out the eval thumbnails (faster).
+    #[arg(long)]
+    pub no_thumbnails: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum HistoryCommand {
+    /// Copy RUN (record.json, rows, everything in it) into DIR/<suite>/<date>_<revision>/.
+    Add(HistoryAddArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct HistoryAddArgs {
+    /// Run folder written by `meshbench run` or `meshbench merge`.
+    #[arg(value_name = "RUN")]
+    pub run: PathBuf,
+    /// The history folder (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub history: PathBuf,
+    /// The entry's date (RFC 3339, e.g. the commit date when back-filling); default: now, UTC.
+    #[arg(long, value_name = "DATE")]
+    pub date: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard run folders (`meshbench run … --shard K/N`), all N of them, in any order.
+    #[arg(required = true, value_name = "SHARD_RUN")]
+    pub shards: Vec<PathBuf>,
+    /// Merged run folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct PerturbArgs {
+    /// Input corpus: a spec file (.toml), a directory of mesh files, or `builtin`.
+    #[arg(long = "in", value_name = "SPEC|DIR", default_value = "builtin")]
+    pub input: String,
+    /// Output folder: OUT/<kind>/<stem>.obj per input and kind, plus OUT/injected.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Global seed (each mesh's seed is seed_for(seed, stem)).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Suite file (datasets-spec/suites/*.toml; format in datasets-spec/README.md).
+    #[arg(value_name = "SUITE.toml")]
+    pub suite: PathBuf,
+    /// Run folder (record.json, rows.csv, rows.parquet, summary.md, timing.json) [default: reports/runs/<suite>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run another corpus than the suite's: `builtin`, a spec file or a directory.
+    #[arg(long, value_name = "SPEC|DIR")]
+    pub corpus: Option<String>,
+    /// Run only shard K of N (1-based; by SHA-256 of the mesh name); combine with `meshbench merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Never draw a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Reports folder: OUT/<suite>/ per suite and OUT/dashboard/index.html.
+    #[arg(long, value_name = "DIR", default_value = "reports")]
+    pub out: PathBuf,
+    /// Folder of suite files (every *.toml in it, by name).
+    #[arg(long, value_name = "DIR", default_value = "datasets-spec/suites")]
+    pub suites: PathBuf,
+    /// Corpus every suite runs on: `builtin`, a spec file or a directory; `suite` keeps each suite's own.
+    #[arg(long, value_name = "SPEC|DIR|suite", default_value = "builtin")]
+    pub corpus: String,
+    /// Never draw a progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchEvalArgs {
+    /// Corpus: a spec file (.toml), a directory of mesh files, or `builtin`.
+    #[arg(long, value_name = "SPEC|DIR", default_value = "builtin")]
+    pub corpus: String,
+    /// Timed repetitions per mesh (the median is reported).
+    #[arg(long, value_name = "N", default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
+    pub runs: u32,
+    /// Pairs of the end-to-end run.
+    #[arg(long, value_name = "N", default_value_t = 500)]
+    pub pairs: usize,
+    /// Skip the Python comparison.
+    #[arg(long)]
+    pub no_python: bool,
+    /// Skip the whole-corpus throughput pass.
+    #[arg(long)]
+    pub no_corpus: bool,
+    /// Fresh processes per mesh and work, each timing its first call (meshbench and PyMeshLab).
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    pub fresh: u32,
+    /// Repetitions of the whole-corpus passes and of the end-to-end eval.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub passes: u32,
+    /// Also write the per-mesh rows as JSON (schema in the module docs / README).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Internal: time the first call of one work (si, topo, cdhd) on --fresh-mesh in this process
+    /// and print the milliseconds (what the fresh-process column runs).
+    #[arg(long, value_name = "WORK", hide = true)]
+    pub fresh_one: Option<String>,
+    /// Internal: the mesh --fresh-one times.
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub fresh_mesh: Option<PathBuf>,
+    /// Internal: the prediction --fresh-one cdhd compares with --fresh-mesh.
+    #[arg(long, value_name = "FILE", hide = true)]
+    pub fresh_pred: Option<PathBuf>,
+}
+
+impl BatchArgs {
+    /// The library's batch options for these flags.
+    pub fn options(&self, label: &str) -> BatchOptions {
+        BatchOptions { shard: self.shard, progress: !self.no_progress, label: label.to_string() }
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,8 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use harness::cli::Cli;
-use harness::commands::{self, EXIT_INVALID};
+use harness::commands;
+use harness::exit::EXIT_INVALID;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();

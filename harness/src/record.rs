@@ -106,6 +106,41 @@ pub struct Record {
 }
 
 impl Record {
+    /// The figures of a record as a Markdown table: one row per group, one column per metric.
+    pub fn summary_markdown(&self) -> String {
+            let record = self;
+        let mut metrics: Vec<&str> = Vec::new();
+        for f in &record.figures {
+            if !metrics.contains(&f.metric.as_str()) {
+                metrics.push(&f.metric);
+            }
+        }
+        let mut s = format!(
+            "# {} on {} ({} of {} meshes{})\n\nrevision {}; means over the ok rows of each group.\n\n| group | {} |\n|:---|{}\n",
+            record.suite.name,
+            record.corpus.name,
+            record.meshes_run,
+            record.corpus.meshes,
+            record.shard.as_ref().map(|s| format!(", shard {s}")).unwrap_or_default(),
+            record.git_revision,
+            metrics.join(" | "),
+            "---:|".repeat(metrics.len())
+        );
+        for g in &record.groups {
+            let cells: Vec<String> = metrics
+                .iter()
+                .map(|m| {
+                    record.figure(&format!("{g}/{m}")).and_then(|f| f.value).map_or_else(
+                        || "—".into(),
+                        |v| if *m == "failed" { format!("{v:.0}") } else { format!("{v:.4}") },
+                    )
+                })
+                .collect();
+            s.push_str(&format!("| {g} | {} |\n", cells.join(" | ")));
+        }
+        s
+    }
+
     /// Reads `DIR/record.json` (or the file itself when `path` is a file).
     pub fn read(path: &Path) -> Result<Record, RecordError> {
         let file = if path.is_dir() { path.join("record.json") } else { path.to_path_buf() };

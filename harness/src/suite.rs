@@ -183,6 +183,15 @@ pub struct Suite {
 }
 
 impl Suite {
+    /// [`Suite::from_file`], with the corpus replaced when `corpus` is given.
+    pub fn load(path: &Path, corpus: Option<&str>) -> Result<Suite, SuiteError> {
+        let suite = Suite::from_file(path)?;
+        match corpus {
+            Some(c) => suite.with_corpus(c),
+            None => Ok(suite),
+        }
+    }
+
     /// The tolerance of `metric` (declared, else [`Tolerance::DEFAULT`]).
     pub fn tolerance(&self, metric: &str) -> Tolerance {
         self.tolerances.get(metric).copied().unwrap_or(Tolerance::DEFAULT)

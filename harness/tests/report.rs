@@ -31,7 +31,7 @@ fn sample() -> Table {
 }
 
 fn text(format: Format, t: &Table) -> String {
-    String::from_utf8(format.writer().serialize(t).unwrap()).unwrap()
+    String::from_utf8(harness::report::writer(format).serialize(t).unwrap()).unwrap()
 }
 
 #[test]

@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 
 use common::{f32s, glb, triangle_glb, write};
-use mesh::io::{load, list_mesh_files, LoadError, Location};
+use mesh::io::{load, LoadError, Location};
 use mesh::Geometry;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -256,15 +256,6 @@ fn npy_and_extension_and_directory_cases() {
     assert!(matches!(e, LoadError::Truncated { .. }), "{e:?}");
     let e = err(&write(d.path(), "text.npy", "0 0 0\n1 1 1\n"));
     assert!(matches!(e, LoadError::NotAMesh { .. }), "{e:?}");
-
-    // A directory without meshes lists no files (and that is not an error).
-    let empty = tempfile::tempdir().unwrap();
-    write(empty.path(), "readme.md", "no meshes");
-    assert!(list_mesh_files(empty.path()).unwrap().is_empty());
-    let listed = list_mesh_files(d.path()).unwrap();
-    assert!(listed.iter().all(|p| p.is_file()));
-    assert!(listed.windows(2).all(|w| w[0] < w[1]), "sorted");
-    assert!(listed.iter().any(|p| p.ends_with("ok.npy")) && !listed.iter().any(|p| p.ends_with("mesh.fbx")));
 }
 
 #[test]

@@ -69,7 +69,7 @@ pub fn find_defects_limited(
     si_mode: SiMode,
     max_pairs: u64,
 ) -> Result<(Highlights, bool), RenderError> {
-    crate::check_mesh(mesh, &Highlights::default())?;
+    crate::compose::check_mesh(mesh, &Highlights::default())?;
     let mut out = Highlights::default();
     let mut budget_exceeded = false;
     if kinds == DefectKinds::NONE || mesh.faces.is_empty() {

@@ -68,7 +68,8 @@ fn triangle_soup_is_welded_first_and_indices_map_back() {
 #[test]
 fn shared_corpus_sample_agrees_with_metrics() {
     let Some(dir) = test_support::shared("corpus/obj") else { return };
-    let files = mesh::io::list_mesh_files(&dir).unwrap();
+    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "obj")).collect();
+    files.sort();
     let mut checked = 0;
     for path in files.iter().step_by(25) {
         let Ok(loaded) = mesh::io::load(path) else { continue };

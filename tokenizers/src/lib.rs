@@ -11,11 +11,14 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 use serde::{Deserialize, Serialize};
 
+pub use registry::{by_name, names, register, registry, Constructor};
+
 pub mod amt;
 pub mod amt_comp;
 pub mod coords;
 pub mod edgerunner;
 pub mod naive;
+pub mod registry;
 pub mod roundtrip;
 pub mod shell;
 pub mod nautilus;
@@ -155,34 +158,3 @@ pub trait Tokenizer: Send + Sync {
     }
 }
 
-type Constructor = fn(&Options) -> Box<dyn Tokenizer>;
-
-/// All tokenizers, by name, in the order reports list them. Adding a scheme = one file + one line.
-pub fn registry() -> &'static [(&'static str, Constructor)] {
-    &[
-        // registration lines (name, constructor) go here
-        ("naive", naive::Naive::boxed),
-        ("amt", amt::Amt::boxed),
-        ("amt-comp", amt_comp::AmtComp::boxed),
-        ("edgerunner", edgerunner::EdgeRunner::boxed),
-        ("nautilus", nautilus::new),
-        ("nautilus-release", nautilus::new_release),
-        ("nautilus-rep-only", nautilus_rep_only::new),
-        ("nautilus-comp-only", nautilus_comp_only::new),
-        ("bpt", bpt::new),
-        ("deepmesh", deepmesh::new),
-        ("silksong", silksong::Silksong::boxed),
-        ("treemeshgpt", treemeshgpt::TreeMeshGpt::boxed),
-        ("meshxl", meshxl::MeshXl::boxed),
-    ]
-}
-
-/// Names of all registered tokenizers.
-pub fn names() -> Vec<&'static str> {
-    registry().iter().map(|(n, _)| *n).collect()
-}
-
-/// Builds the tokenizer called `name`, or `None` if there is none.
-pub fn by_name(name: &str, options: &Options) -> Option<Box<dyn Tokenizer>> {
-    registry().iter().find(|(n, _)| *n == name).map(|(_, make)| make(options))
-}

@@ -15,60 +15,13 @@ use rayon::prelude::*;
 use tokenizers::{Options, Tokenizer};
 
 use crate::batch::BatchOptions;
+use crate::timing::{peak_rss_kb, Stats};
 use crate::cli::BenchTokenizeArgs;
 use crate::corpus::CorpusItem;
 use crate::spec::{resolve, CorpusSpec, Protocol};
-use crate::table1::report::{write_all, Provenance};
+use crate::provenance::Provenance;
+use crate::table1::report::write_all;
 use crate::table1::{self, anchors, Config, CHUNK};
-
-/// Peak resident set size of this process in kB (`VmHWM` of /proc/self/status; `None` off Linux).
-pub fn peak_rss_kb() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse().ok()
-}
-
-/// Minimum, median and maximum of a set of measurements (every bench row reports all three).
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
-pub struct Stats {
-    pub min: f64,
-    pub median: f64,
-    pub max: f64,
-}
-
-impl Stats {
-    /// Of a non-empty list (an empty one gives zeros); NaNs sort last.
-    pub fn of(mut v: Vec<f64>) -> Stats {
-        if v.is_empty() {
-            return Stats::default();
-        }
-        v.sort_by(f64::total_cmp);
-        Stats { min: v[0], median: v[v.len() / 2], max: v[v.len() - 1] }
-    }
-    /// Durations in milliseconds.
-    pub fn of_ms(v: &[Duration]) -> Stats {
-        Stats::of(v.iter().map(|d| d.as_secs_f64() * 1e3).collect())
-    }
-    /// `median (min–max)` with `prec` decimals.
-    pub fn cell(&self, prec: usize) -> String {
-        format!("{:.prec$} ({:.prec$}–{:.prec$})", self.median, self.min, self.max)
-    }
-}
-
-/// What the machine was doing: cores, load average, CPU model, OS (for the JSON outputs).
-pub fn machine() -> serde_json::Value {
-    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| t.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split(':').nth(1)).map(|s| s.trim().to_string()));
-    serde_json::json!({
-        "cores": rayon::current_num_threads(),
-        "load_average": load.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
-        "cpu": cpu,
-        "os": std::env::consts::OS,
-    })
-}
-
 
 /// Reference preprocessing + encode of one mesh; `Some(faces encoded)` on success.
 fn tokenize_one(tok: &dyn Tokenizer, mesh: &Mesh) -> Option<usize> {
@@ -280,7 +233,7 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             let run = table1::run(&items, &full, &BatchOptions { shard: None, progress: false, label: String::new() });
             let summaries = run.summaries();
             let command = format!("meshbench table1 --corpus {} (timed inside bench tokenize)", args.corpus);
-            let source = crate::commands::table1::corpus_source(&spec);
+            let source = crate::provenance::corpus_source(&spec);
             let prov = Provenance { corpus: &spec.name, corpus_source: &source, command: &command };
             let written = write_all(&run, &summaries, &prov, &dir)?;
             walls.push(t0.elapsed().as_secs_f64());
@@ -334,7 +287,7 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         }
     }
     writeln!(out, "\nWhole corpus, original code: {}.", anchors::ORIGINAL_CODE_CORPUS_SECONDS)?;
-    Ok(ExitCode::from(super::EXIT_OK))
+    Ok(ExitCode::from(crate::exit::EXIT_OK))
 }
 
 fn rss_text() -> String {

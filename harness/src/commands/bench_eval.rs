@@ -26,7 +26,6 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use clap::Args;
 use mesh::perturb::{apply, Perturbation};
 use mesh::{Geometry, Mesh};
 use metrics::distance::{mesh_cd_hd, CdHdOptions};
@@ -34,7 +33,8 @@ use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_
 use metrics::topology::{analyze, TopologyOptions};
 use rayon::prelude::*;
 
-use super::bench::{machine, Stats};
+use crate::cli::{BenchEvalArgs};
+use crate::timing::{machine, Stats};
 use crate::batch::BatchOptions;
 use crate::eval::pairing::{plan, MethodInput, Source};
 use crate::eval::perturb::perturb_corpus;
@@ -42,44 +42,6 @@ use crate::eval::report::{write_all, EvalOutput};
 use crate::eval::rows::EvalOptions;
 use crate::eval::summary::{noise_floor, summarize};
 use crate::spec::{resolve, CorpusSpec};
-
-#[derive(Debug, Args)]
-pub struct BenchEvalArgs {
-    /// Corpus: a spec file (.toml), a directory of mesh files, or `builtin`.
-    #[arg(long, value_name = "SPEC|DIR", default_value = "builtin")]
-    pub corpus: String,
-    /// Timed repetitions per mesh (the median is reported).
-    #[arg(long, value_name = "N", default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
-    pub runs: u32,
-    /// Pairs of the end-to-end run.
-    #[arg(long, value_name = "N", default_value_t = 500)]
-    pub pairs: usize,
-    /// Skip the Python comparison.
-    #[arg(long)]
-    pub no_python: bool,
-    /// Skip the whole-corpus throughput pass.
-    #[arg(long)]
-    pub no_corpus: bool,
-    /// Fresh processes per mesh and work, each timing its first call (meshbench and PyMeshLab).
-    #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
-    pub fresh: u32,
-    /// Repetitions of the whole-corpus passes and of the end-to-end eval.
-    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
-    pub passes: u32,
-    /// Also write the per-mesh rows as JSON (schema in the module docs / README).
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Internal: time the first call of one work (si, topo, cdhd) on --fresh-mesh in this process
-    /// and print the milliseconds (what the fresh-process column runs).
-    #[arg(long, value_name = "WORK", hide = true)]
-    pub fresh_one: Option<String>,
-    /// Internal: the mesh --fresh-one times.
-    #[arg(long, value_name = "FILE", hide = true)]
-    pub fresh_mesh: Option<PathBuf>,
-    /// Internal: the prediction --fresh-one cdhd compares with --fresh-mesh.
-    #[arg(long, value_name = "FILE", hide = true)]
-    pub fresh_pred: Option<PathBuf>,
-}
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -235,7 +197,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
             anyhow::bail!("--fresh-one needs --fresh-mesh and --fresh-pred");
         };
         println!("{}", fresh_one(work, m, p)?);
-        return Ok(ExitCode::from(super::EXIT_OK));
+        return Ok(ExitCode::from(crate::exit::EXIT_OK));
     }
     let spec = CorpusSpec::from_cli_arg(Some(&args.corpus))?;
     let items = resolve(&spec)?;
@@ -418,9 +380,9 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
         args.passes,
         if rows.len() < args.pairs { format!(" — the corpus has only {} meshes, fewer than the {} pairs asked", items.len(), args.pairs) } else { String::new() }
     );
-    if let Some(kb) = super::bench::peak_rss_kb() {
+    if let Some(kb) = crate::timing::peak_rss_kb() {
         println!("peak RSS of this process: {:.1} MB", kb as f64 / 1024.0);
     }
     let _ = std::fs::remove_dir_all(&tmp);
-    Ok(ExitCode::from(super::EXIT_OK))
+    Ok(ExitCode::from(crate::exit::EXIT_OK))
 }

@@ -21,7 +21,7 @@ use metrics::intersection::SiMode;
 use metrics::topology::WeldMode;
 use serde::Serialize;
 
-use crate::batch::{self, BatchOptions, ItemOutcome};
+use crate::batch::{self, ItemOutcome};
 use crate::cli::CheckArgs;
 use crate::corpus::CorpusItem;
 use crate::report::{markdown, Kind, Table, Value};
@@ -139,7 +139,7 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     }
     let opts = options_from_args(args);
     let weld = args.weld.mode();
-    let mut options = BatchOptions::from_args(&args.batch, "check");
+    let mut options = args.batch.options("check");
     options.progress &= items.len() > 1;
     let outcomes = batch::run(&items, &options, |item| check_item(item, &opts));
     let failed = outcomes.iter().filter(|o| !o.is_ok()).count();
@@ -157,5 +157,5 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
         writeln!(out, "{} meshes ({} ok, {failed} failed); self-intersection mode {mode}; {prep}\n", outcomes.len(), outcomes.len() - failed)?;
         write!(out, "{}", markdown::render(&text_table(&outcomes)))?;
     }
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }

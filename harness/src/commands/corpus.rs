@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::batch::{self, BatchOptions};
+use crate::batch;
 use crate::cli::{CorpusBuiltinArgs, CorpusJitterArgs, CorpusStatsArgs};
 use crate::mesh_stats::{counts, items_table, summary_table};
 use crate::report::{self, markdown, plot, Format};
@@ -14,13 +14,13 @@ use crate::spec::{resolve, CorpusSpec};
 pub fn builtin(args: &CorpusBuiltinArgs) -> anyhow::Result<ExitCode> {
     let written = mesh::builtin::write_corpus(&args.out).with_context(|| format!("writing the builtin corpus to {}", args.out.display()))?;
     println!("wrote {} meshes to {}", written.len(), args.out.display());
-    Ok(ExitCode::from(super::EXIT_OK))
+    Ok(ExitCode::from(crate::exit::EXIT_OK))
 }
 
 pub fn stats(args: &CorpusStatsArgs) -> anyhow::Result<ExitCode> {
     let spec = CorpusSpec::from_cli_arg(args.corpus.corpus.as_deref())?;
     let items = resolve(&spec)?;
-    let options = BatchOptions::from_args(&args.batch, "corpus stats");
+    let options = args.batch.options("corpus stats");
     let outcomes = batch::run(&items, &options, |item| item.load().map(|l| counts(&l.geometry)));
     let failed = outcomes.iter().filter(|o| !o.is_ok()).count();
     let items_t = items_table(&outcomes);
@@ -70,7 +70,7 @@ pub fn stats(args: &CorpusStatsArgs) -> anyhow::Result<ExitCode> {
         }
         eprintln!("wrote stats.{{md,csv,json,parquet}}, stats-summary.csv, faces-histogram.{{png,svg}} to {}", out.display());
     }
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }
 
 pub fn jitter(args: &CorpusJitterArgs) -> anyhow::Result<ExitCode> {
@@ -78,7 +78,7 @@ pub fn jitter(args: &CorpusJitterArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(args.amplitude.is_finite() && args.amplitude >= 0.0, "--amplitude must be finite and >= 0");
     let spec = CorpusSpec::from_cli_arg(Some(&args.from))?;
     let items = resolve(&spec)?;
-    let options = BatchOptions::from_args(&args.batch, "corpus jitter");
+    let options = args.batch.options("corpus jitter");
     let outcomes = crate::jitter::jitter_corpus(&items, &args.out, args.copies, args.amplitude, args.seed, &options);
     let mut written = 0;
     let mut failed = 0;
@@ -92,5 +92,5 @@ pub fn jitter(args: &CorpusJitterArgs) -> anyhow::Result<ExitCode> {
         }
     }
     println!("wrote {written} meshes ({} sources x {} copies, {failed} sources failed) to {}", outcomes.len(), args.copies, args.out.display());
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }

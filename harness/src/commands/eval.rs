@@ -142,42 +142,9 @@ pub fn parse_norm(s: &str) -> Result<Normalization, String> {
     }
 }
 
-/// The command line as typed (for the reports), without the options that cannot change a figure
-/// (`--threads N`, `--no-progress`), so that reports are identical whatever the thread count.
-fn command_line() -> String {
-    report_command(std::env::args().skip(1))
-}
-
-fn report_command(args: impl Iterator<Item = String>) -> String {
-    let mut kept: Vec<String> = Vec::new();
-    let mut skip_value = false;
-    for a in args {
-        if std::mem::take(&mut skip_value) {
-            continue;
-        }
-        if a == "--threads" {
-            skip_value = true;
-            continue;
-        }
-        if a.starts_with("--threads=") || a == "--no-progress" {
-            continue;
-        }
-        kept.push(a);
-    }
-    format!("meshbench {}", kept.join(" ")).trim_end().to_string()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn report_command_drops_thread_and_progress_options() {
-        let a = |v: &[&str]| report_command(v.iter().map(|s| s.to_string()));
-        assert_eq!(a(&["--threads", "3", "eval", "--gt", "x", "--no-progress"]), "meshbench eval --gt x");
-        assert_eq!(a(&["eval", "--threads=8", "--gt", "x"]), "meshbench eval --gt x");
-        assert_eq!(a(&["eval", "--gt", "x"]), a(&["--threads", "1", "eval", "--gt", "x"]));
-    }
 
     #[test]
     fn norm_is_a_closed_list() {
@@ -265,7 +232,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         }
         let summaries = summarize(&rows, opts.seed, user_study.as_ref());
         let noise = noise_floor(&rows, opts.seed);
-        let command = if demo { "meshbench eval".to_string() } else { command_line() };
+        let command = if demo { "meshbench eval".to_string() } else { crate::provenance::command_line() };
         let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &unpaired, opts: &opts, gt_source: &gt_source, command: &command };
         write_all(&out, &out_dir)?;
         if let Some(j) = &args.json {
@@ -323,7 +290,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             out_dir.display()
         );
         let failed = rows.iter().filter(|r| !r.is_ok()).count() + plan.orphan_predictions;
-        Ok(super::exit_for_failures(failed))
+        Ok(crate::exit::exit_for_failures(failed))
     })();
     if let Some(dir) = temp {
         let _ = std::fs::remove_dir_all(dir);

@@ -84,5 +84,5 @@ pub fn eval_points(args: &EvalPointsArgs) -> anyhow::Result<ExitCode> {
         let text = serde_json::to_string_pretty(&doc)? + "\n";
         std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
     }
-    Ok(super::exit_for_failures(failed.len()))
+    Ok(crate::exit::exit_for_failures(failed.len()))
 }

@@ -164,5 +164,5 @@ pub fn eval_set(args: &EvalSetArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(out, serde_json::to_string_pretty(&doc)? + "\n")
             .with_context(|| format!("writing {}", out.display()))?;
     }
-    Ok(super::exit_for_failures(failed.len()))
+    Ok(crate::exit::exit_for_failures(failed.len()))
 }

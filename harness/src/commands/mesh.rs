@@ -23,5 +23,5 @@ pub fn info(args: &MeshInfoArgs) -> anyhow::Result<ExitCode> {
             write!(out, "{}", text_block(o))?;
         }
     }
-    Ok(super::exit_for_failures(outcomes.iter().filter(|o| !o.is_ok()).count()))
+    Ok(crate::exit::exit_for_failures(outcomes.iter().filter(|o| !o.is_ok()).count()))
 }

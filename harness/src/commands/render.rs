@@ -75,5 +75,5 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     .with_context(|| format!("{name}"))?;
     image.save_png(&args.out)?;
     println!("wrote {} ({}×{}): {}", args.out.display(), image.width(), image.height(), pred_caption);
-    Ok(ExitCode::from(super::EXIT_OK))
+    Ok(ExitCode::from(crate::exit::EXIT_OK))
 }

@@ -5,25 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::Args;
 
+use crate::cli::{ReproduceArgs};
 use crate::dashboard::{write_dashboard, DashboardOptions};
-
-#[derive(Debug, Args)]
-pub struct ReproduceArgs {
-    /// Reports folder: OUT/<suite>/ per suite and OUT/dashboard/index.html.
-    #[arg(long, value_name = "DIR", default_value = "reports")]
-    pub out: PathBuf,
-    /// Folder of suite files (every *.toml in it, by name).
-    #[arg(long, value_name = "DIR", default_value = "datasets-spec/suites")]
-    pub suites: PathBuf,
-    /// Corpus every suite runs on: `builtin`, a spec file or a directory; `suite` keeps each suite's own.
-    #[arg(long, value_name = "SPEC|DIR|suite", default_value = "builtin")]
-    pub corpus: String,
-    /// Never draw a progress bar.
-    #[arg(long)]
-    pub no_progress: bool,
-}
 
 /// The suite files of `dir`, sorted by name.
 pub fn suite_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
@@ -43,11 +27,11 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     let mut failed = 0usize;
     let mut index = String::from("# meshbench reproduce\n\n");
     for file in suite_files(&args.suites)? {
-        let suite = super::run::load_suite(&file, corpus)?;
+        let suite = crate::suite::Suite::load(&file, corpus)?;
         let out = args.out.join(&suite.name);
         eprintln!("== suite {} ({}) on {}", suite.name, file.display(), suite.corpus.name);
         let output = crate::run::run_suite(&suite, None, &out, !args.no_progress)?;
-        let md = super::run::summary_markdown(&output.record);
+        let md = output.record.summary_markdown();
         std::fs::write(out.join("summary.md"), &md)?;
         index.push_str(&md);
         index.push('\n');
@@ -59,7 +43,7 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     std::fs::write(args.out.join("tables.md"), &index)?;
     let page = write_dashboard(&runs, &args.out.join("dashboard"), &DashboardOptions::default())?;
     eprintln!("wrote {} and {}", args.out.join("tables.md").display(), page.display());
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }
 
 /// The paper-style reports of a suite's parts beside its run folder: `paper-table1/` (table1.md
@@ -80,9 +64,9 @@ pub fn paper_tables(suite: &crate::suite::Suite, run_dir: &Path) -> anyhow::Resu
             let config = crate::table1::Config::new(&names, t.protocols.clone(), t.variants[0].options.clone()).map_err(anyhow::Error::msg)?;
             let run = crate::table1::run(&items, &config, &batch);
             let summaries = run.summaries();
-            let source = super::table1::corpus_source(&suite.corpus);
+            let source = crate::provenance::corpus_source(&suite.corpus);
             let command = format!("meshbench reproduce (suite {})", suite.name);
-            let prov = crate::table1::report::Provenance { corpus: &suite.corpus.name, corpus_source: &source, command: &command };
+            let prov = crate::provenance::Provenance { corpus: &suite.corpus.name, corpus_source: &source, command: &command };
             crate::table1::report::write_all(&run, &summaries, &prov, &run_dir.join("paper-table1"))?;
         }
     }

@@ -6,10 +6,10 @@ use std::process::ExitCode;
 use anyhow::Context;
 use tokenizers::Options;
 
-use crate::batch::BatchOptions;
 use crate::cli::{ProtocolsArg, Table1Args};
-use crate::spec::{resolve, CorpusSpec, Protocol, SpecSource};
-use crate::table1::report::{json_summary, write_all, Provenance};
+use crate::provenance::{command_line, corpus_source, Provenance};
+use crate::spec::{resolve, CorpusSpec, Protocol};
+use crate::table1::report::{json_summary, write_all};
 use crate::table1::{self, Config};
 
 /// The protocols a `--protocol` value selects, in report order.
@@ -21,41 +21,12 @@ pub fn protocols_of(p: ProtocolsArg) -> Vec<Protocol> {
     }
 }
 
-/// How a report names where a corpus came from.
-pub fn corpus_source(spec: &CorpusSpec) -> String {
-    match (&spec.source, &spec.origin) {
-        (_, Some(file)) => format!("spec {}", file.display()),
-        (SpecSource::Builtin, None) => "builtin procedural corpus".into(),
-        (SpecSource::Dir { root, .. }, None) => format!("directory {}", root.display()),
-        (SpecSource::Manifest { manifest, .. }, None) => format!("manifest {}", manifest.display()),
-    }
-}
-
-/// This process's command line as `meshbench …`, without `--threads` (which cannot change any
-/// output, so two runs differing only in it write identical reports).
-pub fn command_line() -> String {
-    let mut out = vec!["meshbench".to_string()];
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        if a == "--threads" {
-            args.next();
-            continue;
-        }
-        if a.starts_with("--threads=") {
-            continue;
-        }
-        let plain = !a.is_empty() && a.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c));
-        out.push(if plain { a } else { format!("'{}'", a.replace('\'', "'\\''")) });
-    }
-    out.join(" ")
-}
-
 pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     let spec = CorpusSpec::from_cli_arg(Some(&args.corpus))?;
     let items = resolve(&spec)?;
     let options = Options { fix_centre_u_quirk: args.fix_centre_u_quirk };
     let config = Config::new(&args.tokenizers, protocols_of(args.protocol), options).map_err(anyhow::Error::msg)?;
-    let batch = BatchOptions::from_args(&args.batch, "table1");
+    let batch = args.batch.options("table1");
     let run = table1::run(&items, &config, &batch);
     let summaries = run.summaries();
 
@@ -94,5 +65,5 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     }
     eprintln!("wrote {} files to {} (table1.md has the paper's figures beside these)", written.len(), args.out.display());
     let failed: usize = summaries.iter().map(|s| s.failed).sum();
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }

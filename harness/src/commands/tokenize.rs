@@ -115,7 +115,7 @@ pub fn tokenize(args: &TokenizeArgs) -> anyhow::Result<ExitCode> {
             std::fs::write(&path, text + "\n").with_context(|| format!("writing {}", path.display()))?;
         }
     }
-    Ok(super::exit_for_failures(failed))
+    Ok(crate::exit::exit_for_failures(failed))
 }
 
 pub fn detokenize(args: &DetokenizeArgs) -> anyhow::Result<ExitCode> {
@@ -145,5 +145,5 @@ pub fn detokenize(args: &DetokenizeArgs) -> anyhow::Result<ExitCode> {
     writeln!(stdout, "ignored_tokens: {}", decoded.ignored_tokens)?;
     writeln!(stdout, "non_u32_entries: {} (read as id 4294967295, outside every vocabulary)", input.not_u32)?;
     writeln!(stdout, "wrote {}", args.out.display())?;
-    Ok(ExitCode::from(super::EXIT_OK))
+    Ok(ExitCode::from(crate::exit::EXIT_OK))
 }

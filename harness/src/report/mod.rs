@@ -1,5 +1,5 @@
 //! Report writers, one per format behind one trait (the shape of hyperfine's `export`): every
-//! writer takes the same [`Table`] and returns bytes; [`write_table`] puts them in files.
+//! writer takes the same [`Table`] and returns bytes; [`write_table`] puts them in files ([`writer`] picks the writer of a format).
 //!
 //! * [`markdown`] — GitHub-flavoured table for humans (respects per-column decimals).
 //! * [`csv`] — RFC 4180 via the csv crate, full precision.
@@ -13,10 +13,12 @@ pub mod markdown;
 pub mod parquet;
 pub mod plot;
 pub mod table;
+mod write;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 pub use table::{Column, ColumnData, Kind, Table, TableError, Value};
+pub use write::{write_table, writer};
 
 /// A table file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,16 +41,6 @@ impl Format {
             Format::Parquet => "parquet",
         }
     }
-
-    /// The writer for this format.
-    pub fn writer(self) -> Box<dyn TableWriter> {
-        match self {
-            Format::Markdown => Box::new(markdown::MarkdownWriter),
-            Format::Csv => Box::new(csv::CsvWriter),
-            Format::Json => Box::new(json::JsonWriter),
-            Format::Parquet => Box::new(parquet::ParquetWriter),
-        }
-    }
 }
 
 /// Why a report could not be produced.
@@ -69,17 +61,4 @@ pub trait TableWriter {
     fn format(&self) -> Format;
     /// The complete file contents for `table`. Contract: deterministic (same table, same bytes).
     fn serialize(&self, table: &Table) -> Result<Vec<u8>, ReportError>;
-}
-
-/// Writes `table` as `dir/stem.<ext>` for each format (creating `dir`) and returns the paths.
-pub fn write_table(table: &Table, dir: &Path, stem: &str, formats: &[Format]) -> Result<Vec<PathBuf>, ReportError> {
-    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io { path: dir.to_path_buf(), source })?;
-    let mut written = Vec::with_capacity(formats.len());
-    for f in formats {
-        let bytes = f.writer().serialize(table)?;
-        let path = dir.join(format!("{stem}.{}", f.extension()));
-        std::fs::write(&path, bytes).map_err(|source| ReportError::Io { path: path.clone(), source })?;
-        written.push(path);
-    }
-    Ok(written)
 }

@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::anchors;
 use super::summary::{Summary, LOCALITY_MAX};
 use super::{Table1Run, BUDGETS};
+use crate::provenance::Provenance;
 use crate::report::{self, markdown, Format, Kind, ReportError, Table, Value};
 
 /// Names of the local-ratio variant columns, in [`Summary::local_variants`] order.
@@ -152,15 +153,6 @@ fn grouped(n: usize) -> String {
     let s = n.to_string();
     let groups: Vec<&str> = s.as_bytes().rchunks(3).rev().map(|g| std::str::from_utf8(g).expect("ASCII digits")).collect();
     groups.join(",")
-}
-
-/// What `table1.md` says about where it came from.
-pub struct Provenance<'a> {
-    /// Corpus name and where it was read from.
-    pub corpus: &'a str,
-    pub corpus_source: &'a str,
-    /// The command line that made the report (without `--threads`, which cannot change it).
-    pub command: &'a str,
 }
 
 /// The whole `table1.md`.

@@ -7,11 +7,11 @@
 //! [`corpus`] give identical meshes on every machine and thread count.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
 
 use crate::Mesh;
 
 mod assembly;
+mod catalog;
 mod bevel_box;
 mod blob;
 mod capsule;
@@ -25,6 +25,7 @@ mod torus;
 mod voxel;
 
 pub use bevel_box::bevel_box;
+pub use catalog::{corpus, write_corpus};
 pub use blob::noisy_blob;
 pub use capsule::capsule;
 pub use cone::{cone, frustum};
@@ -55,41 +56,6 @@ impl BuiltinMesh {
     pub(crate) fn new(name: impl Into<String>, family: &'static str, mesh: Mesh, closed: bool, genus: u32, components: u32) -> Self {
         BuiltinMesh { name: name.into(), mesh, family, closed, genus, components }
     }
-}
-
-/// All builtin meshes, in a fixed order (family by family).
-///
-/// Contract: deterministic, at least 48 meshes, unique names, 100–8,000 faces each, open and
-/// closed shapes, genus 0 and > 0, multi-component assemblies and noisy blobs. Closed meshes are
-/// consistently oriented with outward normals (positive signed volume).
-pub fn corpus() -> Vec<BuiltinMesh> {
-    let mut all = Vec::new();
-    all.extend(sphere::meshes());
-    all.extend(torus::meshes());
-    all.extend(capsule::meshes());
-    all.extend(cylinder::meshes());
-    all.extend(cone::meshes());
-    all.extend(bevel_box::meshes());
-    all.extend(lathe::meshes());
-    all.extend(extrusion::meshes());
-    all.extend(heightfield::meshes());
-    all.extend(assembly::meshes());
-    all.extend(blob::meshes());
-    all.extend(voxel::meshes());
-    all
-}
-
-/// Writes every corpus mesh to `dir/NAME.obj` (creating `dir`) and returns the paths in corpus order.
-pub fn write_corpus(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    corpus()
-        .iter()
-        .map(|b| {
-            let p = dir.join(format!("{}.obj", b.name));
-            crate::io::write_obj(&p, &b.mesh)?;
-            Ok(p)
-        })
-        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------
