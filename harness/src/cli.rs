@@ -1,6 +1,7 @@
-//! The top of the command line (clap derive): the subcommand tree and the argument structs shared
-//! by several commands; a command's own argument struct sits beside it in [`crate::commands`],
-//! whose work is a few calls into the library modules.
+//! The command line (clap derive), and nothing else: the subcommand tree and every argument
+//! struct. Commands in [`crate::commands`] take these; the library modules take plain option
+//! structs, which the conversions here build (e.g. [`BatchArgs::options`]). Nothing in the
+//! library imports this module.
 
 use std::path::PathBuf;
 

@@ -15,7 +15,8 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::record::{metric_column, read_rows, Layout, Record, RecordError};
+use crate::metric_registry::metric_column;
+use crate::record::{read_rows, Layout, Record, RecordError};
 use crate::suite::{Direction, Tolerance};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -179,7 +179,7 @@ fn suite_section(h: &mut String, name: &str, rs: &[&(PathBuf, Record)], points: 
         if several { format!(" — baseline (run {}) → current (run {})", b + 1, rs.len()) } else { String::new() }
     );
     for m in &metrics {
-        let better = match crate::suite::metric_direction(m) {
+        let better = match crate::metric_registry::metric_direction(m) {
             Some(Direction::Higher) => "↑",
             _ => "↓",
         };

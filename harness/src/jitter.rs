@@ -10,7 +10,8 @@ use metrics::sampling::seed_for;
 
 use crate::batch::{self, BatchOptions, ItemOutcome};
 use crate::corpus::CorpusItem;
-use crate::eval::intervals::SplitMix64;
+use rand::{RngCore, SeedableRng};
+use rand_pcg::Pcg64;
 use crate::eval::pairing::stem_of;
 
 /// Where copy `c` of the item named `name` goes below the output folder.
@@ -29,7 +30,7 @@ pub fn jitter_corpus(items: &[CorpusItem], out: &Path, copies: usize, amplitude:
         let side = Aabb::of_points(&mesh.positions).map_or(1.0, |b| b.longest_side());
         let a = amplitude * if side > 0.0 { side } else { 1.0 };
         for c in 0..copies {
-            let mut rng = SplitMix64::new(seed_for(seed, &format!("{}#{c}", item.name)));
+            let mut rng = Pcg64::seed_from_u64(seed_for(seed, &format!("{}#{c}", item.name)));
             let mut m = mesh.clone();
             for p in &mut m.positions {
                 for x in p.iter_mut() {

@@ -10,6 +10,7 @@
 //! * [`mesh_stats`] — face/vertex/component counts and corpus summaries.
 //! * [`info`] — what `mesh info` reports.
 //! * [`eval`] — evaluation of model outputs (Tables 2, S1, S2) and known-defect perturbations.
+//! * [`metric_registry`] — every per-row column and summary figure, declared once.
 //! * [`suite`], [`run`], [`record`] — suites, running one, run records (record.json + rows).
 //! * [`compare`], [`merge`], [`dashboard`] — baselines vs runs, shard merging, the HTML dashboard.
 //! * [`jitter`] — synthetic large corpora for scale measurements.
@@ -30,6 +31,7 @@ pub mod info;
 pub mod jitter;
 pub mod merge;
 pub mod mesh_stats;
+pub mod metric_registry;
 pub mod provenance;
 pub mod record;
 pub mod report;

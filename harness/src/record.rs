@@ -27,7 +27,8 @@ use sha2::{Digest, Sha256};
 
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::report::{Kind, Table, Value};
-use crate::suite::{metric_direction, Direction, Suite, SuiteKind, Tolerance};
+use crate::metric_registry::{columns, metric_def, metrics, Aggregation, Direction, Part, Tolerance};
+use crate::suite::{Suite, SuiteKind};
 
 /// Record format tag; bump when a field changes meaning.
 pub const RECORD_FORMAT: &str = "meshbench-record/1";
@@ -230,35 +231,6 @@ pub struct Layout {
     pub numeric: Vec<String>,
 }
 
-/// Per-mesh numeric columns of a Table 1 part (booleans as 0/1; `repo_ratio` only where the
-/// scheme's repository defines its own ratio, `faces_recovered` only for lossy-face schemes).
-pub const TABLE1_COLUMNS: [&str; 11] = [
-    "faces_input",
-    "faces_encoded",
-    "tokens",
-    "compression_ratio",
-    "compression_ratio_input",
-    "local_ratio",
-    "round_trip",
-    "local_ratio_coord",
-    "repo_ratio",
-    "over_limit",
-    "faces_recovered",
-];
-/// Per-mesh numeric columns of an eval part.
-pub const EVAL_COLUMNS: [&str; 11] = [
-    "pred_faces",
-    "cd",
-    "hd",
-    "manifold",
-    "two_manifold",
-    "has_holes",
-    "has_self_intersections",
-    "missing_part",
-    "missing_fraction",
-    "boundary_edges",
-    "self_intersecting_faces",
-];
 /// Text columns of an eval part.
 pub const EVAL_TEXT_COLUMNS: [&str; 2] = ["gt_file", "pred_file"];
 
@@ -268,11 +240,11 @@ impl Layout {
         let mut text = Vec::new();
         let mut numeric: Vec<String> = Vec::new();
         if kind.table1.is_some() {
-            numeric.extend(TABLE1_COLUMNS.iter().map(|s| s.to_string()));
+            numeric.extend(columns(Part::Table1).iter().map(|c| c.name.to_string()));
         }
         if kind.eval.is_some() {
             text.extend(EVAL_TEXT_COLUMNS.iter().map(|s| s.to_string()));
-            numeric.extend(EVAL_COLUMNS.iter().map(|s| s.to_string()));
+            numeric.extend(columns(Part::Eval).iter().map(|c| c.name.to_string()));
         }
         Layout { text, numeric }
     }
@@ -294,34 +266,13 @@ impl Layout {
     }
 }
 
-/// The per-mesh column a metric is the mean of (`None` for the counts `failed`, `rejected` and
-/// `over_limit`).
-pub fn metric_column(metric: &str) -> Option<&'static str> {
-    Some(match metric {
-        "compression_ratio" => "compression_ratio",
-        "compression_ratio_input" => "compression_ratio_input",
-        "local_ratio" => "local_ratio",
-        "local_ratio_coord" => "local_ratio_coord",
-        "repo_ratio" => "repo_ratio",
-        "face_recovery_rate" => "faces_recovered",
-        "cd" => "cd",
-        "hd" => "hd",
-        "manifold_rate" => "manifold",
-        "two_manifold_rate" => "two_manifold",
-        "hole_rate" => "has_holes",
-        "intersect_rate" => "has_self_intersections",
-        "missing_rate" => "missing_part",
-        _ => return None,
-    })
-}
-
-/// A metric of a group: name, the column it averages (`None` = count failures), direction, tolerance.
-type MetricSlot = (String, Option<usize>, Direction, Tolerance);
+/// A metric of a group: name, how it aggregates, the column a mean reads, direction, tolerance.
+type MetricSlot = (String, Aggregation, Option<usize>, Direction, Tolerance);
 
 /// Folds rows (in corpus order) into the summary figures.
 pub struct Accumulator {
     groups: Vec<String>,
-    /// Per group: (metric, column, direction, tolerance).
+    /// Per group: (metric, aggregation, column, direction, tolerance).
     metrics: Vec<Vec<MetricSlot>>,
     /// `[group][metric] = (sum, n)`.
     sums: Vec<Vec<(f64, usize)>>,
@@ -344,12 +295,12 @@ impl Accumulator {
             let per = list
                 .iter()
                 .map(|(m, tol)| {
-                    let dir = metric_direction(m).ok_or_else(|| format!("unknown metric {m:?}"))?;
-                    let col = match metric_column(m) {
-                        Some(c) => Some(layout.numeric.iter().position(|n| n == c).ok_or_else(|| format!("metric {m:?} has no column"))?),
-                        None => None,
+                    let def = metric_def(m).ok_or_else(|| format!("unknown metric {m:?}"))?;
+                    let col = match def.aggregation {
+                        Aggregation::Mean(c) => Some(layout.numeric.iter().position(|n| n == c).ok_or_else(|| format!("metric {m:?} has no column"))?),
+                        _ => None,
                     };
-                    Ok((m.clone(), col, dir, *tol))
+                    Ok((m.clone(), def.aggregation, col, def.direction, *tol))
                 })
                 .collect::<Result<Vec<_>, String>>()?;
             metrics.push(per);
@@ -364,25 +315,22 @@ impl Accumulator {
         let ok = row.status == "ok";
         let rejected = is_rejected(&row.status);
         let over_limit = ok && self.over_limit_col.is_some_and(|c| row.values[c] == Some(1.0));
-        for (m, (metric, col, _, _)) in self.metrics[g].iter().enumerate() {
+        for (m, (_, aggregation, col, _, _)) in self.metrics[g].iter().enumerate() {
             let slot = &mut self.sums[g][m];
-            match col {
-                None => {
-                    let counted = match metric.as_str() {
-                        "rejected" => rejected,
-                        "over_limit" => over_limit,
-                        _ => !ok && !rejected,
-                    };
-                    slot.0 += if counted { 1.0 } else { 0.0 };
-                    slot.1 += 1;
-                }
-                Some(c) => {
-                    if let (true, Some(v)) = (ok, row.values[*c]) {
+            let counted = match aggregation {
+                Aggregation::Mean(_) => {
+                    if let (true, Some(v)) = (ok, col.and_then(|c| row.values[c])) {
                         slot.0 += v;
                         slot.1 += 1;
                     }
+                    continue;
                 }
-            }
+                Aggregation::Rejected => rejected,
+                Aggregation::OverLimit => over_limit,
+                Aggregation::Failed => !ok && !rejected,
+            };
+            slot.0 += if counted { 1.0 } else { 0.0 };
+            slot.1 += 1;
         }
         Ok(())
     }
@@ -390,11 +338,11 @@ impl Accumulator {
     pub fn figures(&self) -> Vec<Figure> {
         let mut out = Vec::new();
         for (g, group) in self.groups.iter().enumerate() {
-            for (m, (metric, col, direction, tolerance)) in self.metrics[g].iter().enumerate() {
+            for (m, (metric, aggregation, _, direction, tolerance)) in self.metrics[g].iter().enumerate() {
                 let (sum, n) = self.sums[g][m];
-                let value = match col {
-                    None => Some(sum),
-                    Some(_) => (n > 0).then(|| sum / n as f64),
+                let value = match aggregation {
+                    Aggregation::Mean(_) => (n > 0).then(|| sum / n as f64),
+                    _ => Some(sum),
                 };
                 out.push(Figure {
                     name: format!("{group}/{metric}"),
@@ -465,7 +413,7 @@ impl RowSink {
     }
 
     pub fn push(&mut self, row: MeshRow) -> Result<(), RecordError> {
-        let num = |x: &Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
+        let num = |x: &Option<f64>| x.map(crate::report::csv::f64_cell).unwrap_or_default();
         let mut rec = vec![row.index.to_string(), row.mesh.clone(), row.group.clone(), row.status.clone()];
         rec.extend(row.text.iter().cloned());
         rec.extend(row.values.iter().map(num));
@@ -608,7 +556,7 @@ pub fn suite_groups(suite: &Suite) -> Vec<GroupMetrics> {
     };
     let mut out = Vec::new();
     if let Some(t) = &suite.kind.table1 {
-        let ms = pick(&crate::suite::TABLE1_METRICS);
+        let ms = pick(&metrics(Part::Table1).iter().map(|m| m.name).collect::<Vec<_>>());
         for v in &t.variants {
             for p in &t.protocols {
                 out.push((format!("{}/{p}", v.label), ms.clone()));
@@ -616,7 +564,7 @@ pub fn suite_groups(suite: &Suite) -> Vec<GroupMetrics> {
         }
     }
     if let Some(e) = &suite.kind.eval {
-        let ms = pick(&crate::suite::EVAL_METRICS);
+        let ms = pick(&metrics(Part::Eval).iter().map(|m| m.name).collect::<Vec<_>>());
         for m in &e.methods {
             out.push((m.name.clone(), ms.clone()));
         }

@@ -16,6 +16,7 @@ use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::eval::pairing::{stem_of, MethodInput, MethodPlan};
 use crate::eval::rows::{evaluate_stem, EvalOptions, PairRow};
+use crate::metric_registry::{columns, Part};
 use crate::record::{
     content_hash, git_revision, sha256_file, suite_groups, write_record, Accumulator, CorpusInfo, Layout, MeshRow, Record,
     RecordError, RowSink, RowsInfo, SuiteInfo, RECORD_FORMAT,
@@ -200,6 +201,7 @@ impl<'a> Table1Plan<'a> {
         let items: Vec<CorpusItem> = chunk.iter().map(|(_, it)| it.clone()).collect();
         let runs: Vec<table1::Table1Run> = self.configs.iter().map(|c| table1::run(&items, c, batch)).collect();
         let np = t.protocols.len();
+        let table1_columns = columns(Part::Table1);
         chunk
             .iter()
             .enumerate()
@@ -211,27 +213,8 @@ impl<'a> Table1Plan<'a> {
                     for (p, protocol) in t.protocols.iter().enumerate() {
                         let row = &runs[c].rows[m * per_mesh + pos * np + p];
                         debug_assert_eq!((row.mesh.as_str(), row.protocol), (item.name.as_str(), *protocol));
-                        let f = row.figures();
-                        rows.push(layout.row(
-                            *index,
-                            &item.name,
-                            &format!("{}/{protocol}", variant.label),
-                            row.status(),
-                            &[],
-                            &[
-                                ("faces_input", row.faces_input.map(|x| x as f64)),
-                                ("faces_encoded", f.map(|m| m.faces_encoded as f64)),
-                                ("tokens", f.map(|m| m.tokens as f64)),
-                                ("compression_ratio", f.and_then(|m| m.compression_ratio)),
-                                ("compression_ratio_input", f.and_then(|m| m.compression_ratio_input)),
-                                ("local_ratio", f.and_then(|m| m.local.as_ref().map(|l| l.tok_occ))),
-                                ("round_trip", f.map(|m| if m.round_trip { 1.0 } else { 0.0 })),
-                                ("local_ratio_coord", f.and_then(|m| m.local_ratio_coord)),
-                                ("repo_ratio", f.and_then(|m| m.repo_ratio)),
-                                ("over_limit", f.map(|m| if m.over_limit { 1.0 } else { 0.0 })),
-                                ("faces_recovered", f.and_then(|m| m.faces_recovered.map(|r| if r { 1.0 } else { 0.0 }))),
-                            ],
-                        ));
+                        let values: Vec<(&str, Option<f64>)> = table1_columns.iter().map(|c| (c.name, c.of_table1(row))).collect();
+                        rows.push(layout.row(*index, &item.name, &format!("{}/{protocol}", variant.label), row.status(), &[], &values));
                     }
                 }
                 rows
@@ -316,6 +299,7 @@ impl<'a> EvalPlan<'a> {
             }
         }
         let scored = batch::run(&items, batch, |item| Ok(evaluate_stem(&stem_of(&item.name), item, &methods, &self.opts)));
+        let eval_columns = columns(Part::Eval);
         Ok(chunk
             .iter()
             .zip(scored)
@@ -331,7 +315,6 @@ impl<'a> EvalPlan<'a> {
                     .iter()
                     .zip(rows)
                     .map(|(m, r)| {
-                        let b = |x: Option<bool>| x.map(|v| if v { 1.0 } else { 0.0 });
                         let pred_file = match &m.source {
                             // Relative to the run folder, so shards and a single run name the same file.
                             MethodSource::Perturb { .. } if !r.pred_file.is_empty() => perturbed_path(&m.name, &stem_of(&item.name)).display().to_string(),
@@ -344,19 +327,7 @@ impl<'a> EvalPlan<'a> {
                             &m.name,
                             status,
                             &[("gt_file", item.source_display()), ("pred_file", pred_file)],
-                            &[
-                                ("pred_faces", r.pred_faces.map(|x| x as f64)),
-                                ("cd", r.cd),
-                                ("hd", r.hd),
-                                ("manifold", b(r.manifold)),
-                                ("two_manifold", b(r.two_manifold)),
-                                ("has_holes", b(r.has_holes)),
-                                ("has_self_intersections", b(r.has_self_intersections)),
-                                ("missing_part", b(r.missing_part)),
-                                ("missing_fraction", r.missing_fraction),
-                                ("boundary_edges", r.boundary_edges.map(|x| x as f64)),
-                                ("self_intersecting_faces", r.self_intersecting_faces.map(|x| x as f64)),
-                            ],
+                            &eval_columns.iter().map(|c| (c.name, c.of_pair(&r))).collect::<Vec<_>>(),
                         )
                     })
                     .collect()

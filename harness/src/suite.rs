@@ -3,7 +3,7 @@
 //! folders and/or perturbation-demo methods for an `eval` suite), the metrics that become summary
 //! figures, and a tolerance per metric for [`crate::compare`].
 //!
-//! Directions are properties of the metric, not of the suite ([`metric_direction`]): lower is
+//! Directions are properties of the metric, not of the suite ([`crate::metric_registry`]): lower is
 //! better for compression ratios, distances, defect rates and failure counts; higher for the local
 //! ratio and the manifold rates. A suite may only declare tolerances of metrics it reports.
 
@@ -13,80 +13,15 @@ use std::path::{Path, PathBuf};
 use mesh::perturb::Perturbation;
 use metrics::intersection::SiMode;
 use metrics::topology::WeldMode;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use tokenizers::Options;
 
+use crate::metric_registry::{metrics, Part};
+pub use crate::metric_registry::{Direction, Tolerance};
 use crate::spec::{CorpusSpec, Protocol, SpecError};
-
-/// Which way a figure improves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Direction {
-    Lower,
-    Higher,
-}
-
-impl Direction {
-    /// How much worse `current` is than `baseline` (positive = worse, negative = better).
-    pub fn worsening(self, baseline: f64, current: f64) -> f64 {
-        match self {
-            Direction::Lower => current - baseline,
-            Direction::Higher => baseline - current,
-        }
-    }
-}
-
-/// Allowed worsening of one figure: `abs + rel · |baseline|` (the numpy `isclose` form), so a
-/// tolerance of `abs = 0.002, rel = 0.01` on a local ratio of 0.5 allows a drop to 0.493.
-/// A `strict` tolerance also bounds changes for the better: for deterministic figures (tokenizer
-/// ratios, defect counts) an "improvement" is as suspect as a regression (a hole detector that
-/// stops finding holes, a tokenizer that drops faces), so `compare` fails on either.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Tolerance {
-    pub abs: f64,
-    pub rel: f64,
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub strict: bool,
-}
-
-impl Tolerance {
-    /// Figures are deterministic, so the default only absorbs floating-point reassociation.
-    pub const DEFAULT: Tolerance = Tolerance { abs: 1e-9, rel: 1e-9, strict: false };
-
-    /// The largest worsening from `baseline` that is not a regression.
-    pub fn allowed(&self, baseline: f64) -> f64 {
-        self.abs + self.rel * baseline.abs()
-    }
-}
 
 /// The `[table1] tokenizers` entry that stands for every registered tokenizer.
 pub const ALL_TOKENIZERS: &str = "all";
-
-/// Table 1 metrics (per tokenizer variant × protocol), in summary order.
-pub const TABLE1_METRICS: [&str; 9] = [
-    "compression_ratio",
-    "compression_ratio_input",
-    "local_ratio",
-    "failed",
-    "rejected",
-    "over_limit",
-    "repo_ratio",
-    "local_ratio_coord",
-    "face_recovery_rate",
-];
-/// Eval metrics (per method), in summary order.
-pub const EVAL_METRICS: [&str; 8] =
-    ["cd", "hd", "manifold_rate", "two_manifold_rate", "hole_rate", "intersect_rate", "missing_rate", "failed"];
-
-/// The direction of a known metric; `None` for an unknown name.
-pub fn metric_direction(metric: &str) -> Option<Direction> {
-    Some(match metric {
-        "compression_ratio" | "compression_ratio_input" | "cd" | "hd" | "hole_rate" | "intersect_rate"
-        | "missing_rate" | "failed" | "rejected" | "over_limit" | "repo_ratio" => Direction::Lower,
-        "local_ratio" | "local_ratio_coord" | "face_recovery_rate" | "manifold_rate" | "two_manifold_rate" => Direction::Higher,
-        _ => return None,
-    })
-}
 
 /// One tokenizer as a suite runs it: a registry name, the label its rows and figures carry
 /// (default: the name) and its options.
@@ -154,11 +89,14 @@ impl SuiteKind {
     /// Every metric the parts present can report, in summary order.
     pub fn known_metrics(&self) -> Vec<&'static str> {
         let mut v: Vec<&'static str> = Vec::new();
-        if self.table1.is_some() {
-            v.extend(TABLE1_METRICS);
-        }
-        if self.eval.is_some() {
-            v.extend(EVAL_METRICS.iter().filter(|m| !v.contains(m)).collect::<Vec<_>>());
+        for (present, part) in [(self.table1.is_some(), Part::Table1), (self.eval.is_some(), Part::Eval)] {
+            if present {
+                for m in metrics(part) {
+                    if !v.contains(&m.name) {
+                        v.push(m.name);
+                    }
+                }
+            }
         }
         v
     }
@@ -495,7 +433,7 @@ rel = 0.02
         )
         .unwrap();
         assert_eq!(s.kind.name(), "table1+eval");
-        assert_eq!(s.metrics.len(), TABLE1_METRICS.len() + EVAL_METRICS.len() - 1);
+        assert_eq!(s.metrics.len(), metrics(Part::Table1).len() + metrics(Part::Eval).len() - 1);
         assert_eq!(s.kind.eval.as_ref().unwrap().limit, Some(4));
     }
 
@@ -520,13 +458,8 @@ rel = 0.02
 
     #[test]
     fn directions() {
-        assert_eq!(metric_direction("local_ratio"), Some(Direction::Higher));
-        assert_eq!(metric_direction("compression_ratio"), Some(Direction::Lower));
         assert_eq!(Direction::Higher.worsening(0.53, 0.49), 0.53 - 0.49);
         assert!(Direction::Lower.worsening(0.2, 0.1) < 0.0);
-        for m in TABLE1_METRICS.iter().chain(EVAL_METRICS.iter()) {
-            assert!(metric_direction(m).is_some(), "{m}");
-        }
     }
 
     #[test]

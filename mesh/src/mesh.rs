@@ -102,10 +102,6 @@ impl Mesh {
         let [a, b, c] = self.triangle(f);
         triangle_area(a, b, c)
     }
-    /// Sum of all face areas.
-    pub fn total_area(&self) -> f64 {
-        (0..self.faces.len()).map(|f| self.face_area(f)).sum()
-    }
     /// Checks the invariants loaders guarantee: every index in range, every coordinate finite.
     /// Returns a human-readable description of the first violation.
     pub fn validate(&self) -> Result<(), String> {

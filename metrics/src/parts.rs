@@ -21,11 +21,7 @@
 use mesh::Mesh;
 use serde::{Deserialize, Serialize};
 
-use crate::distance::{
-    chamfer_hausdorff, nearest_distances, referenced_aabb, CdHd, CdHdOptions, DistanceError,
-    Normalization, PreparedSurface, SurfaceIndex,
-};
-use crate::sampling::sub_seed;
+use crate::distance::{nearest_distances, referenced_aabb, DistanceError, Normalization, SurfaceIndex};
 
 /// Parameters of the proxy.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -119,29 +115,3 @@ pub fn tau_for(gt: &Mesh, norm: Normalization, tau_fraction: f64) -> Result<f64,
     }
 }
 
-/// CD/HD and the missing-parts proxy of one pair from the **same** samples (streams as in
-/// [`crate::distance::mesh_cd_hd`], so the CD/HD figures are identical to it for equal seeds).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PairMetrics {
-    pub cd_hd: CdHd,
-    pub missing_parts: MissingParts,
-}
-
-/// Evaluates one ground-truth / prediction pair with the paper protocol plus the proxy.
-pub fn pair_metrics(
-    gt: &Mesh,
-    pred: &Mesh,
-    opts: &CdHdOptions,
-    mp: &MissingPartsOptions,
-    seed: u64,
-) -> Result<PairMetrics, DistanceError> {
-    let g = PreparedSurface::new(gt, opts.normalization)?;
-    let p = PreparedSurface::new(pred, opts.normalization)?;
-    let gs = g.sample(opts.samples, sub_seed(seed, 0));
-    let ps = p.sample(opts.samples, sub_seed(seed, 1));
-    let tau = tau_for(gt, opts.normalization, mp.tau_fraction)?;
-    Ok(PairMetrics {
-        cd_hd: chamfer_hausdorff(&gs, &ps)?,
-        missing_parts: missing_parts(&gs, p.mesh(), tau, mp.threshold)?,
-    })
-}

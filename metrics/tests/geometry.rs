@@ -8,7 +8,7 @@ use metrics::distance::{
     chamfer_hausdorff, directed, mesh_cd_hd, noise_floor, normalize_mesh, repeats, CdHdOptions,
     DistanceError, Normalization,
 };
-use metrics::parts::{missing_parts, missing_parts_to_samples, pair_metrics, MissingPartsOptions};
+use metrics::parts::{missing_parts, missing_parts_to_samples};
 use metrics::sampling::{sample_surface, seed_for, SampleError};
 
 fn grid(n: usize) -> Vec<[f64; 3]> {
@@ -214,41 +214,19 @@ fn missing_parts_proxy() {
     let gt = cube([0.0; 3]);
     let mut pred = cube([0.0; 3]);
     pred.faces.drain(2..4);
-    let r = pair_metrics(
-        &gt,
-        &pred,
-        &CdHdOptions::default(),
-        &MissingPartsOptions::default(),
-        9,
-    )
-    .unwrap();
-    assert!(r.missing_parts.flagged);
-    assert!(
-        (0.10..0.17).contains(&r.missing_parts.fraction),
-        "{:?}",
-        r.missing_parts
-    );
-    assert!((r.missing_parts.tau - 0.095).abs() < 1e-15);
-    let ok = pair_metrics(
-        &gt,
-        &gt,
-        &CdHdOptions::default(),
-        &MissingPartsOptions::default(),
-        9,
-    )
-    .unwrap();
-    assert_eq!(
-        (ok.missing_parts.far_samples, ok.missing_parts.flagged),
-        (0, false)
-    );
+    let pair = |pred: &mesh::Mesh| metrics::pair::evaluate_pair(&mesh::Geometry::Mesh(gt.clone()), pred, &metrics::pair::PairOptions::default(), 9).unwrap();
+    let r = pair(&pred);
+    assert!(r.missing_part);
+    assert!((0.10..0.17).contains(&r.missing_fraction), "{r:?}");
+    assert!((r.tau - 0.095).abs() < 1e-15);
+    let ok = pair(&gt);
+    assert_eq!((ok.missing_fraction, ok.missing_part), (0.0, false));
     // sample-to-sample on the same perfect prediction: about exp(-λπτ²) ≈ 0.26 false "missing"
     let a = sample_surface(&normalize_mesh(&gt, Normalization::PAPER).unwrap(), 1024, 1).unwrap();
     let b = sample_surface(&normalize_mesh(&gt, Normalization::PAPER).unwrap(), 1024, 2).unwrap();
     let noisy = missing_parts_to_samples(&a, &b, 0.095, 0.02).unwrap();
     assert!(noisy.fraction > 0.15, "{noisy:?}");
     // the proxy reuses the CD/HD samples: same figures as mesh_cd_hd for the same seed
-    assert_eq!(
-        r.cd_hd,
-        mesh_cd_hd(&gt, &pred, &CdHdOptions::default(), 9).unwrap()
-    );
+    let cd_hd = mesh_cd_hd(&gt, &pred, &CdHdOptions::default(), 9).unwrap();
+    assert_eq!((r.cd, r.hd), (cd_hd.cd, cd_hd.hd));
 }

@@ -1,7 +1,7 @@
 //! One file per subcommand; each is a few calls into the library modules (`spec`, `batch`,
 //! `report`, `mesh_stats`, ... and the mesh / tokenizers / metrics crates). Nothing here computes
-//! a figure itself. A new command is one file here, one arm in [`run`] and one variant in
-//! [`crate::cli::Command`]. Corpus-wide commands take a [`crate::cli::CorpusArg`] (default
+//! a figure itself, and none imports another. A new command is one file here, one arm in [`run`]
+//! and one variant (with its argument struct) in [`crate::cli::Command`]. Corpus-wide commands take a [`crate::cli::CorpusArg`] (default
 //! builtin) and a flattened [`crate::cli::BatchArgs`], resolve with [`crate::spec::resolve`], run
 //! with [`crate::batch::run`] and write with [`crate::report::write_table`] / [`crate::report::plot`].
 

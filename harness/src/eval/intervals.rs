@@ -1,7 +1,8 @@
 //! 95 % intervals: percentile bootstrap of a mean (fixed-seed RNG, so reports are reproducible
 //! byte for byte) and the Wilson score interval of a proportion.
 
-use metrics::sampling::mix64;
+use rand::{RngCore, SeedableRng};
+use rand_pcg::Pcg64;
 use serde::Serialize;
 
 /// A closed interval `[lo, hi]`.
@@ -32,36 +33,23 @@ pub fn wilson(successes: usize, n: usize) -> Option<Interval> {
     Some(Interval { lo: (centre - half).max(0.0), hi: (centre + half).min(1.0) })
 }
 
-/// SplitMix64 stream: tiny, seedable, and the same on every platform, which is all a bootstrap
-/// needs (its statistical quality is ample for index draws).
-#[derive(Clone, Debug)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub fn new(seed: u64) -> Self {
-        SplitMix64(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        mix64(self.0)
-    }
-    /// Uniform index in `0..n` (Lemire's multiply-shift; the bias at n ≤ 2^32 is < 2^-32).
-    pub fn index(&mut self, n: usize) -> usize {
-        ((self.next_u64() as u128 * n as u128) >> 64) as usize
-    }
+/// Uniform index in `0..n` from one draw of the workspace's generator (PCG-64, as every seeded
+/// stream of meshbench): Lemire's multiply-shift, bias < 2^-32 for n ≤ 2^32.
+pub fn index(rng: &mut Pcg64, n: usize) -> usize {
+    ((rng.next_u64() as u128 * n as u128) >> 64) as usize
 }
 
 /// Percentile-bootstrap 95 % interval of the mean of `values` (`resamples` resamples with
-/// replacement, drawn from `SplitMix64::new(seed)`; quantiles by linear interpolation, numpy's
+/// replacement, drawn from `Pcg64::seed_from_u64(seed)`; quantiles by linear interpolation, numpy's
 /// default). `None` when `values` is empty. Non-finite values are the caller's to filter.
 pub fn bootstrap_mean(values: &[f64], resamples: usize, seed: u64) -> Option<Interval> {
     if values.is_empty() || resamples == 0 {
         return None;
     }
     let n = values.len();
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = Pcg64::seed_from_u64(seed);
     let mut means: Vec<f64> = (0..resamples)
-        .map(|_| (0..n).map(|_| values[rng.index(n)]).sum::<f64>() / n as f64)
+        .map(|_| (0..n).map(|_| values[index(&mut rng, n)]).sum::<f64>() / n as f64)
         .collect();
     means.sort_by(f64::total_cmp);
     Some(Interval { lo: quantile_sorted(&means, 0.025), hi: quantile_sorted(&means, 0.975) })
@@ -116,7 +104,7 @@ mod tests {
 
     #[test]
     fn index_is_in_range() {
-        let mut r = SplitMix64::new(1);
-        assert!((0..10_000).all(|_| r.index(7) < 7));
+        let mut r = Pcg64::seed_from_u64(1);
+        assert!((0..10_000).all(|_| index(&mut r, 7) < 7));
     }
 }

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::metric_registry::{columns, ColumnDef, Part};
 use crate::eval::intervals::Interval;
 use crate::eval::pairing::Unpaired;
 use crate::eval::align::Mat3;
@@ -50,7 +51,7 @@ pub struct EvalOutput<'a> {
 /// The per-pair table (rows.csv / rows.parquet), in row order.
 pub fn rows_table(rows: &[PairRow]) -> Result<Table, ReportError> {
     use Kind::*;
-    let mut t = Table::new(&[
+    let mut schema: Vec<(&str, Kind)> = vec![
         ("method", Str), ("stem", Str), ("status", Str), ("gt_file", Str), ("pred_file", Str), ("gt_kind", Str), ("seed", Str),
         ("gt_points", I64), ("gt_samples", I64), ("pred_faces", I64), ("invalid_tokens", I64), ("transform", Str), ("cd", F64),
         ("hd", F64), ("cd_gt_to_pred", F64), ("cd_pred_to_gt", F64), ("hd_gt_to_pred", F64), ("hd_pred_to_gt", F64),
@@ -59,7 +60,11 @@ pub fn rows_table(rows: &[PairRow]) -> Result<Table, ReportError> {
         ("boundary_loops", I64), ("non_manifold_edges", I64), ("non_manifold_vertices", I64), ("self_intersecting_faces", I64),
         ("missing_fraction", F64), ("missing_part", Bool), ("has_holes", Bool), ("has_self_intersections", Bool),
         ("manifold", Bool), ("two_manifold", Bool), ("gt_boundary_edges", I64), ("gt_self_intersecting_faces", I64), ("tau", F64),
-    ])?;
+    ];
+    // Registered columns this fixed schema does not already hold (a plugin's, a test's dummy).
+    let extra: Vec<ColumnDef> = columns(Part::Eval).into_iter().filter(|c| !schema.iter().any(|(n, _)| *n == c.name)).collect();
+    schema.extend(extra.iter().map(|c| (c.name, F64)));
+    let mut t = Table::new(&schema)?;
     for r in rows {
         t.push_row(vec![
             r.method.clone().into(), r.stem.clone().into(), r.status.clone().into(), r.gt_file.clone().into(),
@@ -72,7 +77,10 @@ pub fn rows_table(rows: &[PairRow]) -> Result<Table, ReportError> {
             r.non_manifold_vertices.into(), r.self_intersecting_faces.into(), r.missing_fraction.into(), r.missing_part.into(),
             r.has_holes.into(), r.has_self_intersections.into(), r.manifold.into(), r.two_manifold.into(),
             r.gt_boundary_edges.into(), r.gt_self_intersecting_faces.into(), r.tau.into(),
-        ])?;
+        ]
+        .into_iter()
+        .chain(extra.iter().map(|c| Value::from(c.of_pair(r))))
+        .collect())?;
     }
     Ok(t)
 }

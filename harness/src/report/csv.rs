@@ -8,6 +8,18 @@ use super::{Format, ReportError, Table, TableWriter, Value};
 
 pub struct CsvWriter;
 
+/// An f64 as every CSV meshbench writes it (report tables and run rows alike): shortest
+/// round-trip form, `NaN`, `inf`, `-inf`.
+pub fn f64_cell(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{x:?}")
+    }
+}
+
 impl TableWriter for CsvWriter {
     fn format(&self) -> Format {
         Format::Csv
@@ -20,9 +32,7 @@ impl TableWriter for CsvWriter {
             let row: Vec<String> = (0..table.columns().len())
                 .map(|i| match table.cell(r, i) {
                     Value::Null => String::new(),
-                    Value::F64(x) if x.is_nan() => "NaN".into(),
-                    Value::F64(x) if x.is_infinite() => if x > 0.0 { "inf".into() } else { "-inf".into() },
-                    Value::F64(x) => format!("{x:?}"),
+                    Value::F64(x) => f64_cell(x),
                     Value::I64(x) => x.to_string(),
                     Value::Bool(b) => b.to_string(),
                     Value::Str(s) => s,

@@ -4,7 +4,7 @@
 //! * [`markdown`] — GitHub-flavoured table for humans (respects per-column decimals).
 //! * [`csv`] — RFC 4180 via the csv crate, full precision.
 //! * [`json`] — an array of row objects.
-//! * [`parquet`] — via polars (the only place polars is used).
+//! * [`parquet`] — via polars (run rows are streamed to Parquet by [`crate::record`], also with polars).
 //! * [`plot`] — charts via plotters (PNG and SVG, embedded DejaVu Sans); not a table writer.
 
 pub mod csv;

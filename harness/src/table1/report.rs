@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::anchors;
 use super::summary::{Summary, LOCALITY_MAX};
 use super::{Table1Run, BUDGETS};
+use crate::metric_registry::{columns, ColumnDef, Part};
 use crate::provenance::Provenance;
 use crate::report::{self, markdown, Format, Kind, ReportError, Table, Value};
 
@@ -43,6 +44,9 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
         ("fits_12000", Kind::Bool),
         ("fits_17200", Kind::Bool),
     ]);
+    // Registered columns this fixed schema does not already hold (a plugin's, a test's dummy).
+    let extra: Vec<ColumnDef> = columns(Part::Table1).into_iter().filter(|c| !schema.iter().any(|(n, _)| *n == c.name)).collect();
+    schema.extend(extra.iter().map(|c| (c.name, Kind::F64)));
     let mut t = Table::new(&schema)?;
     for r in &run.rows {
         let m = r.figures();
@@ -82,6 +86,7 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
             m.map(|m| m.fits[0]).into(),
             m.map(|m| m.fits[1]).into(),
         ]);
+        row.extend(extra.iter().map(|c| Value::from(c.of_table1(r))));
         t.push_row(row)?;
     }
     Ok(t)

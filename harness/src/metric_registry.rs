@@ -1,0 +1,297 @@
+//! The metric registry: every per-mesh column and every summary figure, declared once.
+//!
+//! A **column** is a per-row value of a run (`rows.csv` / `rows.parquet` of `meshbench run`, and
+//! the per-mesh tables of `meshbench table1` / `eval`): its name, unit, which part of a suite
+//! produces it (Table 1 rows or eval pair rows) and the function that reads it off a measured row.
+//! A **metric** is a summary figure of a record: its name, part, how rows aggregate into it (the
+//! mean of a column over the `ok` rows, or a count of row statuses), its direction and default
+//! tolerance. Record layouts, the accumulator, suite validation, `compare` directions, summaries
+//! and dashboard series are derived from these lists, so adding a metric is its function (in the
+//! `metrics` crate or the row it reads) + one [`ColumnDef`] and one [`MetricDef`] here — or, at
+//! run time, [`register_column`] / [`register_metric`] (a plugin, or a test's dummy metric;
+//! registered entries come after the builtin ones).
+
+use std::sync::RwLock;
+
+use serde::{Deserialize, Serialize};
+
+use crate::eval::rows::PairRow;
+use crate::table1::Row as Table1Row;
+
+/// Which way a figure improves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    Lower,
+    Higher,
+}
+
+impl Direction {
+    /// How much worse `current` is than `baseline` (positive = worse, negative = better).
+    pub fn worsening(self, baseline: f64, current: f64) -> f64 {
+        match self {
+            Direction::Lower => current - baseline,
+            Direction::Higher => baseline - current,
+        }
+    }
+}
+
+/// Allowed worsening of one figure: `abs + rel · |baseline|` (the numpy `isclose` form), so a
+/// tolerance of `abs = 0.002, rel = 0.01` on a local ratio of 0.5 allows a drop to 0.493.
+/// A `strict` tolerance also bounds changes for the better: for deterministic figures (tokenizer
+/// ratios, defect counts) an "improvement" is as suspect as a regression (a hole detector that
+/// stops finding holes, a tokenizer that drops faces), so `compare` fails on either.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Tolerance {
+    pub abs: f64,
+    pub rel: f64,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub strict: bool,
+}
+
+impl Tolerance {
+    /// Figures are deterministic, so the default only absorbs floating-point reassociation.
+    pub const DEFAULT: Tolerance = Tolerance { abs: 1e-9, rel: 1e-9, strict: false };
+
+    /// The largest worsening from `baseline` that is not a regression.
+    pub fn allowed(&self, baseline: f64) -> f64 {
+        self.abs + self.rel * baseline.abs()
+    }
+}
+
+/// The part of a suite whose rows carry a column or a metric.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// One row per mesh × tokenizer variant × protocol.
+    Table1,
+    /// One row per ground truth × method.
+    Eval,
+}
+
+/// How a column's value is read off a measured row (booleans as 0/1).
+#[derive(Clone, Copy)]
+pub enum Extract {
+    Table1(fn(&Table1Row) -> Option<f64>),
+    Eval(fn(&PairRow) -> Option<f64>),
+}
+
+/// A per-row numeric column.
+#[derive(Clone, Copy)]
+pub struct ColumnDef {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub value: Extract,
+}
+
+impl ColumnDef {
+    pub fn part(&self) -> Part {
+        match self.value {
+            Extract::Table1(_) => Part::Table1,
+            Extract::Eval(_) => Part::Eval,
+        }
+    }
+    /// The value of a Table 1 row (`None` for an eval column).
+    pub fn of_table1(&self, row: &Table1Row) -> Option<f64> {
+        match self.value {
+            Extract::Table1(f) => f(row),
+            Extract::Eval(_) => None,
+        }
+    }
+    /// The value of an eval pair row (`None` for a Table 1 column).
+    pub fn of_pair(&self, row: &PairRow) -> Option<f64> {
+        match self.value {
+            Extract::Eval(f) => f(row),
+            Extract::Table1(_) => None,
+        }
+    }
+}
+
+/// How a metric folds rows into one figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aggregation {
+    /// The mean of the column over the `ok` rows that have a value (corpus order).
+    Mean(&'static str),
+    /// Rows that are neither `ok` nor `rejected: …`, over all rows.
+    Failed,
+    /// Rows the reference code refuses (`rejected: …`).
+    Rejected,
+    /// `ok` rows whose `over_limit` column is 1.
+    OverLimit,
+}
+
+/// A summary figure.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricDef {
+    pub name: &'static str,
+    pub part: Part,
+    pub aggregation: Aggregation,
+    pub direction: Direction,
+    pub unit: &'static str,
+    /// The tolerance when a suite declares none.
+    pub tolerance: Tolerance,
+    pub description: &'static str,
+}
+
+fn b(x: bool) -> f64 {
+    if x {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+fn n(x: usize) -> f64 {
+    x as f64
+}
+
+const fn t1(name: &'static str, unit: &'static str, description: &'static str, f: fn(&Table1Row) -> Option<f64>) -> ColumnDef {
+    ColumnDef { name, unit, description, value: Extract::Table1(f) }
+}
+
+const fn ev(name: &'static str, unit: &'static str, description: &'static str, f: fn(&PairRow) -> Option<f64>) -> ColumnDef {
+    ColumnDef { name, unit, description, value: Extract::Eval(f) }
+}
+
+/// The builtin columns, Table 1 part first, in row order.
+const COLUMNS: &[ColumnDef] = &[
+    t1("faces_input", "faces", "faces of the mesh as loaded", |r| r.faces_input.map(n)),
+    t1("faces_encoded", "faces", "faces the scheme encoded (after its reference preprocessing)", |r| r.figures().map(|m| n(m.faces_encoded))),
+    t1("tokens", "tokens", "tokens of the encoding", |r| r.figures().map(|m| n(m.tokens))),
+    t1("compression_ratio", "", "tokens / (9 × faces encoded)", |r| r.figures().and_then(|m| m.compression_ratio)),
+    t1("compression_ratio_input", "", "tokens / (9 × faces as loaded)", |r| r.figures().and_then(|m| m.compression_ratio_input)),
+    t1("local_ratio", "", "share of repeated vertex occurrences within the locality window (token reading)", |r| {
+        r.figures().and_then(|m| m.local.as_ref().map(|l| l.tok_occ))
+    }),
+    t1("round_trip", "0/1", "the decoder gives back the encoded faces", |r| r.figures().map(|m| b(m.round_trip))),
+    t1("local_ratio_coord", "", "local ratio read off the coordinates a token stream shows", |r| r.figures().and_then(|m| m.local_ratio_coord)),
+    t1("repo_ratio", "", "the compression ratio as the scheme's repository defines it (where it differs)", |r| r.figures().and_then(|m| m.repo_ratio)),
+    t1("over_limit", "0/1", "over the reference loader's size limit", |r| r.figures().map(|m| b(m.over_limit))),
+    t1("faces_recovered", "0/1", "a lossy decoder recovers every face", |r| r.figures().and_then(|m| m.faces_recovered.map(b))),
+    ev("pred_faces", "faces", "faces of the prediction", |r| r.pred_faces.map(n)),
+    ev("cd", "", "Chamfer distance (the protocol's normalisation and samples)", |r| r.cd),
+    ev("hd", "", "Hausdorff distance", |r| r.hd),
+    ev("manifold", "0/1", "no hole, no self-intersecting face, no missing part (the paper's sense)", |r| r.manifold.map(b)),
+    ev("two_manifold", "0/1", "no non-manifold edge or vertex", |r| r.two_manifold.map(b)),
+    ev("has_holes", "0/1", "the prediction has a boundary loop", |r| r.has_holes.map(b)),
+    ev("has_self_intersections", "0/1", "some face of the prediction intersects another", |r| r.has_self_intersections.map(b)),
+    ev("missing_part", "0/1", "more than the threshold of ground-truth samples lie beyond τ", |r| r.missing_part.map(b)),
+    ev("missing_fraction", "", "share of ground-truth samples beyond τ", |r| r.missing_fraction),
+    ev("boundary_edges", "edges", "boundary edges of the prediction", |r| r.boundary_edges.map(n)),
+    ev("self_intersecting_faces", "faces", "self-intersecting faces of the prediction", |r| r.self_intersecting_faces.map(n)),
+];
+
+const fn metric(name: &'static str, part: Part, aggregation: Aggregation, direction: Direction, unit: &'static str, description: &'static str) -> MetricDef {
+    MetricDef { name, part, aggregation, direction, unit, tolerance: Tolerance::DEFAULT, description }
+}
+
+use Aggregation::{Failed, Mean, OverLimit, Rejected};
+use Direction::{Higher, Lower};
+use Part::{Eval, Table1};
+
+/// The builtin metrics, per part in summary order (`failed` belongs to both parts).
+const METRICS: &[MetricDef] = &[
+    metric("compression_ratio", Table1, Mean("compression_ratio"), Lower, "", "mean tokens / (9 × faces encoded)"),
+    metric("compression_ratio_input", Table1, Mean("compression_ratio_input"), Lower, "", "mean tokens / (9 × faces as loaded)"),
+    metric("local_ratio", Table1, Mean("local_ratio"), Higher, "", "mean local ratio (token reading)"),
+    metric("failed", Table1, Failed, Lower, "rows", "rows that failed"),
+    metric("rejected", Table1, Rejected, Lower, "rows", "rows the reference code refuses"),
+    metric("over_limit", Table1, OverLimit, Lower, "rows", "ok rows over the reference loader's size limit"),
+    metric("repo_ratio", Table1, Mean("repo_ratio"), Lower, "", "mean compression ratio as the scheme's repository defines it"),
+    metric("local_ratio_coord", Table1, Mean("local_ratio_coord"), Higher, "", "mean local ratio (coordinate reading)"),
+    metric("face_recovery_rate", Table1, Mean("faces_recovered"), Higher, "", "share of meshes a lossy decoder recovers whole"),
+    metric("cd", Eval, Mean("cd"), Lower, "", "mean Chamfer distance"),
+    metric("hd", Eval, Mean("hd"), Lower, "", "mean Hausdorff distance"),
+    metric("manifold_rate", Eval, Mean("manifold"), Higher, "", "share of manifold predictions (paper's sense)"),
+    metric("two_manifold_rate", Eval, Mean("two_manifold"), Higher, "", "share of 2-manifold predictions"),
+    metric("hole_rate", Eval, Mean("has_holes"), Lower, "", "share of predictions with holes"),
+    metric("intersect_rate", Eval, Mean("has_self_intersections"), Lower, "", "share of self-intersecting predictions"),
+    metric("missing_rate", Eval, Mean("missing_part"), Lower, "", "share of predictions missing a part"),
+    metric("failed", Eval, Failed, Lower, "rows", "pairs that failed"),
+];
+
+static EXTRA_COLUMNS: RwLock<Vec<ColumnDef>> = RwLock::new(Vec::new());
+static EXTRA_METRICS: RwLock<Vec<MetricDef>> = RwLock::new(Vec::new());
+
+/// Every column of `part`, builtin first, in row order.
+pub fn columns(part: Part) -> Vec<ColumnDef> {
+    let extra = EXTRA_COLUMNS.read().unwrap_or_else(|e| e.into_inner());
+    COLUMNS.iter().chain(extra.iter()).filter(|c| c.part() == part).copied().collect()
+}
+
+/// Every metric of `part`, builtin first, in summary order.
+pub fn metrics(part: Part) -> Vec<MetricDef> {
+    let extra = EXTRA_METRICS.read().unwrap_or_else(|e| e.into_inner());
+    METRICS.iter().chain(extra.iter()).filter(|m| m.part == part).copied().collect()
+}
+
+/// The metric called `name` (a name shared by both parts, `failed`, means the same in each).
+pub fn metric_def(name: &str) -> Option<MetricDef> {
+    let extra = EXTRA_METRICS.read().unwrap_or_else(|e| e.into_inner());
+    METRICS.iter().chain(extra.iter()).find(|m| m.name == name).copied()
+}
+
+/// The direction of a known metric; `None` for an unknown name.
+pub fn metric_direction(name: &str) -> Option<Direction> {
+    metric_def(name).map(|m| m.direction)
+}
+
+/// The per-row column a metric is the mean of (`None` for status counts and unknown names).
+pub fn metric_column(name: &str) -> Option<&'static str> {
+    metric_def(name).and_then(|m| match m.aggregation {
+        Mean(c) => Some(c),
+        _ => None,
+    })
+}
+
+/// Adds a column. Errors (and changes nothing) when the part already has a column of that name.
+pub fn register_column(column: ColumnDef) -> Result<(), String> {
+    let mut extra = EXTRA_COLUMNS.write().unwrap_or_else(|e| e.into_inner());
+    if COLUMNS.iter().chain(extra.iter()).any(|c| c.name == column.name && c.part() == column.part()) {
+        return Err(format!("a column called {:?} is already registered", column.name));
+    }
+    extra.push(column);
+    Ok(())
+}
+
+/// Adds a metric. Errors (and changes nothing) when the name is taken, or when it is the mean of
+/// a column its part does not have.
+pub fn register_metric(metric: MetricDef) -> Result<(), String> {
+    if let Mean(c) = metric.aggregation {
+        if !columns(metric.part).iter().any(|col| col.name == c) {
+            return Err(format!("metric {:?}: no {:?} column {c:?} (register the column first)", metric.name, metric.part));
+        }
+    }
+    let mut extra = EXTRA_METRICS.write().unwrap_or_else(|e| e.into_inner());
+    if METRICS.iter().chain(extra.iter()).any(|m| m.name == metric.name) {
+        return Err(format!("a metric called {:?} is already registered", metric.name));
+    }
+    extra.push(metric);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_mean_names_a_column_of_its_part_and_names_are_unique() {
+        for part in [Table1, Eval] {
+            let cols: Vec<&str> = columns(part).iter().map(|c| c.name).collect();
+            let mut seen = std::collections::BTreeSet::new();
+            for c in &cols {
+                assert!(seen.insert(*c), "column {c} twice");
+            }
+            for m in metrics(part) {
+                if let Mean(c) = m.aggregation {
+                    assert!(cols.contains(&c), "{}: no column {c}", m.name);
+                }
+            }
+        }
+        assert_eq!(metric_direction("local_ratio"), Some(Higher));
+        assert_eq!(metric_direction("compression_ratio"), Some(Lower));
+        assert_eq!(metric_column("hole_rate"), Some("has_holes"));
+        assert_eq!(metric_column("failed"), None);
+        assert!(metric_def("nope").is_none());
+    }
+}
