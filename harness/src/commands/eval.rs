@@ -105,6 +105,40 @@ pub struct EvalArgs {
     /// Never draw the progress bar (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
+    /// Score like a peer paper: nautilus (default: Tables 2/S1/S2 as always), bpt,
+    /// meshanythingv2, meshrcnn, treemeshgpt (unverified), freemesh, pivotmesh (per-pair CD; the
+    /// set metrics are eval-set), or all (every preset and the side-by-side protocols.md). A
+    /// preset fixes frame, sampler and count, and metric set; it writes protocol-<name>.md/.json.
+    #[arg(long, value_name = "NAME", default_value = "nautilus", value_parser = parse_protocols)]
+    pub protocol: ProtocolChoice,
+    /// With a preset: aggregate failures the peer's way (BPT's silent drop, MeshAnythingV2's -1
+    /// sentinel, Mesh R-CNN's abort) instead of counting and listing them; the report says so.
+    #[arg(long)]
+    pub peer_failures: bool,
+    /// With a preset: samples per mesh instead of each protocol's own count.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub protocol_samples: Option<u64>,
+}
+
+/// What `--protocol` names.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ProtocolChoice {
+    /// The default pipeline (the Nautilus paper's Tables 2, S1, S2).
+    Nautilus,
+    /// One or more presets ([`crate::eval::protocols`]).
+    Presets(Vec<metrics::protocol::Protocol>),
+}
+
+/// Parses `--protocol`: a protocol name or `all`.
+pub fn parse_protocols(s: &str) -> Result<ProtocolChoice, String> {
+    use metrics::protocol::Protocol;
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(ProtocolChoice::Presets(Protocol::ALL.to_vec()));
+    }
+    match s.parse::<Protocol>().map_err(|e| format!("{e}, or all"))? {
+        Protocol::Nautilus => Ok(ProtocolChoice::Nautilus),
+        p => Ok(ProtocolChoice::Presets(vec![p])),
+    }
 }
 
 /// The values `--norm` accepts (a closed list, so that `--norm 7` is a usage error).
@@ -211,12 +245,87 @@ pub fn options_from_args(args: &EvalArgs, demo: bool) -> anyhow::Result<EvalOpti
     })
 }
 
+/// A preset fixes frame and sample counts: options of the default pipeline that would be ignored
+/// are refused, as are the preset options without a preset.
+fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
+    match &args.protocol {
+        ProtocolChoice::Nautilus => {
+            if args.peer_failures || args.protocol_samples.is_some() {
+                bail!("--peer-failures and --protocol-samples need --protocol NAME|all (a preset other than the default nautilus)");
+            }
+        }
+        ProtocolChoice::Presets(_) => {
+            let ignored: Vec<&str> = [
+                (args.samples != 1024, "--samples (use --protocol-samples)"),
+                (args.gt_samples.is_some(), "--gt-samples"),
+                (args.repeats != 1, "--repeats"),
+                (args.norm != NormArg::Paper, "--norm"),
+                (args.norm_frame != NormFrame::Each, "--norm-frame"),
+                (args.align != AlignMode::None, "--align"),
+                (args.user_study.is_some(), "--user-study"),
+                (args.paper_rows.is_some(), "--paper-rows"),
+            ]
+            .into_iter()
+            .filter_map(|(set, name)| set.then_some(name))
+            .collect();
+            if !ignored.is_empty() {
+                bail!("{} do(es) not apply to --protocol presets: each preset fixes its own frame, sampler and sample count", ignored.join(", "));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `eval --protocol NAME|all` (not `nautilus`): the presets of [`crate::eval::protocols`].
+fn run_presets(
+    args: &EvalArgs,
+    protocols: &[metrics::protocol::Protocol],
+    plan: &crate::eval::pairing::Plan,
+    gt_source: &str,
+    demo: bool,
+    temp: Option<&std::path::Path>,
+    out_dir: &std::path::Path,
+) -> anyhow::Result<ExitCode> {
+    use crate::eval::protocols::{run_and_write, PresetOptions, PresetRun};
+    use metrics::protocol::preset::Aggregation;
+    let popts = PresetOptions {
+        protocols: protocols.to_vec(),
+        samples: args.protocol_samples.map(|n| n as usize),
+        seed: args.seed,
+        aggregation: if args.peer_failures { Aggregation::Peer } else { Aggregation::Counted },
+        load: LoadOptions { npz_key: args.npz_key.clone(), limits: None },
+        dump: args.dump_samples.clone(),
+    };
+    // The demo's temporary folder changes per run; reports must not.
+    let prefix = temp.map(|d| format!("{}/", d.display()));
+    let fix = move |s: &str| match &prefix {
+        Some(p) => s.replace(p.as_str(), "perturb:"),
+        None => s.to_string(),
+    };
+    let mut unpaired = plan.unpaired.clone();
+    for u in &mut unpaired {
+        u.file = fix(&u.file);
+        u.reason = fix(&u.reason);
+    }
+    let command = if demo { report_command(std::env::args().skip(1)) } else { command_line() };
+    let run = PresetRun { plan, opts: &popts, unpaired: &unpaired, gt_source, command: &command, fix: &fix };
+    let failed = run_and_write(&run, out_dir, args.json.as_deref())?;
+    for u in unpaired.iter().filter(|u| u.side != "gt") {
+        eprintln!("error: {} prediction {}: {}", u.side, u.file, u.reason);
+    }
+    if plan.gt_without_prediction > 0 {
+        eprintln!("{} ground truth(s) without a prediction of every method (listed under unpaired in the JSON, not scored)", plan.gt_without_prediction);
+    }
+    Ok(super::exit_for_failures(failed + plan.orphan_predictions))
+}
+
 pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let demo = args.gt.is_none() && args.preds.is_empty() && args.pairs.is_none();
     let opts = options_from_args(args, demo)?;
     if !demo && args.pairs.is_none() && (args.gt.is_none() || args.preds.is_empty()) {
         bail!("eval needs --pairs PAIRS.csv, or both --gt and at least one --pred (or none of them, for the builtin demo)");
     }
+    check_protocol_args(args)?;
     let mut temp: Option<PathBuf> = None;
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from(if demo { "reports/eval-builtin" } else { "reports/eval" }));
     let result = (|| -> anyhow::Result<ExitCode> {
@@ -247,6 +356,9 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             let source = gt.display();
             (plan(&gt, &methods, args.shard).map_err(anyhow::Error::msg)?, source)
         };
+        if let ProtocolChoice::Presets(protocols) = &args.protocol {
+            return run_presets(args, protocols, &plan, &gt_source, demo, temp.as_deref(), &out_dir);
+        }
         let user_study = args.user_study.as_deref().map(read_user_study).transpose().map_err(anyhow::Error::msg)?;
         let mut rows = crate::eval::run_with_progress(&plan, &opts, !args.no_progress);
         let mut unpaired = plan.unpaired.clone();

@@ -9,6 +9,7 @@
 //! * [`summary`] — per-method means (bootstrap 95 %) and rates (Wilson 95 %), noise floor, user study.
 //! * [`intervals`] — the two interval estimators.
 //! * [`report`] — rows.csv/parquet, table2.md, tableS1.md, tableS2.md, JSON, plots.
+//! * [`protocols`] — `eval --protocol NAME|all`: the peers' protocols as presets, side by side.
 //! * [`perturb`] — `meshbench perturb`: predictions with injected defects and their ledger.
 
 pub mod align;
@@ -16,6 +17,7 @@ pub mod intervals;
 pub mod pairing;
 pub mod pairlist;
 pub mod perturb;
+pub mod protocols;
 pub mod report;
 pub mod rows;
 pub mod subsample;

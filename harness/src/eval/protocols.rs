@@ -1,149 +1,204 @@
-//! `meshbench eval --protocol NAME|all`: the same pairs scored under a peer paper's protocol
-//! ([`metrics::protocol::preset`]), one report per protocol (`protocol-<name>.md`, `.json`), and
-//! with `all` the side-by-side `protocols.md` (each method's headline figure under every protocol,
-//! with its rank, and where the ranking differs from the Nautilus protocol's).
+//! `meshbench eval --protocol NAME|all`: the pairs of an eval [`Plan`] scored under a peer
+//! paper's protocol ([`metrics::protocol::preset`]): one report per protocol
+//! (`protocol-<name>.md`, `protocol-<name>.json`) and, with `all`, the side-by-side
+//! `protocols.md` / `protocols.json` (each method's headline figures under every protocol with
+//! their rank, and where the ranking differs from the Nautilus protocol's).
 //!
-//! The default `nautilus` protocol does not come here: `eval` keeps its own pipeline (Tables 2,
-//! S1, S2) unchanged.
+//! The default `--protocol nautilus` does not come here: `eval` keeps its own pipeline (Tables 2,
+//! S1, S2) byte for byte. Under `all`, the `nautilus` column is the Nautilus point metrics on the
+//! presets' seeded samples (so that every column of the table sees the same sampler), which differ
+//! from Table 2's samples by sampling noise only.
+//!
+//! Seeds: the pair seed is `seed_for(seed, ground-truth stem)` as in `eval`, the GT stream 0 and
+//! the prediction stream 1 of it ([`metrics::protocol::preset::sample_pair`]); ground truths are
+//! scored in parallel and results collected in plan order, so every output is the same for any
+//! thread count.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use mesh::Geometry;
+use mesh::io::LoadOptions;
+use mesh::{Geometry, Mesh};
 use metrics::protocol::freemesh::topology_score_file;
-use metrics::protocol::preset::{evaluate_pair, summarize, Aggregation, PresetSummary};
-use metrics::protocol::{Metrics, Protocol};
+use metrics::protocol::preset::{metrics_of_pair, sample_pair, summarize, Aggregation, PresetSummary};
+use metrics::protocol::{Metrics, PairPoints, Protocol};
 use metrics::sampling::seed_for;
 use rayon::prelude::*;
+use serde_json::{json, Map, Value};
 
 use crate::corpus::ItemSource;
-use crate::eval::pairing::Plan;
+use crate::eval::align::Mat3;
+use crate::eval::pairing::{Plan, Unpaired};
 use crate::eval::rows::load_prediction;
 
 /// Options of a preset run.
 #[derive(Clone, Debug)]
 pub struct PresetOptions {
-    /// Protocols to run (one, or all for `--protocol all`).
+    /// Protocols to run (one, or every one for `--protocol all`).
     pub protocols: Vec<Protocol>,
-    /// Overrides each protocol's own sample count.
+    /// Overrides each protocol's own sample count (`--protocol-samples`).
     pub samples: Option<usize>,
     pub seed: u64,
     pub aggregation: Aggregation,
+    pub load: LoadOptions,
+    /// `--dump-samples DIR`: each pair's points, bounds and metrics to
+    /// `DIR/<protocol>/<method>/<stem>.json` (read by `python-checks/tests/test_protocols.py`).
+    pub dump: Option<PathBuf>,
 }
 
-/// One method's per-pair results: `(stem, metrics or error)`.
-pub type MethodRows = Vec<(String, Result<Metrics, String>)>;
+/// One scored pair.
+#[derive(Clone, Debug)]
+pub struct ProtocolRow {
+    pub method: usize,
+    pub stem: String,
+    pub gt_file: String,
+    pub pred_file: String,
+    /// The metrics, or why the pair could not be scored (the message names the file).
+    pub result: Result<Metrics, String>,
+}
 
-/// Scores every pair of `plan` under `protocol`, ground truths in parallel; rows per method, in
-/// ground-truth order (deterministic for any thread count).
-pub fn run_protocol(plan: &Plan, protocol: Protocol, samples: usize, seed: u64) -> Vec<MethodRows> {
-    let per_stem: Vec<Vec<Result<Metrics, String>>> =
-        plan.gt
-            .par_iter()
-            .map(|(stem, item)| {
-                let gt = item.load().and_then(|l| match l.geometry {
-                    Geometry::Mesh(m) => Ok(m),
-                    Geometry::Points(_) => Err(
-                        "ground truth is a point cloud; the protocols sample surfaces".to_string(),
-                    ),
-                });
-                let pair_seed = seed_for(seed, stem);
-                plan.methods
-                    .iter()
-                    .map(|m| -> Result<Metrics, String> {
-                        let gt = gt.as_ref().map_err(|e| format!("ground truth: {e}"))?;
-                        let item = m.preds.get(stem).ok_or_else(|| {
-                            format!("no prediction of {} for {stem}", m.input.name)
-                        })?;
-                        let pred = load_prediction(item, m.input.tokenizer.as_deref())?;
-                        let mut r = evaluate_pair(protocol, gt, &pred.mesh, samples, pair_seed)
-                            .map_err(|e| e.to_string())?;
-                        if protocol == Protocol::FreeMesh {
-                            // TS reads the OBJ text itself (quads kept); other formats have no quads
-                            if let ItemSource::File(p) = &item.source {
-                                if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
-                                    let ts = topology_score_file(p).map_err(|e| e.to_string())?;
-                                    r.push(("TS".into(), ts.score));
+fn catch<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => Err(format!(
+            "panic: {}",
+            p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default()
+        )),
+    }
+}
+
+fn with_file(file: &str, e: String) -> String {
+    if e.contains(file) {
+        e
+    } else {
+        format!("{file}: {e}")
+    }
+}
+
+fn dump_pair(dir: &Path, protocol: Protocol, method: &str, stem: &str, seed: u64, pair: &PairPoints, m: &Metrics) -> Result<(), String> {
+    let f = dir.join(protocol.name()).join(method).join(format!("{stem}.json"));
+    if let Some(parent) = f.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| format!("creating {}: {e}", parent.display()))?;
+    }
+    let metrics: Map<String, Value> = m.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
+    let doc = json!({
+        "protocol": protocol.name(), "method": method, "stem": stem, "seed": seed,
+        "gt_p": pair.gt_p, "gt_n": pair.gt_n, "pred_p": pair.pred_p, "pred_n": pair.pred_n,
+        "gt_bounds": pair.gt_bounds, "pred_bounds": pair.pred_bounds, "metrics": metrics,
+    });
+    std::fs::write(&f, doc.to_string()).map_err(|e| format!("writing {}: {e}", f.display()))
+}
+
+/// Scores every pair of `plan` under `protocol` with `samples` points per mesh. Rows come back
+/// method by method (plan order), ground truths in plan order within a method.
+pub fn run_protocol(plan: &Plan, protocol: Protocol, samples: usize, opts: &PresetOptions) -> Vec<ProtocolRow> {
+    let per_group: Vec<Vec<ProtocolRow>> = plan
+        .groups
+        .par_iter()
+        .map(|g| {
+            let gt_file = g.gt.source_display();
+            let gt: Result<Mesh, String> = catch(|| match g.gt.load_with(&opts.load)?.geometry {
+                Geometry::Mesh(m) => m.validate().map(|_| m),
+                Geometry::Points(p) => Err(format!("ground truth is a point cloud ({} points); the peer protocols sample both surfaces", p.points.len())),
+            })
+            .map_err(|e| with_file(&gt_file, e));
+            let pair_seed = seed_for(opts.seed, &g.key);
+            g.pairs
+                .iter()
+                .map(|spec| {
+                    let method = &plan.methods[spec.method];
+                    let pred_file = spec.pred.source_display();
+                    let result = match &gt {
+                        Err(e) => Err(format!("ground truth {e}")),
+                        Ok(gt) => catch(|| {
+                            let pred = load_prediction(&spec.pred, method.tokenizer.as_deref(), &opts.load)?;
+                            pred.mesh.validate()?;
+                            let t = spec.transform.unwrap_or(Mat3::IDENTITY);
+                            let pred = Mesh { positions: t.apply_all(&pred.mesh.positions), faces: pred.mesh.faces };
+                            let pair = sample_pair(protocol, gt, &pred, samples, pair_seed).map_err(|e| e.to_string())?;
+                            let mut m = metrics_of_pair(protocol, &pair, gt, &pred).map_err(|e| e.to_string())?;
+                            if protocol == Protocol::FreeMesh {
+                                // TS reads the OBJ text itself (quads kept); other formats have none
+                                if let ItemSource::File(p) = &spec.pred.source {
+                                    if method.tokenizer.is_none() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
+                                        m.push(("TS".into(), topology_score_file(p).map_err(|e| e.to_string())?.score));
+                                    }
                                 }
                             }
-                        }
-                        Ok(r)
-                    })
-                    .collect()
-            })
-            .collect();
-    (0..plan.methods.len())
-        .map(|m| {
-            plan.gt
-                .iter()
-                .zip(&per_stem)
-                .map(|((stem, _), r)| (stem.clone(), r[m].clone()))
+                            if let Some(dir) = &opts.dump {
+                                dump_pair(dir, protocol, &method.name, &spec.stem, pair_seed, &pair, &m)?;
+                            }
+                            Ok(m)
+                        })
+                        .map_err(|e| with_file(&pred_file, e)),
+                    };
+                    ProtocolRow { method: spec.method, stem: spec.stem.clone(), gt_file: gt_file.clone(), pred_file, result }
+                })
                 .collect()
         })
-        .collect()
+        .collect();
+    let mut rows = Vec::with_capacity(plan.pairs());
+    for m in 0..plan.methods.len() {
+        rows.extend(per_group.iter().flatten().filter(|r| r.method == m).cloned());
+    }
+    rows
 }
 
 fn describe(p: Protocol) -> &'static str {
     match p {
-        Protocol::Nautilus => "each mesh on its own AABB, longest side 1.9; unsquared sum-of-means CD, max HD",
+        Protocol::Nautilus => "each mesh on its own AABB, longest side 1.9; CD = sum of the two unsquared directed means, HD = max",
         Protocol::Bpt => "each mesh on its own AABB, longest side 1.9 (BPT metrics.py, pcu); CD = sum of the two unsquared directed means, HD = max",
-        Protocol::MeshAnythingV2 => "shared frame: the GT's AABB, longest side 1 (±0.5), float32; CD = torch.cdist sum of means; face_ratio, success_ratio",
-        Protocol::MeshRcnn => "both × 10/GT's longest AABB edge, uncentred, float32; Chamfer-L2 squared; NC, |NC|; P/R/F1 in % at τ = 0.1…0.5",
-        Protocol::TreeMeshGpt => "UNVERIFIED (no metric code published): shared frame, GT's AABB centre, diagonal 1; CD unsquared sum of means; NC, |NC| as Mesh R-CNN",
-        Protocol::FreeMesh => "pc_consistent: own AABB ±0.95 CD/HD; BER = boundary face-edges / 3F (process and noprocess loads); TS on the OBJ's own polygons",
-        Protocol::PivotMesh => "each cloud centred on its mean, max radius 1; squared CD (per pair; the set metrics are `meshbench eval-set`)",
+        Protocol::MeshAnythingV2 => "shared frame: the GT's AABB centre, longest side 1 (±0.5), float32; CD = torch.cdist (float32 matmul path) sum of the two means; face_ratio after trimesh clean-up; success_ratio = evaluated / pairs",
+        Protocol::MeshRcnn => "both meshes × 10/GT's longest AABB edge (all vertices), uncentred, float32; Chamfer-L2 squared (sum of means); NC, |NC| at the nearest sample; Precision/Recall/F1 in % at τ = 0.1…0.5, strict <",
+        Protocol::TreeMeshGpt => "UNVERIFIED (no metric code published): shared frame, GT's AABB centre, diagonal 1; CD unsquared sum of means; NC, AbsNC as Mesh R-CNN",
+        Protocol::FreeMesh => "pc_consistent: each mesh on its own AABB ±0.95, CD/HD as BPT; BER = boundary face-edges / 3F of the prediction (process and noprocess loads); TS on the prediction OBJ's own polygons (an all-triangle mesh scores 15.0; the tri→quad step depends on PyMeshLab's version and is not run)",
+        Protocol::PivotMesh => "each cloud centred on its point mean, max radius 1; squared CD per pair (the set metrics MMD/COV/1-NNA/JSD are `meshbench eval-set`)",
     }
 }
 
 fn cell(v: Option<f64>) -> String {
-    v.map_or("—".into(), |x| {
-        if x.is_finite() {
-            format!("{x:.6}")
-        } else {
-            format!("{x}")
-        }
-    })
+    v.map_or("—".into(), |x| if x.is_finite() { format!("{x:.6}") } else { format!("{x}") })
 }
 
-/// `protocol-<name>.md`: one row per method.
-pub fn protocol_md(
-    protocol: Protocol,
-    summaries: &[PresetSummary],
-    samples: usize,
-    seed: u64,
-    command: &str,
-) -> String {
+fn metric_names(summaries: &[PresetSummary]) -> Vec<String> {
+    let mut names: Vec<String> = vec![];
+    for m in summaries {
+        for x in &m.metrics {
+            if !names.contains(&x.name) {
+                names.push(x.name.clone());
+            }
+        }
+    }
+    names
+}
+
+const UNVERIFIED_WHY: &str = "TreeMeshGPT publishes no metric code; the frame comes from its inference code and the metrics from the paper text (protocols.md §3).";
+
+/// `protocol-<name>.md`: one row per method, then each method's failures (or the peer's rule).
+pub fn protocol_md(protocol: Protocol, summaries: &[PresetSummary], samples: usize, seed: u64, gt_source: &str, unpaired: usize, command: &str) -> String {
     let mut s = format!("# Evaluation under the `{}` protocol\n\n", protocol.name());
     if !protocol.verified() {
-        s.push_str("**Unverified protocol**: TreeMeshGPT publishes no metric code; frame from its inference code, metrics read from the paper text.\n\n");
+        let _ = writeln!(s, "**Unverified protocol**: {UNVERIFIED_WHY}\n");
     }
+    let _ = writeln!(s, "Ground truth: {gt_source}.\n");
     let _ = writeln!(s, "Frame and metrics: {}.\n", describe(protocol));
-    let _ = writeln!(s, "Samples per mesh: {samples} (seeded: seed {seed}, pair seed = seed_for(seed, stem); the peer's sampler is unseeded).\n");
-    let names: Vec<String> = summaries
-        .first()
-        .map(|m| m.metrics.iter().map(|x| x.name.clone()).collect())
-        .unwrap_or_default();
     let _ = writeln!(
         s,
-        "| method | pairs | evaluated | failed | {} |",
-        names.join(" | ")
+        "Samples per mesh: {samples} (seeded: seed {seed}, pair seed = seed_for(seed, ground-truth stem); the peer's sampler is unseeded).\n"
     );
+    if let Some(m) = summaries.first() {
+        let _ = writeln!(s, "Aggregation: {}.\n", match m.aggregation {
+            Aggregation::Counted => "meshbench's (means over the evaluated pairs; every failure counted and listed)".to_string(),
+            Aggregation::Peer => format!("the peer's own (--peer-failures): {}", metrics::protocol::preset::peer_failure_rule(protocol)),
+        });
+    }
+    let names = metric_names(summaries);
+    let _ = writeln!(s, "| method | pairs | evaluated | failed | {} |", names.join(" | "));
     let _ = writeln!(s, "|:---|---:|---:|---:|{}", "---:|".repeat(names.len()));
     for m in summaries {
-        let vals: Vec<String> = names
-            .iter()
-            .map(|n| cell(m.metrics.iter().find(|x| &x.name == n).and_then(|x| x.mean)))
-            .collect();
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} |",
-            m.method,
-            m.n_expected,
-            m.n_evaluated,
-            m.n_expected - m.n_evaluated,
-            vals.join(" | ")
-        );
+        let vals: Vec<String> = names.iter().map(|n| cell(m.metrics.iter().find(|x| &x.name == n).and_then(|x| x.mean))).collect();
+        let _ = writeln!(s, "| {} | {} | {} | {} | {} |", m.method, m.n_expected, m.n_evaluated, m.n_expected - m.n_evaluated, vals.join(" | "));
     }
     s.push('\n');
     for m in summaries {
@@ -152,160 +207,243 @@ pub fn protocol_md(
             let _ = writeln!(s, "- failed {stem}: {e}");
         }
     }
+    if unpaired > 0 {
+        let _ = writeln!(s, "\n{unpaired} file(s) take part in no pair (listed under `unpaired` in protocol-{}.json).", protocol.name());
+    }
     let _ = writeln!(s, "\nCommand: `{command}`");
     s
 }
 
 /// The headline figures of the side-by-side table: (protocol, metric, lower is better).
-const HEADLINES: [(Protocol, &str, bool); 10] = [
+pub const HEADLINES: [(Protocol, &str, bool); 13] = [
     (Protocol::Nautilus, "CD", true),
+    (Protocol::Nautilus, "HD", true),
     (Protocol::Bpt, "CD", true),
     (Protocol::Bpt, "HD", true),
     (Protocol::MeshAnythingV2, "CD", true),
     (Protocol::MeshRcnn, "Chamfer-L2", true),
+    (Protocol::MeshRcnn, "AbsNormalConsistency", false),
     (Protocol::MeshRcnn, "F1@0.300000", false),
     (Protocol::TreeMeshGpt, "CD", true),
     (Protocol::FreeMesh, "CD", true),
     (Protocol::FreeMesh, "BER", true),
+    (Protocol::FreeMesh, "TS", false),
     (Protocol::PivotMesh, "CD_sq_pair", true),
 ];
 
-fn ranks(vals: &[Option<f64>], lower_better: bool) -> Vec<Option<usize>> {
+/// Rank among the methods (1 = best; ties share the better rank).
+pub fn ranks(vals: &[Option<f64>], lower_better: bool) -> Vec<Option<usize>> {
     vals.iter()
         .map(|v| {
-            let v = (*v)?;
-            let better = vals
-                .iter()
-                .flatten()
-                .filter(|&&o| if lower_better { o < v } else { o > v })
-                .count();
+            let v = (*v).filter(|x| x.is_finite())?;
+            let better = vals.iter().flatten().filter(|&&o| o.is_finite() && if lower_better { o < v } else { o > v }).count();
             Some(better + 1)
         })
         .collect()
 }
 
-/// `protocols.md`: the same predictions under every protocol side by side.
-pub fn protocols_md(all: &[(Protocol, Vec<PresetSummary>)], command: &str) -> String {
-    let methods: Vec<String> = all
-        .first()
-        .map(|(_, v)| v.iter().map(|m| m.method.clone()).collect())
-        .unwrap_or_default();
-    let mut s = "# The same predictions under every protocol\n\nEach cell: the method's mean under that protocol (rank among the methods, 1 = best).\n`treemeshgpt` is **unverified** (no published metric code).\n\n".to_string();
-    let cols: Vec<(Protocol, &str, bool)> = HEADLINES
+/// One column of the side-by-side table.
+struct Column {
+    protocol: Protocol,
+    metric: &'static str,
+    lower_better: bool,
+    values: Vec<Option<f64>>,
+    ranks: Vec<Option<usize>>,
+    /// Some method has a failed pair under this protocol.
+    partial: Vec<bool>,
+}
+
+fn columns(all: &[(Protocol, Vec<PresetSummary>)], methods: &[String]) -> Vec<Column> {
+    HEADLINES
         .iter()
-        .copied()
-        .filter(|(p, _, _)| all.iter().any(|(q, _)| q == p))
-        .collect();
-    let header: Vec<String> = cols
-        .iter()
-        .map(|(p, m, _)| format!("{} {m}", p.name()))
-        .collect();
-    let _ = writeln!(s, "| method | {} |", header.join(" | "));
-    let _ = writeln!(s, "|:---|{}", "---:|".repeat(cols.len()));
-    let mut table: Vec<Vec<Option<f64>>> = vec![];
-    for (p, metric, _) in &cols {
-        let sums = &all.iter().find(|(q, _)| q == p).expect("present").1;
-        table.push(
+        .filter_map(|&(p, metric, lower_better)| {
+            let sums = &all.iter().find(|(q, _)| *q == p)?.1;
+            let find = |m: &String| sums.iter().find(|x| &x.method == m);
+            let values: Vec<Option<f64>> =
+                methods.iter().map(|m| find(m).and_then(|x| x.metrics.iter().find(|y| y.name == metric)).and_then(|y| y.mean)).collect();
+            if values.iter().all(Option::is_none) {
+                return None; // e.g. TS without OBJ predictions
+            }
+            let partial = methods.iter().map(|m| find(m).is_some_and(|x| x.n_evaluated < x.n_expected)).collect();
+            Some(Column { protocol: p, metric, lower_better, ranks: ranks(&values, lower_better), values, partial })
+        })
+        .collect()
+}
+
+/// How one column's ranking compares with the Nautilus one.
+pub struct RankingChange {
+    /// `<protocol> <metric>`.
+    pub column: String,
+    /// `nautilus CD` or `nautilus HD`.
+    pub baseline: String,
+    /// Every method has the same value (e.g. FreeMesh TS = 15.0 on all-triangle meshes).
+    pub all_tie: bool,
+    /// `(method, rank under the baseline, rank under the column)` of the methods whose rank moved.
+    pub moved: Vec<(String, Option<usize>, Option<usize>)>,
+}
+
+/// Where each column's ranking differs from the Nautilus one (HD columns against nautilus HD,
+/// every other column against nautilus CD).
+fn ranking_changes(cols: &[Column], methods: &[String]) -> Vec<RankingChange> {
+    let base = |metric: &str| cols.iter().find(|c| c.protocol == Protocol::Nautilus && c.metric == metric);
+    let mut out = vec![];
+    for c in cols.iter().filter(|c| c.protocol != Protocol::Nautilus) {
+        let Some(b) = base(if c.metric == "HD" { "HD" } else { "CD" }) else { continue };
+        let first = c.values.iter().flatten().next();
+        let all_tie = c.values.iter().all(|v| v.is_some() && v.as_ref() == first);
+        let moved = if all_tie {
+            vec![]
+        } else {
             methods
                 .iter()
-                .map(|m| {
-                    sums.iter()
-                        .find(|x| &x.method == m)
-                        .and_then(|x| x.metrics.iter().find(|y| y.name == *metric))
-                        .and_then(|y| y.mean)
-                })
-                .collect(),
-        );
+                .enumerate()
+                .filter(|(i, _)| c.ranks[*i] != b.ranks[*i])
+                .map(|(i, m)| (m.clone(), b.ranks[i], c.ranks[i]))
+                .collect()
+        };
+        out.push(RankingChange { column: format!("{} {}", c.protocol.name(), c.metric), baseline: format!("nautilus {}", b.metric), all_tie, moved });
     }
-    let rk: Vec<Vec<Option<usize>>> = table
-        .iter()
-        .zip(&cols)
-        .map(|(v, c)| ranks(v, c.2))
-        .collect();
+    out
+}
+
+fn rank_str(r: Option<usize>) -> String {
+    r.map_or("—".into(), |r| r.to_string())
+}
+
+/// `protocols.md`: the same predictions under every protocol side by side.
+pub fn protocols_md(all: &[(Protocol, Vec<PresetSummary>)], gt_source: &str, command: &str) -> String {
+    let methods: Vec<String> = all.first().map(|(_, v)| v.iter().map(|m| m.method.clone()).collect()).unwrap_or_default();
+    let mut s = String::from("# The same predictions under every protocol\n\n");
+    let _ = writeln!(s, "Ground truth: {gt_source}.\n");
+    s.push_str("Each cell: the method's mean under that protocol's frame, sample count and metric (rank among the methods in brackets, 1 = best; `*` = some pairs failed, mean over the evaluated ones). ");
+    s.push_str("Lower is better except `AbsNormalConsistency`, `F1@0.300000` and `TS`. ");
+    s.push_str("The `nautilus` columns are the Nautilus metrics on the presets' samples (not Table 2's run).\n\n");
+    if all.iter().any(|(p, _)| !p.verified()) {
+        let _ = writeln!(s, "`treemeshgpt` is **unverified**: {}\n", UNVERIFIED_WHY);
+    }
+    if let Some((_, sums)) = all.first() {
+        if sums.first().is_some_and(|m| m.aggregation == Aggregation::Peer) {
+            s.push_str("Aggregation: each peer's own (--peer-failures); see protocol-<name>.md for each rule.\n\n");
+        }
+    }
+    let cols = columns(all, &methods);
+    let header: Vec<String> = cols.iter().map(|c| format!("{} {}", c.protocol.name(), c.metric)).collect();
+    let _ = writeln!(s, "| method | {} |", header.join(" | "));
+    let _ = writeln!(s, "|:---|{}", "---:|".repeat(cols.len()));
     for (i, m) in methods.iter().enumerate() {
-        let cells: Vec<String> = (0..cols.len())
-            .map(|c| {
-                format!(
-                    "{} ({})",
-                    cell(table[c][i]),
-                    rk[c][i].map_or("—".into(), |r| r.to_string())
-                )
-            })
+        let cells: Vec<String> = cols
+            .iter()
+            .map(|c| format!("{}{} ({})", cell(c.values[i]), if c.partial[i] { "*" } else { "" }, c.ranks[i].map_or("—".into(), |r| r.to_string())))
             .collect();
         let _ = writeln!(s, "| {m} | {} |", cells.join(" | "));
     }
-    s.push('\n');
-    if let Some(base) = cols
-        .iter()
-        .position(|c| c.0 == Protocol::Nautilus && c.1 == "CD")
-    {
-        for (c, col) in cols.iter().enumerate() {
-            if c == base || col.1 == "BER" || col.1.starts_with("F1") || col.1 == "HD" {
-                continue;
-            }
-            let moved: Vec<&str> = methods
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| rk[c][*i] != rk[base][*i])
-                .map(|(_, m)| m.as_str())
-                .collect();
-            if moved.is_empty() {
-                let _ = writeln!(
-                    s,
-                    "- {} {}: same ranking as nautilus CD.",
-                    col.0.name(),
-                    col.1
-                );
-            } else {
-                let _ = writeln!(
-                    s,
-                    "- {} {}: **ranking differs** from nautilus CD for {}.",
-                    col.0.name(),
-                    col.1,
-                    moved.join(", ")
-                );
-            }
+    s.push_str("\n## Where the ranking changes\n\n");
+    let changes = ranking_changes(&cols, &methods);
+    if methods.len() < 2 {
+        s.push_str("One method: no ranking.\n");
+    }
+    for c in changes.iter().filter(|_| methods.len() >= 2) {
+        if c.all_tie {
+            let _ = writeln!(s, "- {}: every method scores the same (no ranking).", c.column);
+        } else if c.moved.is_empty() {
+            let _ = writeln!(s, "- {}: same ranking as {}.", c.column, c.baseline);
+        } else {
+            let moves: Vec<String> = c.moved.iter().map(|(m, a, b)| format!("{m} {}→{}", rank_str(*a), rank_str(*b))).collect();
+            let _ = writeln!(s, "- {}: **ranking differs** from {}: {}.", c.column, c.baseline, moves.join(", "));
         }
     }
     let _ = writeln!(s, "\nCommand: `{command}`");
     s
 }
 
-/// Runs the presets, writes the reports into `out_dir`, prints one line per method and protocol.
-/// Returns the number of failed pairs (over all protocols).
-pub fn run_and_write(
-    plan: &Plan,
-    opts: &PresetOptions,
-    out_dir: &Path,
-    command: &str,
-) -> anyhow::Result<usize> {
+fn side_by_side_json(all: &[(Protocol, Vec<PresetSummary>)]) -> Value {
+    let methods: Vec<String> = all.first().map(|(_, v)| v.iter().map(|m| m.method.clone()).collect()).unwrap_or_default();
+    let cols = columns(all, &methods);
+    let columns: Vec<Value> = cols
+        .iter()
+        .map(|c| {
+            json!({"protocol": c.protocol.name(), "metric": c.metric, "verified": c.protocol.verified(), "lower_is_better": c.lower_better,
+                   "values": c.values, "ranks": c.ranks})
+        })
+        .collect();
+    let changes: Vec<Value> = ranking_changes(&cols, &methods)
+        .into_iter()
+        .map(|c| {
+            let moved: Vec<Value> = c.moved.iter().map(|(m, a, b)| json!({"method": m, "baseline_rank": a, "rank": b})).collect();
+            json!({"column": c.column, "baseline": c.baseline, "all_tie": c.all_tie, "moved": moved})
+        })
+        .collect();
+    json!({"methods": methods, "columns": columns, "ranking_changes": changes})
+}
+
+fn rows_json(plan: &Plan, rows: &[ProtocolRow]) -> Vec<Value> {
+    rows.iter()
+        .map(|r| {
+            let (status, metrics) = match &r.result {
+                Ok(m) => ("ok".to_string(), Value::Object(m.iter().map(|(k, v)| (k.clone(), json!(v))).collect())),
+                Err(e) => (format!("error: {e}"), Value::Null),
+            };
+            json!({"method": plan.methods[r.method].name, "stem": r.stem, "gt_file": r.gt_file, "pred_file": r.pred_file, "status": status, "metrics": metrics})
+        })
+        .collect()
+}
+
+/// What a preset run needs besides the plan.
+pub struct PresetRun<'a> {
+    pub plan: &'a Plan,
+    pub opts: &'a PresetOptions,
+    /// The plan's unpaired files (paths made stable for the demo).
+    pub unpaired: &'a [Unpaired],
+    pub gt_source: &'a str,
+    pub command: &'a str,
+    /// Applied to every file name and message written (the demo's temporary folder → `perturb:`).
+    pub fix: &'a (dyn Fn(&str) -> String + Sync),
+}
+
+/// Runs the presets, writes the reports into `out_dir` (and the machine summary to `json_out`),
+/// prints one line per method and protocol and one error line per failed pair. Returns the number
+/// of failed pairs over all protocols.
+pub fn run_and_write(run: &PresetRun, out_dir: &Path, json_out: Option<&Path>) -> anyhow::Result<usize> {
+    let (plan, opts) = (run.plan, run.opts);
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let unpaired = serde_json::to_value(run.unpaired)?;
     let mut all = vec![];
+    let mut docs = vec![];
     let mut failed = 0;
     for &p in &opts.protocols {
         let samples = opts.samples.unwrap_or(p.samples());
-        let rows = run_protocol(plan, p, samples, opts.seed);
+        let mut rows = run_protocol(plan, p, samples, opts);
+        for r in &mut rows {
+            r.pred_file = (run.fix)(&r.pred_file);
+            r.gt_file = (run.fix)(&r.gt_file);
+            if let Err(e) = &mut r.result {
+                *e = (run.fix)(e);
+            }
+        }
         let sums: Vec<PresetSummary> = plan
             .methods
             .iter()
-            .zip(&rows)
-            .map(|(m, r)| summarize(p, &m.input.name, r, opts.aggregation))
+            .enumerate()
+            .map(|(mi, m)| {
+                let mine: Vec<(String, Result<Metrics, String>)> =
+                    rows.iter().filter(|r| r.method == mi).map(|r| (r.stem.clone(), r.result.clone())).collect();
+                summarize(p, &m.name, &mine, opts.aggregation)
+            })
             .collect();
-        failed += rows.iter().flatten().filter(|r| r.1.is_err()).count();
+        let bad: Vec<&ProtocolRow> = rows.iter().filter(|r| r.result.is_err()).collect();
+        failed += bad.len();
         let md: PathBuf = out_dir.join(format!("protocol-{}.md", p.name()));
-        std::fs::write(&md, protocol_md(p, &sums, samples, opts.seed, command))
+        std::fs::write(&md, protocol_md(p, &sums, samples, opts.seed, run.gt_source, run.unpaired.len(), run.command))
             .with_context(|| format!("writing {}", md.display()))?;
+        let doc = json!({
+            "protocol": p.name(), "verified": p.verified(), "samples": samples, "seed": opts.seed,
+            "aggregation": opts.aggregation, "ground_truth": run.gt_source, "command": run.command,
+            "methods": &sums, "rows": rows_json(plan, &rows), "unpaired": unpaired,
+        });
         let js = out_dir.join(format!("protocol-{}.json", p.name()));
-        let doc = serde_json::json!({"protocol": p.name(), "verified": p.verified(), "samples": samples, "seed": opts.seed, "methods": &sums});
-        std::fs::write(&js, serde_json::to_string_pretty(&doc)? + "\n")
-            .with_context(|| format!("writing {}", js.display()))?;
+        std::fs::write(&js, serde_json::to_string_pretty(&doc)? + "\n").with_context(|| format!("writing {}", js.display()))?;
         for m in &sums {
-            let head: Vec<String> = m
-                .metrics
-                .iter()
-                .take(3)
-                .map(|x| format!("{} {}", x.name, cell(x.mean)))
-                .collect();
+            let head: Vec<String> = m.metrics.iter().take(3).map(|x| format!("{} {}", x.name, cell(x.mean))).collect();
             println!(
                 "{:<14} {:<20} {}/{} evaluated  {}{}",
                 p.name(),
@@ -315,16 +453,29 @@ pub fn run_and_write(
                 head.join("  "),
                 if p.verified() { "" } else { "  (unverified)" }
             );
-            for (stem, e) in &m.failures {
-                eprintln!("{} {} {stem}: {e}", p.name(), m.method);
-            }
         }
+        // Each failed pair once per protocol, naming the file and the reason.
+        for r in bad {
+            eprintln!("error: {} {} {}: {}", p.name(), plan.methods[r.method].name, r.stem, r.result.as_ref().unwrap_err());
+        }
+        docs.push(doc);
         all.push((p, sums));
     }
+    let mut summary = json!({"protocols": docs, "unpaired": unpaired});
     if opts.protocols.len() > 1 {
         let f = out_dir.join("protocols.md");
-        std::fs::write(&f, protocols_md(&all, command))
+        std::fs::write(&f, protocols_md(&all, run.gt_source, run.command)).with_context(|| format!("writing {}", f.display()))?;
+        let side = side_by_side_json(&all);
+        let f = out_dir.join("protocols.json");
+        std::fs::write(&f, serde_json::to_string_pretty(&json!({"command": run.command, "ground_truth": run.gt_source, "side_by_side": side}))? + "\n")
             .with_context(|| format!("writing {}", f.display()))?;
+        summary["side_by_side"] = side;
+    }
+    if let Some(j) = json_out {
+        std::fs::write(j, serde_json::to_string_pretty(&summary)? + "\n").with_context(|| format!("writing {}", j.display()))?;
+    }
+    if !opts.protocols.iter().all(|p| p.verified()) {
+        eprintln!("note: treemeshgpt is unverified (no published metric code); its reports say so");
     }
     println!("reports in {}", out_dir.display());
     Ok(failed)

@@ -25,32 +25,42 @@ fn bounds_of(m: &Mesh, all_vertices: bool) -> Result<[[f64; 3]; 2], ProtocolErro
     Ok([b.min, b.max])
 }
 
-/// Every metric of `protocol` on one pair of meshes: `samples` points per mesh from independent
-/// streams of `seed` (GT stream 0, prediction stream 1), then [`Protocol::point_metrics`] and the
-/// protocol's mesh metrics (FreeMesh `BER`/`BER_noprocess` of the prediction, MeshAnythingV2
-/// `face_ratio`). Mesh R-CNN's box covers all vertices (PyTorch3D), the others the referenced ones
-/// (trimesh's `bounds`).
-pub fn evaluate_pair(
+/// The inputs of [`Protocol::point_metrics`] for one pair of meshes: `samples` points per mesh
+/// (with their face normals) from independent streams of `seed` (GT stream 0, prediction
+/// stream 1), in raw coordinates, and the bounds the protocol's frame is built from: Mesh R-CNN's
+/// box covers all vertices (PyTorch3D), the others the referenced ones (trimesh's `bounds`).
+pub fn sample_pair(
     protocol: Protocol,
     gt: &Mesh,
     pred: &Mesh,
     samples: usize,
     seed: u64,
-) -> Result<Metrics, ProtocolError> {
+) -> Result<PairPoints, ProtocolError> {
     let (gt_p, gt_n) =
         sample_with_normals(gt, samples, sub_seed(seed, 0)).map_err(DistanceError::from)?;
     let (pred_p, pred_n) =
         sample_with_normals(pred, samples, sub_seed(seed, 1)).map_err(DistanceError::from)?;
     let all = protocol == Protocol::MeshRcnn;
-    let pair = PairPoints {
+    Ok(PairPoints {
         gt_p,
         gt_n,
         pred_p,
         pred_n,
         gt_bounds: bounds_of(gt, all)?,
         pred_bounds: bounds_of(pred, all)?,
-    };
-    let mut m = protocol.point_metrics(&pair)?;
+    })
+}
+
+/// Every metric of `protocol` on one pair of meshes whose points [`sample_pair`] drew:
+/// [`Protocol::point_metrics`], then the protocol's mesh metrics (FreeMesh `BER`/`BER_noprocess`
+/// of the prediction, MeshAnythingV2 `face_ratio`).
+pub fn metrics_of_pair(
+    protocol: Protocol,
+    pair: &PairPoints,
+    gt: &Mesh,
+    pred: &Mesh,
+) -> Result<Metrics, ProtocolError> {
+    let mut m = protocol.point_metrics(pair)?;
     match protocol {
         Protocol::FreeMesh => {
             m.push((
@@ -70,6 +80,18 @@ pub fn evaluate_pair(
         _ => {}
     }
     Ok(m)
+}
+
+/// [`sample_pair`] then [`metrics_of_pair`].
+pub fn evaluate_pair(
+    protocol: Protocol,
+    gt: &Mesh,
+    pred: &Mesh,
+    samples: usize,
+    seed: u64,
+) -> Result<Metrics, ProtocolError> {
+    let pair = sample_pair(protocol, gt, pred, samples, seed)?;
+    metrics_of_pair(protocol, &pair, gt, pred)
 }
 
 /// How failures enter a method's means.
