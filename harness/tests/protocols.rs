@@ -222,3 +222,225 @@ fn eval_set_rejects_other_protocols_and_missing_inputs() {
     let o = meshbench(&["eval-set"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+// ---------------------------------------------------------------------------------------------
+// `meshbench eval --protocol`
+
+/// Runs `meshbench` in `cwd` (so that the relative `--out` in the reports' command line is the
+/// same for runs in different folders).
+fn meshbench_in(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_meshbench"))
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .expect("run meshbench")
+}
+
+fn files_of(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect()
+}
+
+/// Metric names each preset must report (the peers' own names).
+const PRESET_METRICS: [(&str, &[&str]); 7] = [
+    ("nautilus", &["CD", "HD"]),
+    ("bpt", &["CD", "HD"]),
+    ("meshanythingv2", &["CD", "face_ratio", "success_ratio"]),
+    (
+        "meshrcnn",
+        &["Chamfer-L2", "NormalConsistency", "AbsNormalConsistency", "Precision@0.100000", "Recall@0.300000", "F1@0.500000"],
+    ),
+    ("treemeshgpt", &["CD", "NC", "AbsNC"]),
+    ("freemesh", &["CD", "HD", "BER", "BER_noprocess", "TS"]),
+    ("pivotmesh", &["CD_sq_pair"]),
+];
+
+#[test]
+fn eval_protocol_all_on_builtin_every_preset_named_metrics_thread_independent() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    // the demo (builtin corpus vs its perturbations), a sixth of it, each protocol's own counts
+    let args = ["eval", "--protocol", "all", "--shard", "1/6", "--out", "out", "--json", "summary.json"];
+    let o1 = meshbench_in(&a, &[&["--threads", "1"][..], &args[..]].concat());
+    assert!(o1.status.success(), "{}", String::from_utf8_lossy(&o1.stderr));
+    let o2 = meshbench_in(&b, &[&["--threads", "2"][..], &args[..]].concat());
+    assert!(o2.status.success(), "{}", String::from_utf8_lossy(&o2.stderr));
+    let (fa, fb) = (files_of(&a.join("out")), files_of(&b.join("out")));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (k, v) in &fa {
+        assert!(v == &fb[k], "{k} differs between --threads 1 and 2");
+    }
+    assert_eq!(std::fs::read(a.join("summary.json")).unwrap(), std::fs::read(b.join("summary.json")).unwrap());
+    assert_eq!(o1.stdout, o2.stdout);
+    assert!(String::from_utf8_lossy(&o1.stderr).contains("treemeshgpt is unverified"));
+
+    for (proto, names) in PRESET_METRICS {
+        let doc = json(&a.join(format!("out/protocol-{proto}.json")));
+        assert_eq!(doc["protocol"], proto);
+        assert_eq!(doc["verified"], proto != "treemeshgpt", "{proto}");
+        assert_eq!(doc["aggregation"], "counted");
+        let methods = doc["methods"].as_array().unwrap();
+        assert_eq!(methods.len(), 5, "one per perturbation kind");
+        for m in methods {
+            assert!(m["n_expected"].as_u64().unwrap() > 0);
+            assert_eq!(m["n_expected"], m["n_evaluated"], "{proto} {}", m["method"]);
+            for n in names {
+                let x = m["metrics"].as_array().unwrap().iter().find(|x| x["name"] == *n);
+                let mean = x.unwrap_or_else(|| panic!("{proto}: no {n}"))["mean"].as_f64();
+                assert!(mean.is_some_and(f64::is_finite), "{proto} {n}: {mean:?}");
+            }
+        }
+        // every pair appears with its status
+        let rows = doc["rows"].as_array().unwrap();
+        assert_eq!(rows.len() as u64, methods.iter().map(|m| m["n_expected"].as_u64().unwrap()).sum::<u64>());
+        assert!(rows.iter().all(|r| r["status"] == "ok"));
+        assert!(!String::from_utf8_lossy(&std::fs::read(a.join(format!("out/protocol-{proto}.json"))).unwrap()).contains("/tmp/"));
+        let md = std::fs::read_to_string(a.join(format!("out/protocol-{proto}.md"))).unwrap();
+        for n in names {
+            assert!(md.contains(&format!("| {n} |")) || md.contains(&format!(" {n} |")), "{proto}.md lacks {n}");
+        }
+        assert_eq!(md.contains("Unverified protocol"), proto == "treemeshgpt", "{proto}.md");
+    }
+    // the machine summary holds every protocol and the side-by-side table
+    let s = json(&a.join("summary.json"));
+    assert_eq!(s["protocols"].as_array().unwrap().len(), 7);
+    let side = &s["side_by_side"];
+    assert_eq!(side["methods"].as_array().unwrap().len(), 5);
+    let cols = side["columns"].as_array().unwrap();
+    assert!(cols.iter().any(|c| c["protocol"] == "treemeshgpt" && c["verified"] == false));
+    assert!(cols.iter().any(|c| c["metric"] == "Chamfer-L2"));
+    let side_md = std::fs::read_to_string(a.join("out/protocols.md")).unwrap();
+    assert!(side_md.contains("## Where the ranking changes"), "{side_md}");
+    assert!(side_md.contains("`treemeshgpt` is **unverified**"), "{side_md}");
+    // removed_part is the worst CD under every distance protocol (a sanity check on the demo)
+    let removed = side["methods"].as_array().unwrap().iter().position(|m| m == "removed_part").unwrap();
+    for c in cols.iter().filter(|c| c["metric"] == "CD") {
+        assert_eq!(c["ranks"][removed], 5, "{c}");
+    }
+}
+
+/// Ground truths m00a, m00c, m01b of the golden meshes; method `m` predicts all three with m01b
+/// replaced by a zero-area triangle, method `broken` has only that broken m01b.
+fn failing_pair_set(dir: &Path) -> Option<(PathBuf, PathBuf, PathBuf)> {
+    let meshes = shared("golden/protocols/meshes")?;
+    let (gt, pred, broken) = (dir.join("gt"), dir.join("pred"), dir.join("broken"));
+    for d in [&gt, &pred, &broken] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    for id in ["m00a", "m00c", "m01b"] {
+        std::fs::copy(meshes.join(format!("{id}_gt.obj")), gt.join(format!("{id}.obj"))).unwrap();
+        std::fs::copy(meshes.join(format!("{id}_pred.obj")), pred.join(format!("{id}.obj"))).unwrap();
+    }
+    let zero_area = "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n";
+    std::fs::write(pred.join("m01b.obj"), zero_area).unwrap();
+    std::fs::write(broken.join("m01b.obj"), zero_area).unwrap();
+    Some((gt, pred, broken))
+}
+
+fn mean_of(doc: &Value, method: &str, metric: &str) -> Option<f64> {
+    let m = doc["methods"].as_array().unwrap().iter().find(|m| m["method"] == method).unwrap();
+    m["metrics"].as_array().unwrap().iter().find(|x| x["name"] == metric).and_then(|x| x["mean"].as_f64())
+}
+
+#[test]
+fn eval_protocol_failures_are_listed_and_peer_failures_switches_to_the_peer_aggregation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let Some((gt, pred, broken)) = failing_pair_set(tmp.path()) else {
+        return;
+    };
+    let run = |proto: &str, peer: bool, out: &str| -> (Output, Value, String) {
+        let o_dir = tmp.path().join(out);
+        let (m, b) = (format!("m={}", pred.display()), format!("broken={}", broken.display()));
+        let mut args = vec!["eval", "--gt", gt.to_str().unwrap(), "--pred", &m, "--pred", &b, "--protocol", proto];
+        args.extend(["--protocol-samples", "2000", "--out", o_dir.to_str().unwrap()]);
+        if peer {
+            args.push("--peer-failures");
+        }
+        let o = meshbench(&args);
+        assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc = json(&o_dir.join(format!("protocol-{proto}.json")));
+        let md = std::fs::read_to_string(o_dir.join(format!("protocol-{proto}.md"))).unwrap();
+        (o, doc, md)
+    };
+    // meshbench's aggregation: counted and listed, the file and the reason named, once per pair
+    let (o, doc, md) = run("bpt", false, "bpt");
+    let m = doc["methods"].as_array().unwrap().iter().find(|m| m["method"] == "m").unwrap().clone();
+    assert_eq!((m["n_expected"].as_u64(), m["n_evaluated"].as_u64()), (Some(3), Some(2)));
+    assert_eq!(m["failures"][0][0], "m01b");
+    assert!(m["failures"][0][1].as_str().unwrap().contains("m01b.obj"), "{m}");
+    assert!(md.contains("- failed m01b:") && md.contains("zero total surface area"), "{md}");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(stderr.matches("bpt m m01b").count(), 1, "{stderr}");
+    let rows = doc["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4, "3 pairs of m, 1 of broken: {rows:?}");
+    assert!(rows.iter().any(|r| r["method"] == "m" && r["stem"] == "m01b" && r["status"].as_str().unwrap().starts_with("error: ")));
+    // the ground truths `broken` did not predict are listed, not scored
+    assert_eq!(doc["unpaired"].as_array().unwrap().len(), 2);
+    let counted_cd = mean_of(&doc, "m", "CD");
+    assert_eq!(mean_of(&doc, "broken", "CD"), None);
+
+    // BPT's own: the failure is dropped silently (the mean over the rest), the report says so
+    let (_, doc, md) = run("bpt", true, "bpt-peer");
+    assert_eq!(doc["aggregation"], "peer");
+    assert_eq!(mean_of(&doc, "m", "CD"), counted_cd);
+    assert!(md.contains("--peer-failures") && md.contains("drops the mesh from the mean"), "{md}");
+    assert!(!md.contains("- failed m01b"), "{md}");
+
+    // MeshAnythingV2's own: a method with no evaluated pair is the sentinel -1
+    let (_, doc, md) = run("meshanythingv2", false, "mav2");
+    assert_eq!(mean_of(&doc, "broken", "CD"), None);
+    assert_eq!(mean_of(&doc, "broken", "success_ratio"), Some(0.0));
+    assert!((mean_of(&doc, "m", "success_ratio").unwrap() - 2.0 / 3.0).abs() < 1e-15);
+    assert!(md.contains("success_ratio") && md.contains("face_ratio"));
+    let (_, doc, md) = run("meshanythingv2", true, "mav2-peer");
+    assert_eq!(mean_of(&doc, "broken", "CD"), Some(-1.0));
+    assert!(md.contains("sentinel -1"), "{md}");
+
+    // Mesh R-CNN's own: PyTorch3D raises, the whole evaluation aborts: no figure
+    let (_, doc, _) = run("meshrcnn", false, "rcnn");
+    assert!(mean_of(&doc, "m", "Chamfer-L2").is_some());
+    let (_, doc, md) = run("meshrcnn", true, "rcnn-peer");
+    assert_eq!(mean_of(&doc, "m", "Chamfer-L2"), None);
+    assert!(md.contains("aborts"), "{md}");
+}
+
+#[test]
+fn eval_protocol_dumps_points_that_reproduce_its_metrics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let Some((gt, pred, _)) = failing_pair_set(tmp.path()) else {
+        return;
+    };
+    std::fs::remove_file(pred.join("m01b.obj")).unwrap();
+    let (out, dump) = (tmp.path().join("out"), tmp.path().join("dump"));
+    let m = format!("m={}", pred.display());
+    let o = meshbench(&[
+        "eval", "--gt", gt.to_str().unwrap(), "--pred", &m, "--protocol", "bpt", "--out", out.to_str().unwrap(),
+        "--dump-samples", dump.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc = json(&out.join("protocol-bpt.json"));
+    for r in doc["rows"].as_array().unwrap() {
+        let d = json(&dump.join(format!("bpt/m/{}.json", r["stem"].as_str().unwrap())));
+        assert_eq!(d["metrics"], r["metrics"]);
+        assert_eq!(d["gt_p"].as_array().unwrap().len(), 1024);
+    }
+}
+
+#[test]
+fn eval_protocol_rejects_what_a_preset_would_ignore() {
+    for args in [
+        &["eval", "--protocol", "bogus"][..],
+        &["eval", "--peer-failures"][..],
+        &["eval", "--protocol-samples", "10"][..],
+        &["eval", "--protocol", "bpt", "--repeats", "3"][..],
+        &["eval", "--protocol", "meshrcnn", "--samples", "5000"][..],
+    ] {
+        let o = meshbench(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}

@@ -161,6 +161,10 @@ pub fn summarize(
             }
         }
     }
+    if names.is_empty() && aggregation == Aggregation::Peer && protocol == Protocol::MeshAnythingV2 {
+        // no pair evaluated: the peer still prints its means, as -1
+        names = vec!["CD".into(), "face_ratio".into()];
+    }
     let failures: Vec<(String, String)> = rows
         .iter()
         .filter_map(|(s, r)| r.as_ref().err().map(|e| (s.clone(), e.clone())))
@@ -246,8 +250,11 @@ mod tests {
         assert_eq!(r.metrics[0].mean, None);
         let none: Vec<(String, Result<Metrics, String>)> = vec![("a".into(), Err("x".into()))];
         let m = summarize(Protocol::MeshAnythingV2, "m", &none, Aggregation::Peer);
-        assert!(m.metrics.iter().all(|x| x.name == "success_ratio"));
-        assert_eq!(m.metrics[0].mean, Some(0.0));
+        let names: Vec<&str> = m.metrics.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names, ["CD", "face_ratio", "success_ratio"]);
+        assert_eq!(m.metrics.iter().map(|x| x.mean).collect::<Vec<_>>(), [Some(-1.0), Some(-1.0), Some(0.0)]);
+        let c = summarize(Protocol::MeshAnythingV2, "m", &none, Aggregation::Counted);
+        assert!(c.metrics.iter().all(|x| x.name == "success_ratio"));
     }
 
     #[test]
