@@ -196,8 +196,9 @@ pub struct Layout {
 }
 
 /// Per-mesh numeric columns of a Table 1 part (booleans as 0/1; `repo_ratio` only where the
-/// scheme's repository defines its own ratio, `faces_recovered` only for lossy-face schemes).
-pub const TABLE1_COLUMNS: [&str; 11] = [
+/// scheme's repository defines its own ratio, `faces_recovered` only for lossy-face schemes; `ptme`
+/// FreeMesh's per-token mesh entropy, a column only, not a gated metric).
+pub const TABLE1_COLUMNS: [&str; 12] = [
     "faces_input",
     "faces_encoded",
     "tokens",
@@ -209,6 +210,7 @@ pub const TABLE1_COLUMNS: [&str; 11] = [
     "repo_ratio",
     "over_limit",
     "faces_recovered",
+    "ptme",
 ];
 /// Per-mesh numeric columns of an eval part.
 pub const EVAL_COLUMNS: [&str; 11] = [

@@ -224,6 +224,7 @@ impl<'a> Table1Plan<'a> {
                                 ("tokens", f.map(|m| m.tokens as f64)),
                                 ("compression_ratio", f.and_then(|m| m.compression_ratio)),
                                 ("compression_ratio_input", f.and_then(|m| m.compression_ratio_input)),
+                                ("ptme", f.and_then(|m| m.ptme)),
                                 ("local_ratio", f.and_then(|m| m.local.as_ref().map(|l| l.tok_occ))),
                                 ("round_trip", f.map(|m| if m.round_trip { 1.0 } else { 0.0 })),
                                 ("local_ratio_coord", f.and_then(|m| m.local_ratio_coord)),

@@ -386,15 +386,20 @@ fn table1_on_builtin_writes_every_file_and_is_thread_independent() {
                 "local_ratio_coord",
                 "over_limit",
                 "protocol",
+                "ptme",
                 "rejected",
                 "repo_ratio",
                 "tokenizer"
             ]
         );
         assert_eq!(r["failed"], 0);
+        // PTME (entropy in bits × compression rate) for every tokenizer: positive, at most
+        // log2(vocabulary) × compression
+        let (ptme, cr) = (r["ptme"].as_f64().unwrap(), r["compression_ratio"].as_f64().unwrap());
+        assert!(ptme > 0.0 && ptme < 32.0 * cr, "{r}");
     }
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
-    for needle in ["**72 meshes**", "Made by: `meshbench table1 --out", "| amt | reference |", "0.462", "Token budgets", "fit 12,000", "fit 17,200", "Locality profile", "## Definitions"] {
+    for needle in ["**72 meshes**", "Made by: `meshbench table1 --out", "| amt | reference |", "0.462", "Token budgets", "fit 12,000", "fit 17,200", "Locality profile", "## Definitions", "| PTME |", "*PTME*: FreeMesh's per-token mesh entropy"] {
         assert!(md.contains(needle), "table1.md lacks {needle:?}");
     }
     assert!(!md.contains("--threads"));

@@ -78,6 +78,37 @@ pub fn ptme_of_mesh_tokens<T: Eq + Hash>(tokens: &[T], faces: usize) -> Option<f
     Some(entropy_bits(tokens) * tokens.len() as f64 / (9.0 * faces as f64))
 }
 
+/// [`ptme_of_mesh_tokens`] for integer token ids (Table 1's column): the counts in a dense array
+/// instead of a hash map, summed in the same first-occurrence order, so the value is bit for bit
+/// the generic one. Ids above 2²⁴ fall back to the generic path.
+pub fn ptme_of_token_ids(tokens: &[u32], faces: usize) -> Option<f64> {
+    if tokens.is_empty() || faces == 0 {
+        return None;
+    }
+    let max = *tokens.iter().max().expect("non-empty") as usize;
+    if max >= 1 << 24 {
+        return ptme_of_mesh_tokens(tokens, faces);
+    }
+    let mut count = vec![0u32; max + 1];
+    let mut order: Vec<u32> = Vec::new();
+    for &t in tokens {
+        let c = &mut count[t as usize];
+        if *c == 0 {
+            order.push(t);
+        }
+        *c += 1;
+    }
+    let n = tokens.len() as f64;
+    let h: f64 = order
+        .iter()
+        .map(|&t| {
+            let p = count[t as usize] as f64 / n;
+            -p * p.log2()
+        })
+        .sum();
+    Some(h * tokens.len() as f64 / (9.0 * faces as f64))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,5 +129,17 @@ mod tests {
         assert!((ptme(&d, vocab(&[('X', 2), ('Y', 2)])).unwrap() - 0.846).abs() < 1e-3);
         assert_eq!(entropy_bits(&b), 1.0);
         assert_eq!(ptme::<char>(&[], vocab(&[])), None);
+    }
+
+    #[test]
+    fn token_id_fast_path_is_the_generic_value_bit_for_bit() {
+        let t: Vec<u32> = (0..5000u32).map(|i| (i * 7919 + i / 3) % 613).collect();
+        assert_eq!(ptme_of_token_ids(&t, 321), ptme_of_mesh_tokens(&t, 321));
+        let big = vec![1u32 << 25, 3, 3, 1 << 25, 9];
+        assert_eq!(ptme_of_token_ids(&big, 2), ptme_of_mesh_tokens(&big, 2));
+        assert_eq!(ptme_of_token_ids(&[], 2), None);
+        // 9 distinct coordinates per face, one face: H = log2 9, compression 1
+        let raw: Vec<u32> = (0..9).collect();
+        assert!((ptme_of_token_ids(&raw, 1).unwrap() - 9f64.log2()).abs() < 1e-15);
     }
 }

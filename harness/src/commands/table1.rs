@@ -73,13 +73,13 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
 
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "Table 1 on {} ({} meshes), means over meshes:\n", spec.name, run.meshes)?;
-    writeln!(stdout, "| tokenizer | protocol | ok | failed | rejected | over limit | compression_ratio | compression_ratio_input | local_ratio | local_ratio_coord |")?;
-    writeln!(stdout, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|---:|")?;
+    writeln!(stdout, "| tokenizer | protocol | ok | failed | rejected | over limit | compression_ratio | compression_ratio_input | local_ratio | local_ratio_coord | PTME |")?;
+    writeln!(stdout, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")?;
     let f = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |v| format!("{v:.3}"));
     for s in &summaries {
         writeln!(
             stdout,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             s.tokenizer,
             s.protocol,
             s.ok,
@@ -89,7 +89,8 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
             f(s.compression_ratio),
             f(s.compression_ratio_input),
             f(s.local_ratio),
-            f(s.local_ratio_coord)
+            f(s.local_ratio_coord),
+            f(s.ptme)
         )?;
     }
     eprintln!("wrote {} files to {} (table1.md has the paper's figures beside these)", written.len(), args.out.display());

@@ -80,6 +80,10 @@ pub struct Measured {
     pub compression_ratio: Option<f64>,
     /// `tokens / (9 · faces_input)`.
     pub compression_ratio_input: Option<f64>,
+    /// FreeMesh's per-token mesh entropy in the definition in force since 2025-04-01
+    /// ([`metrics::ptme::ptme_of_token_ids`]): the Shannon entropy in bits of the sequence's token
+    /// unigram frequencies × `compression_ratio` (base sequence = 9 coordinates per encoded face).
+    pub ptme: Option<f64>,
     /// The six local-ratio variants with the default window (100); `tok_occ` is Table 1's figure.
     pub local: Option<LocalRatioVariants>,
     /// [`sequence::local_ratio_coord`]: `tok_occ` with vertices identified by grid coordinates.
@@ -194,6 +198,7 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
         levels: enc.mesh.levels,
         compression_ratio: sequence::compression_ratio(tokens, enc.faces_encoded()),
         compression_ratio_input: sequence::compression_ratio(tokens, faces_input),
+        ptme: metrics::ptme::ptme_of_token_ids(&enc.tokens, enc.faces_encoded()),
         local: fused.variants,
         local_ratio_coord,
         round_trip: ok,

@@ -28,6 +28,7 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
         ("compression_ratio", Kind::F64),
         ("compression_ratio_input", Kind::F64),
         ("local_ratio", Kind::F64),
+        ("ptme", Kind::F64),
     ];
     schema.extend(VARIANT_COLUMNS.iter().map(|c| (*c, Kind::F64)));
     schema.extend([
@@ -58,6 +59,7 @@ pub fn rows_table(run: &Table1Run) -> Result<Table, ReportError> {
             m.and_then(|m| m.compression_ratio).into(),
             m.and_then(|m| m.compression_ratio_input).into(),
             local.map(|v| v.tok_occ).into(),
+            m.and_then(|m| m.ptme).into(),
         ];
         row.extend(
             [
@@ -95,6 +97,8 @@ pub struct JsonRow {
     pub compression_ratio_input: Option<f64>,
     pub local_ratio: Option<f64>,
     pub local_ratio_coord: Option<f64>,
+    /// Mean per-mesh PTME (entropy × compression rate, FreeMesh's definition since 2025-04-01).
+    pub ptme: Option<f64>,
     pub repo_ratio: Option<f64>,
     pub failed: usize,
     pub rejected: usize,
@@ -123,6 +127,7 @@ pub fn json_summary(corpus: &str, run: &Table1Run, summaries: &[Summary]) -> Jso
                 compression_ratio_input: s.compression_ratio_input,
                 local_ratio: s.local_ratio,
                 local_ratio_coord: s.local_ratio_coord,
+                ptme: s.ptme,
                 repo_ratio: s.repo_ratio,
                 failed: s.failed,
                 rejected: s.rejected,
@@ -191,9 +196,9 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
     let _ = writeln!(
         md,
         "| tokenizer | protocol | meshes ok | failed | rejected | over limit | compression_ratio | compression_ratio_input | \
-         local_ratio | local_ratio_coord | paper comp. | paper local | original code | orig. comp. | orig. comp. input | orig. local |"
+         local_ratio | local_ratio_coord | PTME | paper comp. | paper local | original code | orig. comp. | orig. comp. input | orig. local |"
     );
-    let _ = writeln!(md, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|---:|");
+    let _ = writeln!(md, "|:---|:---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|---:|---:|---:|");
     for s in summaries {
         let paper = anchors::paper(&s.tokenizer);
         // The original code's figures are reference-protocol figures on the shared corpus only.
@@ -202,7 +207,7 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
             .flatten();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             s.tokenizer,
             s.protocol,
             s.ok,
@@ -213,6 +218,7 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
             f3(s.compression_ratio_input),
             f3(s.local_ratio),
             f3(s.local_ratio_coord),
+            f3(s.ptme),
             f3(paper.and_then(|p| p.compression_ratio)),
             f3(paper.and_then(|p| p.local_ratio)),
             orig.map_or(markdown::NULL_CELL, |o| o.pipeline),
@@ -230,7 +236,10 @@ pub fn markdown_document(run: &Table1Run, summaries: &[Summary], prov: &Provenan
          measured by this run. *rejected*: meshes the reference code refuses (status `rejected: <reason>`), counted \
          apart from *failed*; *over limit*: ok meshes the reference's training loader would skip for size (still in \
          the means). *local_ratio_coord*: `tok_occ` with vertices identified by their quantised coordinates instead \
-         of their ids (Definitions).\n",
+         of their ids (Definitions). *PTME*: FreeMesh's per-token mesh entropy in the definition in force since \
+         2025-04-01 (`intuition.py` `avg_entropy` after `a19440f`): the Shannon entropy in bits of the mesh's token \
+         unigram frequencies × compression_ratio, the base sequence being the 9 coordinates of each encoded face; the \
+         mean over meshes of the per-mesh values (FreeMesh publishes no corpus aggregation).\n",
         grouped(anchors::SHARED_CORPUS_MESHES)
     );
     md.push_str(&newer_schemes_section(summaries));

@@ -91,6 +91,8 @@ pub struct Summary {
     pub round_trip_failures: usize,
     pub compression_ratio: Option<f64>,
     pub compression_ratio_input: Option<f64>,
+    /// Mean per-mesh PTME ([`super::Measured::ptme`]; FreeMesh gives no corpus aggregation).
+    pub ptme: Option<f64>,
     /// Mean `tok_occ` (Table 1's local ratio).
     pub local_ratio: Option<f64>,
     /// Means of `[tok_first, tok_uniq, vtx_occ, vtx_first, vtx_uniq]`.
@@ -149,6 +151,7 @@ pub fn summarise<'a>(
         round_trip_failures,
         compression_ratio: mean(ok.iter().filter_map(|m| m.compression_ratio)),
         compression_ratio_input: mean(ok.iter().filter_map(|m| m.compression_ratio_input)),
+        ptme: mean(ok.iter().filter_map(|m| m.ptme)),
         local_ratio: local(|v| v.tok_occ),
         local_variants: [
             local(|v| v.tok_first),
