@@ -444,3 +444,42 @@ fn eval_protocol_rejects_what_a_preset_would_ignore() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     }
 }
+
+#[test]
+fn eval_protocol_token_predictions_failed_decodes_and_frame_mismatch() {
+    let Some(meshes) = shared("golden/protocols/meshes") else {
+        return;
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let (gt, tok) = (tmp.path().join("gt"), tmp.path().join("tok"));
+    std::fs::create_dir_all(&gt).unwrap();
+    for id in ["m00a", "m01b"] {
+        std::fs::copy(meshes.join(format!("{id}_gt.obj")), gt.join(format!("{id}.obj"))).unwrap();
+    }
+    let objs: Vec<String> = ["m00a", "m01b"].iter().map(|id| gt.join(format!("{id}.obj")).display().to_string()).collect();
+    let o = meshbench(&["tokenize", "--tokenizer", "nautilus", "--out", tok.to_str().unwrap(), &objs[0], &objs[1]]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // m01b: one invalid token after a valid stream (MeshAnythingV2's failed decode: scored, no success)
+    let f = tok.join("m01b.nautilus.reference.json");
+    let mut d = json(&f);
+    d["tokens"].as_array_mut().unwrap().push(Value::from(999_999u64));
+    std::fs::write(&f, d.to_string()).unwrap();
+    let out = tmp.path().join("out");
+    let n = format!("n={}", tok.display());
+    let o = meshbench(&[
+        "eval", "--gt", gt.to_str().unwrap(), "--pred", &n, "--tokenizer", "nautilus", "--protocol", "meshanythingv2",
+        "--protocol-samples", "500", "--out", out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc = json(&out.join("protocol-meshanythingv2.json"));
+    assert_eq!(mean_of(&doc, "n", "success_ratio"), Some(0.5));
+    let rows = doc["rows"].as_array().unwrap();
+    assert_eq!(rows[1]["decode_failed"], true);
+    assert!(rows[0].get("decode_failed").is_none());
+    // decoded tokens live on the [-1, 1] grid, the ground truths in their raw coordinates: the
+    // shared-frame protocol flags the pair whose box does not match
+    assert!(rows.iter().any(|r| r["frame_mismatch"].as_str().is_some_and(|w| w.contains("diagonal ratio"))), "{rows:?}");
+    let md = std::fs::read_to_string(out.join("protocol-meshanythingv2.md")).unwrap();
+    assert!(md.contains("not in the ground truth's frame") && md.contains("1 failed decode(s)"), "{md}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: meshanythingv2:"));
+}

@@ -30,7 +30,7 @@ use serde_json::{json, Map, Value};
 use crate::corpus::ItemSource;
 use crate::eval::align::Mat3;
 use crate::eval::pairing::{Plan, Unpaired};
-use crate::eval::rows::load_prediction;
+use crate::eval::rows::{load_prediction, SCALE_RATIO_RANGE};
 
 /// Options of a preset run.
 #[derive(Clone, Debug)]
@@ -56,6 +56,31 @@ pub struct ProtocolRow {
     pub pred_file: String,
     /// The metrics, or why the pair could not be scored (the message names the file).
     pub result: Result<Metrics, String>,
+    /// A token-file prediction whose decoder met invalid tokens: MeshAnythingV2's failed decode
+    /// (`_fail_generate_`), scored all the same but not a success in its `success_ratio`.
+    pub decode_failed: bool,
+    /// Shared-frame protocols only: why the prediction does not look like it is in the ground
+    /// truth's coordinates (box diagonal ratio outside [`SCALE_RATIO_RANGE`], or box centres more
+    /// than half the GT's diagonal apart); the figures are then not meaningful.
+    pub frame_mismatch: Option<String>,
+}
+
+/// Protocols that measure the prediction in the ground truth's frame (no own-box normalisation).
+pub fn shared_frame(p: Protocol) -> bool {
+    matches!(p, Protocol::MeshAnythingV2 | Protocol::MeshRcnn | Protocol::TreeMeshGpt)
+}
+
+fn frame_check(pair: &PairPoints) -> Option<String> {
+    let diag = |b: &[[f64; 3]; 2]| (0..3).map(|k| (b[1][k] - b[0][k]).powi(2)).sum::<f64>().sqrt();
+    let centre = |b: &[[f64; 3]; 2]| [0, 1, 2].map(|k| (b[0][k] + b[1][k]) / 2.0);
+    let (dg, dp) = (diag(&pair.gt_bounds), diag(&pair.pred_bounds));
+    let ratio = dp / dg;
+    if !(SCALE_RATIO_RANGE.0..=SCALE_RATIO_RANGE.1).contains(&ratio) {
+        return Some(format!("prediction/ground-truth box diagonal ratio {ratio:.3} outside [{}, {}]", SCALE_RATIO_RANGE.0, SCALE_RATIO_RANGE.1));
+    }
+    let (cg, cp) = (centre(&pair.gt_bounds), centre(&pair.pred_bounds));
+    let off = (0..3).map(|k| (cp[k] - cg[k]).powi(2)).sum::<f64>().sqrt() / dg;
+    (off > 0.5).then(|| format!("box centres {off:.3} ground-truth diagonals apart"))
 }
 
 fn catch<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
@@ -109,14 +134,20 @@ pub fn run_protocol(plan: &Plan, protocol: Protocol, samples: usize, opts: &Pres
                 .map(|spec| {
                     let method = &plan.methods[spec.method];
                     let pred_file = spec.pred.source_display();
+                    let mut decode_failed = false;
+                    let mut frame_mismatch = None;
                     let result = match &gt {
                         Err(e) => Err(format!("ground truth {e}")),
                         Ok(gt) => catch(|| {
                             let pred = load_prediction(&spec.pred, method.tokenizer.as_deref(), &opts.load)?;
+                            decode_failed = pred.invalid_tokens.is_some_and(|n| n > 0);
                             pred.mesh.validate()?;
                             let t = spec.transform.unwrap_or(Mat3::IDENTITY);
                             let pred = Mesh { positions: t.apply_all(&pred.mesh.positions), faces: pred.mesh.faces };
                             let pair = sample_pair(protocol, gt, &pred, samples, pair_seed).map_err(|e| e.to_string())?;
+                            if shared_frame(protocol) {
+                                frame_mismatch = frame_check(&pair);
+                            }
                             let mut m = metrics_of_pair(protocol, &pair, gt, &pred).map_err(|e| e.to_string())?;
                             if protocol == Protocol::FreeMesh {
                                 // TS reads the OBJ text itself (quads kept); other formats have none
@@ -133,7 +164,7 @@ pub fn run_protocol(plan: &Plan, protocol: Protocol, samples: usize, opts: &Pres
                         })
                         .map_err(|e| with_file(&pred_file, e)),
                     };
-                    ProtocolRow { method: spec.method, stem: spec.stem.clone(), gt_file: gt_file.clone(), pred_file, result }
+                    ProtocolRow { method: spec.method, stem: spec.stem.clone(), gt_file: gt_file.clone(), pred_file, result, decode_failed, frame_mismatch }
                 })
                 .collect()
         })
@@ -149,7 +180,7 @@ fn describe(p: Protocol) -> &'static str {
     match p {
         Protocol::Nautilus => "each mesh on its own AABB, longest side 1.9; CD = sum of the two unsquared directed means, HD = max",
         Protocol::Bpt => "each mesh on its own AABB, longest side 1.9 (BPT metrics.py, pcu); CD = sum of the two unsquared directed means, HD = max",
-        Protocol::MeshAnythingV2 => "shared frame: the GT's AABB centre, longest side 1 (±0.5), float32; CD = torch.cdist (float32 matmul path) sum of the two means; face_ratio after trimesh clean-up; success_ratio = evaluated / pairs",
+        Protocol::MeshAnythingV2 => "shared frame: the GT's AABB centre, longest side 1 (±0.5), float32; CD = torch.cdist (float32 matmul path) sum of the two means; face_ratio after trimesh clean-up; success_ratio = pairs evaluated and decoded without invalid tokens / pairs",
         Protocol::MeshRcnn => "both meshes × 10/GT's longest AABB edge (all vertices), uncentred, float32; Chamfer-L2 squared (sum of means); NC, |NC| at the nearest sample; Precision/Recall/F1 in % at τ = 0.1…0.5, strict <",
         Protocol::TreeMeshGpt => "UNVERIFIED (no metric code published): shared frame, GT's AABB centre, diagonal 1; CD unsquared sum of means; NC, AbsNC as Mesh R-CNN",
         Protocol::FreeMesh => "pc_consistent: each mesh on its own AABB ±0.95, CD/HD as BPT; BER = boundary face-edges / 3F of the prediction (process and noprocess loads); TS on the prediction OBJ's own polygons (an all-triangle mesh scores 15.0; the tri→quad step depends on PyMeshLab's version and is not run)",
@@ -176,7 +207,17 @@ fn metric_names(summaries: &[PresetSummary]) -> Vec<String> {
 const UNVERIFIED_WHY: &str = "TreeMeshGPT publishes no metric code; the frame comes from its inference code and the metrics from the paper text (protocols.md §3).";
 
 /// `protocol-<name>.md`: one row per method, then each method's failures (or the peer's rule).
-pub fn protocol_md(protocol: Protocol, summaries: &[PresetSummary], samples: usize, seed: u64, gt_source: &str, unpaired: usize, command: &str) -> String {
+#[allow(clippy::too_many_arguments)]
+pub fn protocol_md(
+    protocol: Protocol,
+    summaries: &[PresetSummary],
+    samples: usize,
+    seed: u64,
+    gt_source: &str,
+    unpaired: usize,
+    mismatched: &[(String, String, String)],
+    command: &str,
+) -> String {
     let mut s = format!("# Evaluation under the `{}` protocol\n\n", protocol.name());
     if !protocol.verified() {
         let _ = writeln!(s, "**Unverified protocol**: {UNVERIFIED_WHY}\n");
@@ -205,6 +246,16 @@ pub fn protocol_md(protocol: Protocol, summaries: &[PresetSummary], samples: usi
         let _ = writeln!(s, "{}: {}.", m.method, m.note);
         for (stem, e) in &m.failures {
             let _ = writeln!(s, "- failed {stem}: {e}");
+        }
+    }
+    if !mismatched.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n**{} pair(s) not in the ground truth's frame**: this protocol measures the prediction in the GT's coordinates (no own-box normalisation), so their figures are not meaningful; export the predictions in the GT's frame, or use an own-box protocol (bpt, nautilus, freemesh):",
+            mismatched.len()
+        );
+        for (method, stem, why) in mismatched {
+            let _ = writeln!(s, "- {method} {stem}: {why}");
         }
     }
     if unpaired > 0 {
@@ -383,7 +434,14 @@ fn rows_json(plan: &Plan, rows: &[ProtocolRow]) -> Vec<Value> {
                 Ok(m) => ("ok".to_string(), Value::Object(m.iter().map(|(k, v)| (k.clone(), json!(v))).collect())),
                 Err(e) => (format!("error: {e}"), Value::Null),
             };
-            json!({"method": plan.methods[r.method].name, "stem": r.stem, "gt_file": r.gt_file, "pred_file": r.pred_file, "status": status, "metrics": metrics})
+            let mut row = json!({"method": plan.methods[r.method].name, "stem": r.stem, "gt_file": r.gt_file, "pred_file": r.pred_file, "status": status, "metrics": metrics});
+            if r.decode_failed {
+                row["decode_failed"] = json!(true);
+            }
+            if let Some(why) = &r.frame_mismatch {
+                row["frame_mismatch"] = json!(why);
+            }
+            row
         })
         .collect()
 }
@@ -427,13 +485,36 @@ pub fn run_and_write(run: &PresetRun, out_dir: &Path, json_out: Option<&Path>) -
             .map(|(mi, m)| {
                 let mine: Vec<(String, Result<Metrics, String>)> =
                     rows.iter().filter(|r| r.method == mi).map(|r| (r.stem.clone(), r.result.clone())).collect();
-                summarize(p, &m.name, &mine, opts.aggregation)
+                let mut sum = summarize(p, &m.name, &mine, opts.aggregation);
+                if p == Protocol::MeshAnythingV2 {
+                    // a failed decode stays in the CD means but is no success (eval_cond_gpt.py)
+                    let failed_decodes = rows.iter().filter(|r| r.method == mi && r.result.is_ok() && r.decode_failed).count();
+                    if let Some(x) = sum.metrics.iter_mut().find(|x| x.name == "success_ratio") {
+                        x.mean = metrics::protocol::meshanythingv2::success_ratio(sum.n_evaluated - failed_decodes, sum.n_expected);
+                    }
+                    if failed_decodes > 0 {
+                        sum.note.push_str(&format!("; {failed_decodes} failed decode(s) (invalid tokens) kept in the means, not counted as successes"));
+                    }
+                }
+                sum
             })
             .collect();
         let bad: Vec<&ProtocolRow> = rows.iter().filter(|r| r.result.is_err()).collect();
         failed += bad.len();
         let md: PathBuf = out_dir.join(format!("protocol-{}.md", p.name()));
-        std::fs::write(&md, protocol_md(p, &sums, samples, opts.seed, run.gt_source, run.unpaired.len(), run.command))
+        let mismatched: Vec<(String, String, String)> = rows
+            .iter()
+            .filter_map(|r| r.frame_mismatch.as_ref().map(|w| (plan.methods[r.method].name.clone(), r.stem.clone(), w.clone())))
+            .collect();
+        if !mismatched.is_empty() {
+            eprintln!(
+                "warning: {}: {} pair(s) not in the ground truth's frame (listed in {}); a shared-frame protocol's figures are not meaningful for them",
+                p.name(),
+                mismatched.len(),
+                md.display()
+            );
+        }
+        std::fs::write(&md, protocol_md(p, &sums, samples, opts.seed, run.gt_source, run.unpaired.len(), &mismatched, run.command))
             .with_context(|| format!("writing {}", md.display()))?;
         let doc = json!({
             "protocol": p.name(), "verified": p.verified(), "samples": samples, "seed": opts.seed,
