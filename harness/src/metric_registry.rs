@@ -168,6 +168,7 @@ const COLUMNS: &[ColumnDef] = &[
     t1("repo_ratio", "", "the compression ratio as the scheme's repository defines it (where it differs)", |r| r.figures().and_then(|m| m.repo_ratio)),
     t1("over_limit", "0/1", "over the reference loader's size limit", |r| r.figures().map(|m| b(m.over_limit))),
     t1("faces_recovered", "0/1", "a lossy decoder recovers every face", |r| r.figures().and_then(|m| m.faces_recovered.map(b))),
+    t1("ptme", "bits", "FreeMesh's per-token mesh entropy × compression ratio (a column, not a gated figure)", |r| r.figures().and_then(|m| m.ptme)),
     ev("pred_faces", "faces", "faces of the prediction", |r| r.pred_faces.map(n)),
     ev("cd", "", "Chamfer distance (the protocol's normalisation and samples)", |r| r.cd),
     ev("hd", "", "Hausdorff distance", |r| r.hd),

@@ -78,6 +78,11 @@ fn reports_eval_builtin_is_current() {
 }
 
 #[test]
+fn reports_eval_protocols_is_current() {
+    regenerate("reports/eval-protocols", &["eval", "--protocol", "all", "--out", "reports/eval-protocols"], Some("stdout.txt"), &[]);
+}
+
+#[test]
 fn reports_table1_shared_is_current() {
     let Some(_) = test_support::shared("corpus/manifest.csv") else { return };
     regenerate(

@@ -25,32 +25,42 @@ fn bounds_of(m: &Mesh, all_vertices: bool) -> Result<[[f64; 3]; 2], ProtocolErro
     Ok([b.min, b.max])
 }
 
-/// Every metric of `protocol` on one pair of meshes: `samples` points per mesh from independent
-/// streams of `seed` (GT stream 0, prediction stream 1), then [`Protocol::point_metrics`] and the
-/// protocol's mesh metrics (FreeMesh `BER`/`BER_noprocess` of the prediction, MeshAnythingV2
-/// `face_ratio`). Mesh R-CNN's box covers all vertices (PyTorch3D), the others the referenced ones
-/// (trimesh's `bounds`).
-pub fn evaluate_pair(
+/// The inputs of [`Protocol::point_metrics`] for one pair of meshes: `samples` points per mesh
+/// (with their face normals) from independent streams of `seed` (GT stream 0, prediction
+/// stream 1), in raw coordinates, and the bounds the protocol's frame is built from: Mesh R-CNN's
+/// box covers all vertices (PyTorch3D), the others the referenced ones (trimesh's `bounds`).
+pub fn sample_pair(
     protocol: Protocol,
     gt: &Mesh,
     pred: &Mesh,
     samples: usize,
     seed: u64,
-) -> Result<Metrics, ProtocolError> {
+) -> Result<PairPoints, ProtocolError> {
     let (gt_p, gt_n) =
         sample_with_normals(gt, samples, sub_seed(seed, 0)).map_err(DistanceError::from)?;
     let (pred_p, pred_n) =
         sample_with_normals(pred, samples, sub_seed(seed, 1)).map_err(DistanceError::from)?;
     let all = protocol == Protocol::MeshRcnn;
-    let pair = PairPoints {
+    Ok(PairPoints {
         gt_p,
         gt_n,
         pred_p,
         pred_n,
         gt_bounds: bounds_of(gt, all)?,
         pred_bounds: bounds_of(pred, all)?,
-    };
-    let mut m = protocol.point_metrics(&pair)?;
+    })
+}
+
+/// Every metric of `protocol` on one pair of meshes whose points [`sample_pair`] drew:
+/// [`Protocol::point_metrics`], then the protocol's mesh metrics (FreeMesh `BER`/`BER_noprocess`
+/// of the prediction, MeshAnythingV2 `face_ratio`).
+pub fn metrics_of_pair(
+    protocol: Protocol,
+    pair: &PairPoints,
+    gt: &Mesh,
+    pred: &Mesh,
+) -> Result<Metrics, ProtocolError> {
+    let mut m = protocol.point_metrics(pair)?;
     match protocol {
         Protocol::FreeMesh => {
             m.push((
@@ -70,6 +80,18 @@ pub fn evaluate_pair(
         _ => {}
     }
     Ok(m)
+}
+
+/// [`sample_pair`] then [`metrics_of_pair`].
+pub fn evaluate_pair(
+    protocol: Protocol,
+    gt: &Mesh,
+    pred: &Mesh,
+    samples: usize,
+    seed: u64,
+) -> Result<Metrics, ProtocolError> {
+    let pair = sample_pair(protocol, gt, pred, samples, seed)?;
+    metrics_of_pair(protocol, &pair, gt, pred)
 }
 
 /// How failures enter a method's means.
@@ -138,6 +160,10 @@ pub fn summarize(
                 }
             }
         }
+    }
+    if names.is_empty() && aggregation == Aggregation::Peer && protocol == Protocol::MeshAnythingV2 {
+        // no pair evaluated: the peer still prints its means, as -1
+        names = vec!["CD".into(), "face_ratio".into()];
     }
     let failures: Vec<(String, String)> = rows
         .iter()
@@ -224,8 +250,11 @@ mod tests {
         assert_eq!(r.metrics[0].mean, None);
         let none: Vec<(String, Result<Metrics, String>)> = vec![("a".into(), Err("x".into()))];
         let m = summarize(Protocol::MeshAnythingV2, "m", &none, Aggregation::Peer);
-        assert!(m.metrics.iter().all(|x| x.name == "success_ratio"));
-        assert_eq!(m.metrics[0].mean, Some(0.0));
+        let names: Vec<&str> = m.metrics.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names, ["CD", "face_ratio", "success_ratio"]);
+        assert_eq!(m.metrics.iter().map(|x| x.mean).collect::<Vec<_>>(), [Some(-1.0), Some(-1.0), Some(0.0)]);
+        let c = summarize(Protocol::MeshAnythingV2, "m", &none, Aggregation::Counted);
+        assert!(c.metrics.iter().all(|x| x.name == "success_ratio"));
     }
 
     #[test]
