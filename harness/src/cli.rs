@@ -7,7 +7,11 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+use metrics::distance::Normalization;
+use metrics::intersection::SiMode;
+
 use crate::batch::{BatchOptions, Shard};
+use crate::eval::rows::{AlignMode, GtSamples, NormFrame};
 
 /// meshbench: measure mesh tokenizers and mesh-generation outputs, and reproduce the Nautilus tables.
 ///
@@ -59,11 +63,11 @@ pub enum Command {
     /// Defect checks per mesh: boundary, holes, non-manifold, components, self-intersections.
     Check(CheckArgs),
     /// Evaluate predictions against ground truth: CD/HD, holes, self-intersections, missing parts (Tables 2, S1, S2).
-    Eval(Box<crate::commands::eval::EvalArgs>),
+    Eval(Box<EvalArgs>),
     /// A peer paper's point metrics on fixed point sets (.npz: gt_p, gt_n, pred_p, pred_n, bounds), no sampling.
-    EvalPoints(crate::commands::eval_points::EvalPointsArgs),
+    EvalPoints(EvalPointsArgs),
     /// Set metrics of unconditional generation (PivotMesh/MeshGPT): MMD-CD, COV-CD, 1-NNA-CD, JSD.
-    EvalSet(crate::commands::eval_set::EvalSetArgs),
+    EvalSet(EvalSetArgs),
     /// Write predictions with known injected defects (and injected.csv) for each input mesh.
     Perturb(PerturbArgs),
     /// Run a suite (datasets-spec/suites/*.toml) and write its run record, rows and summary.
@@ -591,10 +595,194 @@ impl BatchArgs {
     }
 }
 
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Ground truth: a spec file (.toml), a directory of mesh or point-cloud files, a single mesh
+    /// or cloud file (a one-item corpus), or `builtin`.
+    #[arg(long, value_name = "SPEC|DIR|FILE")]
+    pub gt: Option<String>,
+    /// A method's predictions (a folder, or one file), paired with the ground truth by file stem
+    /// (repeatable).
+    #[arg(long = "pred", value_name = "NAME=DIR|FILE")]
+    pub preds: Vec<String>,
+    /// Pair list instead of --gt/--pred: CSV with columns method,pred,gt and optionally transform
+    /// (9 numbers row-major, or axis letters like xzy, -x) and stem; paths relative to the CSV.
+    #[arg(long, value_name = "PAIRS.csv", conflicts_with_all = ["gt", "preds", "shard"])]
+    pub pairs: Option<PathBuf>,
+    /// The predictions are token files (.json) of this tokenizer; they are decoded first.
+    #[arg(long, value_name = "NAME")]
+    pub tokenizer: Option<String>,
+    /// Report folder (rows.csv, rows.parquet, unpaired.csv, table2.md, tableS1.md, tableS2.md, plots/)
+    /// [default: reports/eval, or reports/eval-builtin for the no-argument demo].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Also write the machine summary: {"methods":[…],"noise_floor":{…},"rows":[…]}.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Surface samples per prediction (and per mesh ground truth unless --gt-samples).
+    #[arg(long, value_name = "N", default_value_t = 1024, value_parser = clap::value_parser!(u64).range(1..))]
+    pub samples: u64,
+    /// Ground-truth points: N (a denser cloud is subsampled, seeded and independent of point
+    /// order) or all [default: --samples, the paper's 1,024-vs-1,024 protocol].
+    #[arg(long, value_name = "N|all", value_parser = GtSamples::parse)]
+    pub gt_samples: Option<GtSamples>,
+    /// Global seed; each pair's seed is seed_for(seed, ground-truth stem).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Average CD/HD over K seeds (spread in rows.csv: cd_std, hd_std).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub repeats: u64,
+    /// Per-mesh normalisation: longest AABB side → 2·0.95 (0.95), 2·0.5 (0.5), 2·1 (1.0), or none.
+    #[arg(long, value_enum, default_value = "0.95")]
+    pub norm: NormArg,
+    /// Box the prediction is normalised on: each (its own, the paper's protocol) or gt (the
+    /// ground truth's, so a truncated prediction is not stretched).
+    #[arg(long, value_enum, value_name = "each|gt", default_value = "each")]
+    pub norm_frame: NormFrame,
+    /// Axis alignment: none, or search (apply the lowest-CD of the 48 signed axis permutations,
+    /// found on a coarse seeded sample; recorded in the `align` column).
+    #[arg(long, value_enum, value_name = "none|search", default_value = "none")]
+    pub align: AlignMode,
+    /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
+    #[arg(long, value_name = "MODE", default_value = "meshlab")]
+    pub si_mode: SiMode,
+    #[command(flatten)]
+    pub weld: WeldArgs,
+    /// Member array of .npz files [default: the first array of shape (N, 3..9)].
+    #[arg(long, value_name = "NAME")]
+    pub npz_key: Option<String>,
+    /// Append a paper's published rows to the tables: nautilus or none [default: none, or
+    /// nautilus for the no-argument demo].
+    #[arg(long, value_name = "nautilus|none", value_parser = ["nautilus", "none"])]
+    pub paper_rows: Option<String>,
+    /// Missing-parts τ as a fraction of the normalised longest side.
+    #[arg(long, value_name = "F", default_value_t = 0.05)]
+    pub tau: f64,
+    /// Flag a missing part when more than this fraction of ground-truth samples is beyond τ.
+    #[arg(long, value_name = "F", default_value_t = 0.02)]
+    pub missing_threshold: f64,
+    /// User-study CSV (columns question, respondent, method, satisfied): adds the satisfaction rate.
+    #[arg(long, value_name = "FILE.csv")]
+    pub user_study: Option<PathBuf>,
+    /// Write each pair's normalised samples and distances to DIR/<method>/<stem>.json.
+    #[arg(long, value_name = "DIR")]
+    pub dump_samples: Option<PathBuf>,
+    /// Evaluate only the ground truths of shard K of N (by stem).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Never draw the progress bar (it is drawn only when stderr is a terminal anyway).
+    #[arg(long)]
+    pub no_progress: bool,
+    /// Score like a peer paper: nautilus (default: Tables 2/S1/S2 as always), bpt,
+    /// meshanythingv2, meshrcnn, treemeshgpt (unverified), freemesh, pivotmesh (per-pair CD; the
+    /// set metrics are eval-set), or all (every preset and the side-by-side protocols.md). A
+    /// preset fixes frame, sampler and count, and metric set; it writes protocol-<name>.md/.json.
+    #[arg(long, value_name = "NAME", default_value = "nautilus", value_parser = parse_protocols)]
+    pub protocol: ProtocolChoice,
+    /// With a preset: aggregate failures the peer's way (BPT's silent drop, MeshAnythingV2's -1
+    /// sentinel, Mesh R-CNN's abort) instead of counting and listing them; the report says so.
+    #[arg(long)]
+    pub peer_failures: bool,
+    /// With a preset: samples per mesh instead of each protocol's own count.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub protocol_samples: Option<u64>,
+}
+
+/// What `--protocol` names.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ProtocolChoice {
+    /// The default pipeline (the Nautilus paper's Tables 2, S1, S2).
+    Nautilus,
+    /// One or more presets ([`crate::eval::protocols`]).
+    Presets(Vec<metrics::protocol::Protocol>),
+}
+
+/// Parses `--protocol`: a protocol name or `all`.
+pub fn parse_protocols(s: &str) -> Result<ProtocolChoice, String> {
+    use metrics::protocol::Protocol;
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(ProtocolChoice::Presets(Protocol::ALL.to_vec()));
+    }
+    match s.parse::<Protocol>().map_err(|e| format!("{e}, or all"))? {
+        Protocol::Nautilus => Ok(ProtocolChoice::Nautilus),
+        p => Ok(ProtocolChoice::Presets(vec![p])),
+    }
+}
+
+/// The values `--norm` accepts (a closed list, so that `--norm 7` is a usage error).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormArg {
+    #[value(name = "0.95")]
+    Paper,
+    #[value(name = "0.5")]
+    Half,
+    #[value(name = "1.0")]
+    One,
+    #[value(name = "none")]
+    None,
+}
+
+impl NormArg {
+    pub fn normalization(self) -> Normalization {
+        match self {
+            NormArg::Paper => Normalization::LongestSide(2.0 * 0.95),
+            NormArg::Half => Normalization::LongestSide(2.0 * 0.5),
+            NormArg::One => Normalization::LongestSide(2.0),
+            NormArg::None => Normalization::None,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct EvalPointsArgs {
+    /// Protocol: nautilus, bpt, meshanythingv2, meshrcnn, treemeshgpt (unverified), freemesh, pivotmesh.
+    #[arg(long, value_name = "NAME", default_value = "nautilus")]
+    pub protocol: metrics::protocol::Protocol,
+    /// Write {"rows": [{"id": <npz stem>, "protocol": NAME, "metrics": {NAME: value}}]} here
+    /// (plus "failed": [{"id", "error"}] when some file could not be scored).
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
+    /// Point files (.npz), scored in the order given.
+    #[arg(required = true, value_name = "NPZ")]
+    pub files: Vec<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalSetArgs {
+    /// Reference meshes (a directory; every mesh file in it).
+    #[arg(long = "ref", value_name = "DIR")]
+    pub refs: Option<PathBuf>,
+    /// Generated meshes (a directory).
+    #[arg(long = "gen", value_name = "DIR")]
+    pub generated: Option<PathBuf>,
+    /// Set protocol (only pivotmesh: PivotMesh's metric_utils.py, the PointFlow lineage MeshGPT also cites).
+    #[arg(long, value_name = "NAME", default_value = "pivotmesh")]
+    pub protocol: String,
+    /// Use these squared-CD matrices (NPZ with M_rs, M_rr, M_ss) instead of sampling meshes.
+    #[arg(long, value_name = "NPZ")]
+    pub cd_matrices: Option<PathBuf>,
+    /// Surface samples per mesh.
+    #[arg(long, value_name = "N", default_value_t = metrics::protocol::pivotmesh::SAMPLES)]
+    pub samples: usize,
+    /// Seed of the sampling and of the shuffle (the peer's are unseeded).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Write the figures as JSON here.
+    #[arg(long, value_name = "OUT")]
+    pub json: Option<PathBuf>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use clap::CommandFactory;
+
+    #[test]
+    fn norm_is_a_closed_list() {
+        use clap::ValueEnum;
+        assert!(NormArg::from_str("7", false).is_err());
+        assert_eq!(NormArg::from_str("0.5", false).unwrap().normalization(), metrics::distance::Normalization::LongestSide(1.0));
+    }
 
     #[test]
     fn cli_definition_is_consistent() {

@@ -61,7 +61,7 @@ impl Worst {
 }
 
 fn pair_points(dir: &Path, id: &str) -> PairPoints {
-    let z = mesh::io::npz_array::Npz::open(&dir.join(format!("points/{id}.npz")))
+    let z = mesh::io::npz::Npz::open(&dir.join(format!("points/{id}.npz")))
         .unwrap_or_else(|e| panic!("{e}"));
     PairPoints::from_npz(&z).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -188,7 +188,7 @@ fn mesh_metrics_equal_the_peer_goldens() {
     assert_eq!(n, 20 + 20 * 2 * 8, "every mesh golden checked");
 }
 
-fn matrix(z: &mesh::io::npz_array::Npz, name: &str) -> Matrix {
+fn matrix(z: &mesh::io::npz::Npz, name: &str) -> Matrix {
     let a = z.array(name).unwrap();
     Matrix {
         rows: a.shape[0],
@@ -204,7 +204,7 @@ fn pivotmesh_set_metrics_equal_the_goldens() {
     };
     let sets = read_json(&dir.join("goldens_sets.json"));
     let want = &sets["pivotmesh"];
-    let z = mesh::io::npz_array::Npz::open(&dir.join("pivotmesh_cd_matrices.npz")).unwrap();
+    let z = mesh::io::npz::Npz::open(&dir.join("pivotmesh_cd_matrices.npz")).unwrap();
     let got = set_metrics(
         &matrix(&z, "M_rs"),
         &matrix(&z, "M_rr"),

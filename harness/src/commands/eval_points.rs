@@ -3,27 +3,12 @@
 //! `pred_p`, `pred_n` ((N, 3), raw mesh coordinates) and `gt_bounds`, `pred_bounds` ((2, 3)), as
 //! the golden files of `shared/golden/protocols/points/` do.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::EvalPointsArgs;
 use anyhow::Context;
-use clap::Args;
-use metrics::protocol::{PairPoints, Protocol};
+use metrics::protocol::PairPoints;
 use serde_json::{json, Map, Value};
-
-#[derive(Debug, Args)]
-pub struct EvalPointsArgs {
-    /// Protocol: nautilus, bpt, meshanythingv2, meshrcnn, treemeshgpt (unverified), freemesh, pivotmesh.
-    #[arg(long, value_name = "NAME", default_value = "nautilus")]
-    pub protocol: Protocol,
-    /// Write {"rows": [{"id": <npz stem>, "protocol": NAME, "metrics": {NAME: value}}]} here
-    /// (plus "failed": [{"id", "error"}] when some file could not be scored).
-    #[arg(long, value_name = "OUT")]
-    pub json: Option<PathBuf>,
-    /// Point files (.npz), scored in the order given.
-    #[arg(required = true, value_name = "NPZ")]
-    pub files: Vec<PathBuf>,
-}
 
 fn stem(p: &std::path::Path) -> String {
     p.file_stem().map_or_else(
@@ -37,7 +22,7 @@ pub fn eval_points(args: &EvalPointsArgs) -> anyhow::Result<ExitCode> {
     let mut failed = vec![];
     for f in &args.files {
         let id = stem(f);
-        let result = mesh::io::npz_array::Npz::open(f)
+        let result = mesh::io::npz::Npz::open(f)
             .and_then(|z| PairPoints::from_npz(&z))
             .map_err(|e| e.to_string())
             .and_then(|pair| {

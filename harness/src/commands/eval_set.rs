@@ -11,39 +11,14 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use crate::cli::EvalSetArgs;
 use anyhow::{bail, Context};
-use clap::Args;
 use mesh::Geometry;
 use metrics::protocol::pivotmesh::{self, Matrix};
 use metrics::sampling::{sample_surface, seed_for};
 use serde_json::{json, Value};
 
-#[derive(Debug, Args)]
-pub struct EvalSetArgs {
-    /// Reference meshes (a directory; every mesh file in it).
-    #[arg(long = "ref", value_name = "DIR")]
-    pub refs: Option<PathBuf>,
-    /// Generated meshes (a directory).
-    #[arg(long = "gen", value_name = "DIR")]
-    pub generated: Option<PathBuf>,
-    /// Set protocol (only pivotmesh: PivotMesh's metric_utils.py, the PointFlow lineage MeshGPT also cites).
-    #[arg(long, value_name = "NAME", default_value = "pivotmesh")]
-    pub protocol: String,
-    /// Use these squared-CD matrices (NPZ with M_rs, M_rr, M_ss) instead of sampling meshes.
-    #[arg(long, value_name = "NPZ")]
-    pub cd_matrices: Option<PathBuf>,
-    /// Surface samples per mesh.
-    #[arg(long, value_name = "N", default_value_t = pivotmesh::SAMPLES)]
-    pub samples: usize,
-    /// Seed of the sampling and of the shuffle (the peer's are unseeded).
-    #[arg(long, value_name = "S", default_value_t = 0)]
-    pub seed: u64,
-    /// Write the figures as JSON here.
-    #[arg(long, value_name = "OUT")]
-    pub json: Option<PathBuf>,
-}
-
-fn matrix(z: &mesh::io::npz_array::Npz, name: &str) -> anyhow::Result<Matrix> {
+fn matrix(z: &mesh::io::npz::Npz, name: &str) -> anyhow::Result<Matrix> {
     let a = z.array(name)?;
     if a.shape.len() != 2 {
         bail!(
@@ -101,7 +76,7 @@ pub fn eval_set(args: &EvalSetArgs) -> anyhow::Result<ExitCode> {
     let mut doc = json!({"protocol": "pivotmesh"});
     let mut failed: Vec<Value> = vec![];
     let figures = if let Some(npz) = &args.cd_matrices {
-        let z = mesh::io::npz_array::Npz::open(npz)?;
+        let z = mesh::io::npz::Npz::open(npz)?;
         doc["source"] = json!(npz.display().to_string());
         pivotmesh::set_metrics(
             &matrix(&z, "M_rs")?,

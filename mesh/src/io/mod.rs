@@ -22,9 +22,7 @@ use crate::{Geometry, Mesh};
 mod gltf;
 mod load;
 mod npy;
-mod npz;
-/// Any numeric `.npz` member as an n-d array (the protocol goldens' point sets, CD matrices).
-pub mod npz_array;
+pub mod npz;
 mod obj;
 mod ply;
 mod stl;

@@ -2,7 +2,9 @@
 //! format 1.0–3.0). The first three columns are x y z; further columns (normals, colours: the
 //! (N, 6) float16 clouds of MeshAnything's examples) are ignored and counted in
 //! `LoadReport::ignored_columns`. Both byte orders are accepted (`<` and `>`); anything else is
-//! refused with a parse error naming the byte offset. `.npz` archives reuse this (see `npz.rs`).
+//! refused with a parse error naming the byte offset. The header reader and element decoding
+//! ([`header`], [`values`]) serve every numeric dtype: `.npz` archives read their members with
+//! them (see `npz.rs`), as points or as arrays of any shape.
 
 use std::path::Path;
 
@@ -32,18 +34,78 @@ fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
     }
 }
 
-/// A parsed NPY header: element type, shape, where the data starts.
-pub(crate) struct Header {
-    /// Bytes per element (2, 4 or 8).
+/// An element type numpy writes: kind `f` (float16/32/64), `i` / `u` (signed / unsigned integers
+/// of 1–8 bytes) or `b` (bool), with its byte order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Dtype {
+    pub kind: char,
+    /// Bytes per element.
     pub size: usize,
     pub big_endian: bool,
+}
+
+impl Dtype {
+    /// From a `descr` such as `<f4`, `>i8`, `|b1`. `|` and `=` are numpy's "not applicable" and
+    /// "native" orders; native is little-endian on every platform numpy files come from in practice.
+    fn parse(descr: &str) -> Option<Dtype> {
+        let mut ch = descr.chars();
+        let big_endian = match ch.next()? {
+            '<' | '|' | '=' => false,
+            '>' => true,
+            _ => return None,
+        };
+        let kind = ch.next()?;
+        let size: usize = ch.as_str().parse().ok()?;
+        matches!((kind, size), ('f', 2 | 4 | 8) | ('i' | 'u', 1 | 2 | 4 | 8) | ('b', 1)).then_some(Dtype { kind, size, big_endian })
+    }
+
+    pub fn is_float(&self) -> bool {
+        self.kind == 'f'
+    }
+
+    /// The element in `b` (exactly `size` bytes) widened to f64 (float16 exactly; integers above
+    /// 2^53 lose precision).
+    pub fn read(&self, b: &[u8]) -> f64 {
+        let mut le = [0u8; 8];
+        if self.big_endian {
+            for (k, &x) in b.iter().rev().enumerate() {
+                le[k] = x;
+            }
+        } else {
+            le[..b.len()].copy_from_slice(b);
+        }
+        let [b0, b1, b2, b3, ..] = le;
+        match (self.kind, self.size) {
+            ('f', 2) => half::f16::from_le_bytes([b0, b1]).to_f64(),
+            ('f', 4) => f32::from_le_bytes([b0, b1, b2, b3]) as f64,
+            ('f', _) => f64::from_le_bytes(le),
+            ('i', 1) => b0 as i8 as f64,
+            ('i', 2) => i16::from_le_bytes([b0, b1]) as f64,
+            ('i', 4) => i32::from_le_bytes([b0, b1, b2, b3]) as f64,
+            ('i', _) => i64::from_le_bytes(le) as f64,
+            ('u', 1) | ('b', _) => b0 as f64,
+            ('u', 2) => u16::from_le_bytes([b0, b1]) as f64,
+            ('u', 4) => u32::from_le_bytes([b0, b1, b2, b3]) as f64,
+            _ => u64::from_le_bytes(le) as f64,
+        }
+    }
+}
+
+/// A parsed NPY header: element type, shape, where the data starts.
+pub(crate) struct Header {
+    pub dtype: Dtype,
+    /// The `descr` as written (for messages).
+    pub descr: String,
     pub dims: Vec<u64>,
+    /// Offset of the header dict (where header errors point).
+    pub header_at: usize,
     /// Offset of the first element.
     pub body: usize,
     pub shape_text: String,
 }
 
-/// Reads the magic, version and header dict. Errors name `path` and a byte offset.
+/// Reads the magic, version and header dict of any numeric array. Errors name `path` and a byte
+/// offset.
 pub(crate) fn header(path: &Path, data: &[u8]) -> Result<Header, LoadError> {
     let perr = |at: u64, message: String| LoadError::Parse {
         path: path.to_path_buf(),
@@ -89,22 +151,8 @@ pub(crate) fn header(path: &Path, data: &[u8]) -> Result<Header, LoadError> {
     let descr = dict_value(header, "descr")
         .ok_or_else(|| perr(hstart as u64, "header lacks 'descr'".into()))?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"');
-    // `|` and `=` are numpy's "not applicable" and "native" orders; native is little-endian on
-    // every platform numpy files come from in practice.
-    let (size, big_endian) = match descr {
-        "<f2" | "=f2" | "|f2" => (2, false),
-        ">f2" => (2, true),
-        "<f4" | "=f4" => (4, false),
-        ">f4" => (4, true),
-        "<f8" | "=f8" => (8, false),
-        ">f8" => (8, true),
-        d => {
-            return Err(perr(
-                hstart as u64,
-                format!("dtype {d:?} is not float16/float32/float64"),
-            ))
-        }
-    };
+    let dtype = Dtype::parse(descr)
+        .ok_or_else(|| perr(hstart as u64, format!("dtype {descr:?} is not numeric")))?;
     if dict_value(header, "fortran_order") != Some("False") {
         return Err(perr(
             hstart as u64,
@@ -122,12 +170,30 @@ pub(crate) fn header(path: &Path, data: &[u8]) -> Result<Header, LoadError> {
         .collect::<Result<_, _>>()
         .map_err(|_| perr(hstart as u64, format!("bad shape {shape}")))?;
     Ok(Header {
-        size,
-        big_endian,
+        dtype,
+        descr: descr.to_string(),
         dims,
+        header_at: hstart,
         body,
         shape_text: shape.to_string(),
     })
+}
+
+/// Every element of a parsed header's array, in C order, widened to f64.
+pub(crate) fn values(path: &Path, data: &[u8], h: &Header) -> Result<Vec<f64>, LoadError> {
+    let size = h.dtype.size;
+    let count = h.dims.iter().try_fold(1u64, |a, &d| a.checked_mul(d));
+    let needed = count.and_then(|c| c.checked_mul(size as u64)).and_then(|n| n.checked_add(h.body as u64));
+    let Some(needed) = needed.filter(|&n| (data.len() as u64) >= n) else {
+        return Err(LoadError::Truncated {
+            path: path.to_path_buf(),
+            at_byte: h.body as u64,
+            what: format!("{} array of {size}-byte {}", h.shape_text, if h.dtype.is_float() { "floats" } else { "values" }),
+            needed: needed.unwrap_or(u64::MAX),
+            available: data.len() as u64,
+        });
+    };
+    Ok(data[h.body..needed as usize].chunks_exact(size).map(|b| h.dtype.read(b)).collect())
 }
 
 /// Whether an array of this shape is a point array (`(N, 3..=9)`).
@@ -147,7 +213,14 @@ pub(crate) fn parse(path: &Path, data: &[u8]) -> Result<Loaded, LoadError> {
 
 /// The points of a parsed header: first three columns of every row, the rest counted.
 pub(crate) fn points(path: &Path, data: &[u8], h: &Header) -> Result<Loaded, LoadError> {
-    let (size, big, body) = (h.size, h.big_endian, h.body);
+    let (size, body) = (h.dtype.size, h.body);
+    if !h.dtype.is_float() {
+        return Err(LoadError::Parse {
+            path: path.to_path_buf(),
+            at: Location::Byte(h.header_at as u64),
+            message: format!("dtype {:?} is not float16/float32/float64", h.descr),
+        });
+    }
     if !is_point_shape(&h.dims) {
         return Err(LoadError::Parse {
             path: path.to_path_buf(),
@@ -177,34 +250,7 @@ pub(crate) fn points(path: &Path, data: &[u8], h: &Header) -> Result<Loaded, Loa
         let mut p = [0.0f64; 3];
         for (k, pk) in p.iter_mut().enumerate() {
             let o = body + (cols * i + k) * size;
-            let b = &data[o..o + size];
-            let v = match size {
-                2 => {
-                    let a: [u8; 2] = b.try_into().expect("2 bytes");
-                    (if big {
-                        half::f16::from_be_bytes(a)
-                    } else {
-                        half::f16::from_le_bytes(a)
-                    })
-                    .to_f64()
-                }
-                4 => {
-                    let a: [u8; 4] = b.try_into().expect("4 bytes");
-                    (if big {
-                        f32::from_be_bytes(a)
-                    } else {
-                        f32::from_le_bytes(a)
-                    }) as f64
-                }
-                _ => {
-                    let a: [u8; 8] = b.try_into().expect("8 bytes");
-                    if big {
-                        f64::from_be_bytes(a)
-                    } else {
-                        f64::from_le_bytes(a)
-                    }
-                }
-            };
+            let v = h.dtype.read(&data[o..o + size]);
             if !v.is_finite() {
                 return Err(LoadError::NonFinite {
                     path: path.to_path_buf(),

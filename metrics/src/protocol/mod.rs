@@ -29,6 +29,7 @@ pub mod meshrcnn;
 pub mod nautilus;
 pub mod nn;
 pub mod pivotmesh;
+mod point_metrics;
 pub mod preset;
 pub mod sampler;
 pub mod treemeshgpt;
@@ -83,20 +84,6 @@ impl Protocol {
             Protocol::Nautilus | Protocol::Bpt | Protocol::PivotMesh => 1024,
             Protocol::MeshAnythingV2 | Protocol::MeshRcnn | Protocol::TreeMeshGpt => 10_000,
             Protocol::FreeMesh => 16_384,
-        }
-    }
-
-    /// Every point metric of the protocol on one pair of point sets, under the peer's names, in a
-    /// fixed order.
-    pub fn point_metrics(self, pair: &PairPoints) -> Result<Metrics, ProtocolError> {
-        match self {
-            Protocol::Nautilus => nautilus::point_metrics(pair),
-            Protocol::Bpt => bpt::point_metrics(pair),
-            Protocol::MeshAnythingV2 => meshanythingv2::point_metrics(pair),
-            Protocol::MeshRcnn => meshrcnn::point_metrics(pair, &meshrcnn::THRESHOLDS),
-            Protocol::TreeMeshGpt => treemeshgpt::point_metrics(pair),
-            Protocol::FreeMesh => freemesh::point_metrics(pair),
-            Protocol::PivotMesh => pivotmesh::point_metrics(pair),
         }
     }
 }
@@ -211,7 +198,7 @@ impl PairPoints {
     /// Reads the arrays `gt_p`, `gt_n`, `pred_p`, `pred_n` ((N, 3) each) and `gt_bounds`,
     /// `pred_bounds` ((2, 3): min row, max row) of an opened `.npz`, as the golden point files
     /// store them. Errors name the file and the member.
-    pub fn from_npz(z: &mesh::io::npz_array::Npz) -> Result<PairPoints, mesh::io::LoadError> {
+    pub fn from_npz(z: &mesh::io::npz::Npz) -> Result<PairPoints, mesh::io::LoadError> {
         let bounds = |name: &str| -> Result<[[f64; 3]; 2], mesh::io::LoadError> {
             let a = z.array(name)?;
             if a.shape != [2, 3] {
