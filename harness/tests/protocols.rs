@@ -439,6 +439,8 @@ fn eval_protocol_rejects_what_a_preset_would_ignore() {
         &["eval", "--protocol-samples", "10"][..],
         &["eval", "--protocol", "bpt", "--repeats", "3"][..],
         &["eval", "--protocol", "meshrcnn", "--samples", "5000"][..],
+        &["eval", "--protocol", "freemesh", "--weld", "none"][..],
+        &["eval", "--protocol", "all", "--tau", "0.1"][..],
     ] {
         let o = meshbench(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));

@@ -264,6 +264,10 @@ fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
                 (args.align != AlignMode::None, "--align"),
                 (args.user_study.is_some(), "--user-study"),
                 (args.paper_rows.is_some(), "--paper-rows"),
+                (args.tau != 0.05, "--tau"),
+                (args.missing_threshold != 0.02, "--missing-threshold"),
+                (args.si_mode != SiMode::default(), "--si-mode"),
+                (args.weld.weld.is_some() || args.weld.no_weld || args.weld.pymeshlab_compat, "--weld/--no-weld/--pymeshlab-compat"),
             ]
             .into_iter()
             .filter_map(|(set, name)| set.then_some(name))
