@@ -485,3 +485,32 @@ fn eval_protocol_token_predictions_failed_decodes_and_frame_mismatch() {
     assert!(md.contains("not in the ground truth's frame") && md.contains("1 failed decode(s)"), "{md}");
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: meshanythingv2:"));
 }
+
+#[test]
+fn the_nautilus_preset_equals_the_default_pipeline_per_pair() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, j) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("default.json"));
+    let o = meshbench(&["eval", "--shard", "2/9", "--out", a.to_str().unwrap(), "--json", j.to_str().unwrap(), "--no-progress"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = meshbench(&["eval", "--shard", "2/9", "--protocol", "nautilus", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "--protocol nautilus is the default pipeline");
+    assert!(!a.join("protocol-nautilus.md").exists());
+    let o = meshbench(&["eval", "--shard", "2/9", "--protocol", "all", "--protocol-samples", "1024", "--out", b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let default = json(&j);
+    let preset = json(&b.join("protocol-nautilus.json"));
+    let rows = preset["rows"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        let d = default["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|d| d["method"] == r["method"] && d["stem"] == r["stem"])
+            .unwrap_or_else(|| panic!("{r}"));
+        for (mine, theirs) in [("CD", "cd"), ("HD", "hd")] {
+            let (x, y) = (r["metrics"][mine].as_f64().unwrap(), d[theirs].as_f64().unwrap());
+            assert!(rel(x, y) <= 1e-12, "{} {} {mine}: {x} vs {y}", r["method"], r["stem"]);
+        }
+    }
+}

@@ -6,8 +6,9 @@
 //!
 //! The default `--protocol nautilus` does not come here: `eval` keeps its own pipeline (Tables 2,
 //! S1, S2) byte for byte. Under `all`, the `nautilus` column is the Nautilus point metrics on the
-//! presets' seeded samples (so that every column of the table sees the same sampler), which differ
-//! from Table 2's samples by sampling noise only.
+//! presets' seeded samples: the same draws as Table 2's (same pair seed and streams), so equal to
+//! its per-pair CD/HD up to rounding (the presets sample the raw mesh and normalise the points,
+//! Table 2 samples the normalised mesh; 2.4e-15 relative on the builtin demo).
 //!
 //! Seeds: the pair seed is `seed_for(seed, ground-truth stem)` as in `eval`, the GT stream 0 and
 //! the prediction stream 1 of it ([`metrics::protocol::preset::sample_pair`]); ground truths are
@@ -368,7 +369,7 @@ pub fn protocols_md(all: &[(Protocol, Vec<PresetSummary>)], gt_source: &str, com
     let _ = writeln!(s, "Ground truth: {gt_source}.\n");
     s.push_str("Each cell: the method's mean under that protocol's frame, sample count and metric (rank among the methods in brackets, 1 = best; `*` = some pairs failed, mean over the evaluated ones). ");
     s.push_str("Lower is better except `AbsNormalConsistency`, `F1@0.300000` and `TS`. ");
-    s.push_str("The `nautilus` columns are the Nautilus metrics on the presets' samples (not Table 2's run).\n\n");
+    s.push_str("The `nautilus` columns are the Nautilus metrics on the presets' samples, which are the same seeded draws as `eval`'s Table 2 (per pair equal to its CD/HD up to rounding: the presets sample before normalising, Table 2 after).\n\n");
     if all.iter().any(|(p, _)| !p.verified()) {
         let _ = writeln!(s, "`treemeshgpt` is **unverified**: {}\n", UNVERIFIED_WHY);
     }
