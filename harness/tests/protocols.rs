@@ -439,6 +439,8 @@ fn eval_protocol_rejects_what_a_preset_would_ignore() {
         &["eval", "--protocol-samples", "10"][..],
         &["eval", "--protocol", "bpt", "--repeats", "3"][..],
         &["eval", "--protocol", "meshrcnn", "--samples", "5000"][..],
+        &["eval", "--protocol", "freemesh", "--weld", "none"][..],
+        &["eval", "--protocol", "all", "--tau", "0.1"][..],
     ] {
         let o = meshbench(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
@@ -482,4 +484,33 @@ fn eval_protocol_token_predictions_failed_decodes_and_frame_mismatch() {
     let md = std::fs::read_to_string(out.join("protocol-meshanythingv2.md")).unwrap();
     assert!(md.contains("not in the ground truth's frame") && md.contains("1 failed decode(s)"), "{md}");
     assert!(String::from_utf8_lossy(&o.stderr).contains("warning: meshanythingv2:"));
+}
+
+#[test]
+fn the_nautilus_preset_equals_the_default_pipeline_per_pair() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, j) = (tmp.path().join("a"), tmp.path().join("b"), tmp.path().join("default.json"));
+    let o = meshbench(&["eval", "--shard", "2/9", "--out", a.to_str().unwrap(), "--json", j.to_str().unwrap(), "--no-progress"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = meshbench(&["eval", "--shard", "2/9", "--protocol", "nautilus", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "--protocol nautilus is the default pipeline");
+    assert!(!a.join("protocol-nautilus.md").exists());
+    let o = meshbench(&["eval", "--shard", "2/9", "--protocol", "all", "--protocol-samples", "1024", "--out", b.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let default = json(&j);
+    let preset = json(&b.join("protocol-nautilus.json"));
+    let rows = preset["rows"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        let d = default["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|d| d["method"] == r["method"] && d["stem"] == r["stem"])
+            .unwrap_or_else(|| panic!("{r}"));
+        for (mine, theirs) in [("CD", "cd"), ("HD", "hd")] {
+            let (x, y) = (r["metrics"][mine].as_f64().unwrap(), d[theirs].as_f64().unwrap());
+            assert!(rel(x, y) <= 1e-12, "{} {} {mine}: {x} vs {y}", r["method"], r["stem"]);
+        }
+    }
 }
