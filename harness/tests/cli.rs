@@ -248,3 +248,51 @@ fn shared_corpus_counts_match_manifest() {
     assert_eq!(got, want);
     assert!(Path::new(&spec_path("shared-cc0.toml")).is_file());
 }
+
+/// `bench eval` finds `python-checks/bench/bench_eval.py` at run time (issue 14): from
+/// `$MESHBENCH_PYTHON_CHECKS`, else from the working directory's checkout, and says clearly when
+/// it cannot, still writing the `--json` rows (Python columns null). Only the structure is
+/// checked, never a timing.
+#[test]
+fn bench_eval_locates_the_python_script_at_run_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    let json = tmp.path().join("bench.json");
+    let run = |cwd: &Path, checks: Option<&str>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_meshbench"));
+        c.current_dir(cwd)
+            .env("MESHBENCH_PYTHON", "/bin/true")
+            .env_remove("MESHBENCH_PYTHON_CHECKS")
+            .args(["bench", "eval", "--corpus", "builtin", "--runs", "1", "--fresh", "1", "--passes", "1", "--no-corpus", "--pairs", "5", "--json"])
+            .arg(&json);
+        if let Some(d) = checks {
+            c.env("MESHBENCH_PYTHON_CHECKS", d);
+        }
+        c.output().expect("run meshbench")
+    };
+    let o = run(tmp.path(), Some("/no/such/python-checks"));
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let out = stdout(&o);
+    assert!(out.contains("Python comparison skipped: $MESHBENCH_PYTHON_CHECKS is set but /no/such/python-checks/bench/bench_eval.py does not exist"), "{out}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = doc["rows"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        assert!(["self_intersection", "topology", "cd_hd"].contains(&r["work"].as_str().unwrap()));
+        assert!(r["python_ms"].is_null() && r["ratio"].is_null(), "{r}");
+        for k in ["min", "median", "max"] {
+            assert!(r["meshbench_ms"][k].is_number(), "{r}");
+        }
+    }
+    // no variable, run outside any checkout: not found, said where it looked
+    let o = run(tmp.path(), None);
+    assert_eq!(code(&o), 0);
+    let out = stdout(&o);
+    assert!(out.contains("Python comparison skipped: python-checks/bench/bench_eval.py not found in"), "{out}");
+    // from inside this checkout (a subdirectory) the script is found: /bin/true then prints
+    // nothing, which is reported as a Python failure, not as a missing script
+    let o = run(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/src")), None);
+    assert_eq!(code(&o), 0);
+    let out = stdout(&o);
+    assert!(!out.contains("Python comparison skipped"), "{out}");
+    assert!(out.contains("python failed on this mesh"), "{out}");
+}

@@ -70,6 +70,12 @@ fn main() {
         );
         std::hint::black_box(n);
     });
+    let t_sweep = med(&mut || {
+        let mut n = 0usize;
+        metrics::intersection::sweep::for_each_candidate_pair(&boxes, Box3::overlaps_strict, |_, _| n += 1);
+        std::hint::black_box(n);
+    });
+    println!("broad phase sweep {t_sweep:.3} ms");
     let t_full = med(&mut || {
         std::hint::black_box(meshlab::intersecting_pairs(&m, BroadPhase::Bvh));
     });
@@ -78,7 +84,7 @@ fn main() {
     });
     let mut faces_ms = Vec::new();
     for mode in [SiMode::Meshlab, SiMode::Exact] {
-        for broad in [BroadPhase::Bvh, BroadPhase::Grid] {
+        for broad in [BroadPhase::Sweep, BroadPhase::Bvh, BroadPhase::Grid] {
             let t = med(&mut || {
                 std::hint::black_box(intersecting_faces(&m, mode, broad, u64::MAX));
             });

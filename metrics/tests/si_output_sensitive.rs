@@ -10,7 +10,7 @@ use metrics::intersection::{
 };
 
 const MODES: [SiMode; 2] = [SiMode::Meshlab, SiMode::Exact];
-const BROAD: [BroadPhase; 2] = [BroadPhase::Bvh, BroadPhase::Grid];
+const BROAD: [BroadPhase; 3] = [BroadPhase::Sweep, BroadPhase::Bvh, BroadPhase::Grid];
 
 struct Rng(u64);
 impl Rng {
@@ -154,7 +154,7 @@ fn identical_faces_cost_no_pair_test() {
     for n in [100_000, 400_000] {
         let m = one_triangle_copies(n);
         for mode in MODES {
-            let got = intersecting_faces(&m, mode, BroadPhase::Bvh, DEFAULT_MAX_PAIRS);
+            let got = intersecting_faces(&m, mode, BroadPhase::default(), DEFAULT_MAX_PAIRS);
             assert_eq!(
                 (got.faces, got.candidate_pairs, got.budget_exceeded),
                 (n, 0, false),
@@ -176,9 +176,9 @@ fn identical_faces_cost_no_pair_test() {
         vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
         vec![[0, 1, 2]; 100_000],
     );
-    let got = intersecting_faces(&flat, SiMode::Meshlab, BroadPhase::Bvh, DEFAULT_MAX_PAIRS);
+    let got = intersecting_faces(&flat, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS);
     assert_eq!((got.faces, got.candidate_pairs), (0, 0));
-    let got = intersecting_faces(&flat, SiMode::Exact, BroadPhase::Bvh, DEFAULT_MAX_PAIRS);
+    let got = intersecting_faces(&flat, SiMode::Exact, BroadPhase::default(), DEFAULT_MAX_PAIRS);
     assert_eq!(got.faces, 100_000);
 }
 
@@ -201,7 +201,7 @@ fn a_huge_polygon_over_four_vertices_is_linear() {
     assert_same_as_pairs(&small, "2,000-corner fan");
     let big = polygon_fan(2_100_000);
     for mode in MODES {
-        let got = intersecting_faces(&big, mode, BroadPhase::Bvh, DEFAULT_MAX_PAIRS);
+        let got = intersecting_faces(&big, mode, BroadPhase::default(), DEFAULT_MAX_PAIRS);
         assert!(
             got.candidate_pairs <= 1_000,
             "{mode:?}: {} tests",
@@ -257,7 +257,7 @@ fn crossing_needles_settle_instead_of_testing_every_pair() {
     assert_same_as_pairs(&crossing_needles(300, 1), "300 needles");
     let n = 20_000;
     let m = crossing_needles(n, 2);
-    for broad in [BroadPhase::Bvh] {
+    for broad in [BroadPhase::Sweep, BroadPhase::Bvh] {
         for mode in MODES {
             let got = intersecting_faces(&m, mode, broad, DEFAULT_MAX_PAIRS);
             assert_eq!(got.faces, n, "{mode:?}");
@@ -275,21 +275,21 @@ fn crossing_needles_settle_instead_of_testing_every_pair() {
 fn the_pair_budget_stops_the_search_and_says_so() {
     let m = nasty_mesh(3, 400);
     for mode in MODES {
-        let full = intersecting_faces(&m, mode, BroadPhase::Bvh, u64::MAX);
+        let full = intersecting_faces(&m, mode, BroadPhase::default(), u64::MAX);
         assert!(full.candidate_pairs > 10);
-        let cut = intersecting_faces(&m, mode, BroadPhase::Bvh, 10);
+        let cut = intersecting_faces(&m, mode, BroadPhase::default(), 10);
         assert!(cut.budget_exceeded);
         assert_eq!(cut.candidate_pairs, 10);
         assert!(
             cut.hit.iter().zip(&full.hit).all(|(&c, &f)| !c || f),
             "a budget cut only loses hits"
         );
-        let exact_budget = intersecting_faces(&m, mode, BroadPhase::Bvh, full.candidate_pairs);
+        let exact_budget = intersecting_faces(&m, mode, BroadPhase::default(), full.candidate_pairs);
         assert!(
             !exact_budget.budget_exceeded,
             "spending exactly the budget is not exceeding it"
         );
-        let pairs = self_intersections_limited(&m, mode, BroadPhase::Bvh, 10);
+        let pairs = self_intersections_limited(&m, mode, BroadPhase::default(), 10);
         assert!(pairs.budget_exceeded && pairs.candidate_pairs == 10);
         let report = check_mesh_with(
             &m,

@@ -13,8 +13,9 @@
 //!   `get_topological_measures`, each the first call in a fresh process as metrics.md §2.8
 //!   requires; trimesh + scipy sampling + CD/HD) via `python-checks/bench/bench_eval.py`, with
 //!   the ratio. Python: `$MESHBENCH_PYTHON`, else `$MESHBENCH_VENV/bin/python` (default venv
-//!   `~/.cache/meshbench/venv`, the one `scripts/test.sh` makes); skipped with a message when
-//!   neither exists.
+//!   `~/.cache/meshbench/venv`, the one `scripts/test.sh` makes); the script from
+//!   `$MESHBENCH_PYTHON_CHECKS` (the `python-checks` directory), else from the `python-checks/`
+//!   of the working directory or a parent; skipped with a message saying which is missing.
 //! * `--json FILE`: `{"machine": {...}, "rows": [{"work", "mesh", "faces", "meshbench_ms":
 //!   {"min", "median", "max"}, "python_ms": {...} | null, "ratio"}]}` with `work` one of
 //!   `self_intersection`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
@@ -212,14 +213,37 @@ fn python() -> Option<PathBuf> {
     p.exists().then_some(p)
 }
 
-fn script() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../python-checks/bench/bench_eval.py"))
+/// Where `python-checks/bench/bench_eval.py` lives, found at run time (a binary built in another
+/// clone must not reach into that clone): `$MESHBENCH_PYTHON_CHECKS` (the `python-checks`
+/// directory), else the first `python-checks/` in the working directory or one of its parents
+/// (the repository you run from). `Err` says where it looked.
+pub fn script() -> Result<PathBuf, String> {
+    const REL: &str = "bench/bench_eval.py";
+    if let Some(dir) = std::env::var_os("MESHBENCH_PYTHON_CHECKS") {
+        let p = PathBuf::from(dir).join(REL);
+        return if p.is_file() {
+            Ok(p)
+        } else {
+            Err(format!("$MESHBENCH_PYTHON_CHECKS is set but {} does not exist", p.display()))
+        };
+    }
+    let cwd = std::env::current_dir().map_err(|e| format!("working directory: {e}"))?;
+    for dir in cwd.ancestors() {
+        let p = dir.join("python-checks").join(REL);
+        if p.is_file() {
+            return Ok(p);
+        }
+    }
+    Err(format!(
+        "python-checks/{REL} not found in {} or any parent directory; run from a meshbench checkout or set $MESHBENCH_PYTHON_CHECKS to its python-checks directory",
+        cwd.display()
+    ))
 }
 
 /// Runs the Python timer; returns its JSON (`si_ms`, `topo_ms`, `cdhd_ms`, `si_faces`, …).
-fn run_python(py: &Path, mesh: &Path, noisy: &Path, runs: u32, fresh: u32) -> Result<serde_json::Value, String> {
+fn run_python(py: &Path, script: &Path, mesh: &Path, noisy: &Path, runs: u32, fresh: u32) -> Result<serde_json::Value, String> {
     let out = std::process::Command::new(py)
-        .arg(script())
+        .arg(script)
         .args(["--mesh", &mesh.display().to_string(), "--pred", &noisy.display().to_string(), "--runs", &runs.to_string(), "--fresh", &fresh.to_string()])
         .output()
         .map_err(|e| format!("{}: {e}", py.display()))?;
@@ -274,6 +298,14 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     if !args.no_python && py.is_none() {
         println!("(Python comparison skipped: no $MESHBENCH_PYTHON and no python in $MESHBENCH_VENV or ~/.cache/meshbench/venv)");
     }
+    let py = match py.map(|p| (p, script())) {
+        Some((p, Ok(s))) => Some((p, s)),
+        Some((_, Err(e))) => {
+            println!("(Python comparison skipped: {e})");
+            None
+        }
+        None => None,
+    };
     let tmp = std::env::temp_dir().join(format!("meshbench-bench-eval-{}", std::process::id()));
     std::fs::create_dir_all(&tmp)?;
     println!(
@@ -291,7 +323,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
         let a = tmp.join(format!("case{k}.obj"));
         let b = tmp.join(format!("case{k}_noisy.obj"));
         mesh::io::write_obj(&a, &c.mesh).and_then(|_| mesh::io::write_obj(&b, &c.noisy)).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let pyr = py.as_ref().map(|p| run_python(p, &a, &b, args.runs, args.fresh));
+        let pyr = py.as_ref().map(|(p, script)| run_python(p, script, &a, &b, args.runs, args.fresh));
         let py_stats = |key: &str| -> Option<Stats> {
             let v = pyr.as_ref()?.as_ref().ok()?.get(key)?.as_array()?.iter().filter_map(|x| x.as_f64()).collect::<Vec<_>>();
             (!v.is_empty()).then(|| Stats::of(v))

@@ -11,7 +11,7 @@
 
 use std::fmt;
 
-use metrics::distance::chamfer_hausdorff;
+use metrics::distance::{chamfer_hausdorff, PointIndex};
 
 /// A row-major 3×3 matrix acting on column vectors: `out[i] = Σ_j m[i][j] · p[j]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,7 +185,59 @@ pub struct Search {
 
 /// Scores every signed permutation of `pred` (normalised coordinates) against `gt` by Chamfer
 /// distance and returns the lowest (earliest on ties). Both sets must be non-empty and finite.
+///
+/// Same result, bit for bit, as scoring all 48 with [`chamfer_hausdorff`] (what
+/// [`search_reference`] does; the tests compare the two), with less work: the ground truth's
+/// nearest-neighbour index is built once, the prediction → ground truth direction is summed
+/// first, and a permutation is abandoned as soon as a partial sum shows it cannot win. That is
+/// exact: the distances are non-negative and rounding is monotone, so every partial sum, divided
+/// and added as the full one is, is a lower bound of the permutation's CD; a bound `>=` the best
+/// so far loses (ties go to the earlier permutation).
 pub fn search(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
+    let perms = signed_permutations();
+    // the identity (entry 0) exactly as chamfer_hausdorff scores it, with its errors
+    let identity_cd = chamfer_hausdorff(gt, pred).map_err(|e| e.to_string())?.cd;
+    let gt_index = PointIndex::new(gt).map_err(|e| e.to_string())?;
+    let (na, nb) = (gt.len() as f64, pred.len() as f64);
+    let (mut best, mut best_cd) = (perms[0], identity_cd);
+    'perm: for m in &perms[1..] {
+        let mp = m.apply_all(pred);
+        // prediction → ground truth (chamfer_hausdorff's `ba`)
+        let mut s_ba = 0.0f64;
+        for (k, q) in mp.iter().enumerate() {
+            s_ba += gt_index.nearest_distance(q);
+            if k % 16 == 15 && s_ba / nb >= best_cd {
+                continue 'perm;
+            }
+        }
+        let ba = s_ba / nb;
+        if ba >= best_cd {
+            continue;
+        }
+        // ground truth → prediction (`ab`); cd = ab.mean + ba.mean
+        let index = PointIndex::new(&mp).map_err(|e| e.to_string())?;
+        let mut s_ab = 0.0f64;
+        for (k, q) in gt.iter().enumerate() {
+            s_ab += index.nearest_distance(q);
+            if k % 16 == 15 && s_ab / na + ba >= best_cd {
+                continue 'perm;
+            }
+        }
+        let cd = s_ab / na + ba;
+        if cd < best_cd {
+            (best, best_cd) = (*m, cd);
+        }
+    }
+    Ok(Search {
+        best,
+        best_cd,
+        identity_cd,
+    })
+}
+
+/// [`search`] without the shortcuts: all 48 permutations scored by [`chamfer_hausdorff`] (the
+/// definition; kept for the tests).
+pub fn search_reference(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
     let mut best: Option<(Mat3, f64)> = None;
     let mut identity_cd = f64::NAN;
     for m in signed_permutations() {
@@ -222,6 +274,37 @@ mod tests {
         for m in &all {
             assert_eq!(Mat3::parse(&m.to_string()).unwrap(), *m, "{m}");
         }
+    }
+
+    /// The pruned search equals the 48 full scorings bit for bit: random clouds, a cloud against
+    /// its own turned copies (the best is then that permutation, CD 0), symmetric clouds (ties),
+    /// and clouds with repeated points.
+    #[test]
+    fn pruned_search_equals_the_reference() {
+        let mut s = 17u64;
+        let mut next = || {
+            s = metrics::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let perms = signed_permutations();
+        for case in 0..40 {
+            let n = 20 + case * 7;
+            let gt: Vec<[f64; 3]> = (0..n).map(|_| [next(), 0.5 * next(), 0.25 * next()]).collect();
+            let pred: Vec<[f64; 3]> = match case % 4 {
+                0 => (0..n + 3).map(|_| [next(), next(), next()]).collect(),
+                1 => perms[case % 48].apply_all(&gt),
+                // a box's corners: many permutations tie
+                2 => (0..8).map(|k| [0, 1, 2].map(|a| if k & (1 << a) != 0 { 0.5 } else { -0.5 })).collect(),
+                _ => gt.iter().map(|p| [p[0] + 0.01 * next(), p[1], p[2] + 0.01 * next()]).chain(gt.iter().take(5).copied()).collect(),
+            };
+            let got = search(&gt, &pred).unwrap();
+            let want = search_reference(&gt, &pred).unwrap();
+            assert_eq!(got.best, want.best, "case {case}");
+            assert_eq!(got.best_cd.to_bits(), want.best_cd.to_bits(), "case {case}");
+            assert_eq!(got.identity_cd.to_bits(), want.identity_cd.to_bits(), "case {case}");
+        }
+        assert!(search(&[], &[[0.0; 3]]).is_err());
+        assert!(search(&[[0.0; 3]], &[[f64::NAN, 0.0, 0.0]]).is_err());
     }
 
     #[test]

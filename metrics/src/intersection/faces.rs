@@ -90,29 +90,58 @@ pub fn intersecting_faces(
         k.sort_unstable();
         k
     };
-    // One sort of precomputed packed keys (a comparison-time key costs more than the whole
-    // search on a typical mesh): groups (same vertex set) by face id; then each run of equal keys
-    // — rare — sorted by ordered triple (variant) and face id.
+    // Groups (same vertex set) by hashing the sorted triples (open addressing; groups numbered
+    // in order of first occurrence), members listed in ascending face id by a counting pass;
+    // each group of more than one face — rare — sorted by ordered triple (variant) and face id.
     let packed = |k: [u32; 3]| (k[0] as u128) << 64 | (k[1] as u128) << 32 | k[2] as u128;
-    let mut keyed: Vec<(u128, u32)> = faces
-        .iter()
-        .enumerate()
-        .map(|(f, &t)| (packed(sorted_key(t)), f as u32))
-        .collect();
-    keyed.sort_unstable();
-    let mut order: Vec<u32> = keyed.iter().map(|&(_, f)| f).collect();
-    let mut run = 0;
-    while run < nf {
-        let mut end = run + 1;
-        while end < nf && keyed[end].0 == keyed[run].0 {
-            end += 1;
-        }
-        if end - run > 1 {
+    let cap = (2 * nf).next_power_of_two().max(16);
+    let mut slots = vec![u32::MAX; cap];
+    let mut group_key: Vec<[u32; 3]> = Vec::new();
+    let mut group_len: Vec<u32> = Vec::new();
+    let mut group_of_face = vec![0u32; nf];
+    for (f, &t) in faces.iter().enumerate() {
+        let k = sorted_key(t);
+        let h = crate::sampling::mix64(
+            ((k[0] as u64) << 32 | k[1] as u64) ^ (k[2] as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+        );
+        let mut s = h as usize & (cap - 1);
+        let g = loop {
+            let g = slots[s];
+            if g == u32::MAX {
+                slots[s] = group_key.len() as u32;
+                group_key.push(k);
+                group_len.push(0);
+                break slots[s];
+            }
+            if group_key[g as usize] == k {
+                break g;
+            }
+            s = (s + 1) & (cap - 1);
+        };
+        group_len[g as usize] += 1;
+        group_of_face[f] = g;
+    }
+    drop(slots);
+    let mut fill: Vec<u32> = Vec::with_capacity(group_len.len() + 1);
+    let mut acc = 0u32;
+    for &l in &group_len {
+        fill.push(acc);
+        acc += l;
+    }
+    let mut order = vec![0u32; nf];
+    for (f, &g) in group_of_face.iter().enumerate() {
+        order[fill[g as usize] as usize] = f as u32;
+        fill[g as usize] += 1;
+    }
+    drop(group_of_face);
+    let mut run = 0usize;
+    for &l in &group_len {
+        let end = run + l as usize;
+        if l > 1 {
             order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
         }
         run = end;
     }
-    drop(keyed);
     let mut variants: Vec<Variant> = Vec::new();
     // group g = variants[group_start[g]..group_start[g + 1]]
     let mut group_start: Vec<u32> = Vec::new();

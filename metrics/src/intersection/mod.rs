@@ -14,17 +14,19 @@
 //!
 //! Both work on vertex **indices**: weld first (as [`crate::check::check_mesh`] does), or every
 //! face of a triangle soup shares no index with its neighbours and touching faces are reported.
-//! The broad phase ([`BroadPhase`]) is by default an obvhs BVH over conservatively rounded f32
-//! boxes ([`bvh`]), followed by the mode's own f64 box test, so no candidate is lost to the f32
-//! rounding. A uniform f64 grid ([`grid`], vcglib's own structure) finds exactly the same pairs
-//! (tested against brute force and the BVH) and measured ~15 % faster at 5.8k faces; it is an
-//! option, not the default, because the BVH is the broad phase the project specifies.
+//! The broad phase ([`BroadPhase`]) is by default a sort and sweep over the f64 boxes
+//! ([`sweep`]), followed by the mode's own f64 box test. Two alternatives find exactly the same
+//! pairs (tested against brute force and each other): an obvhs BVH over conservatively rounded
+//! f32 boxes ([`bvh`]) and a uniform f64 grid ([`grid`], vcglib's own structure). The obvhs BVH
+//! was the default until issue 14: its build alone cost about as much as the whole sweep, and
+//! its dual traversal more (instruction counts in the issue's report).
 
 pub mod bvh;
 pub mod exact;
 pub mod faces;
 pub mod grid;
 pub mod meshlab;
+pub mod sweep;
 
 use mesh::Mesh;
 
@@ -59,8 +61,10 @@ impl std::str::FromStr for SiMode {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BroadPhase {
-    /// obvhs BVH2 dual traversal ([`bvh`]).
+    /// Sort and sweep over f64 boxes ([`sweep`]).
     #[default]
+    Sweep,
+    /// obvhs BVH2 dual traversal ([`bvh`]).
     Bvh,
     /// Uniform f64 grid ([`grid`]).
     Grid,
@@ -75,6 +79,7 @@ impl BroadPhase {
         visit: impl FnMut(u32, u32),
     ) {
         match self {
+            BroadPhase::Sweep => sweep::for_each_candidate_pair(boxes, overlaps, visit),
             BroadPhase::Bvh => bvh::for_each_candidate_pair(boxes, overlaps, visit),
             BroadPhase::Grid => grid::for_each_candidate_pair(boxes, overlaps, visit),
         }
@@ -91,6 +96,7 @@ impl BroadPhase {
         visit: impl FnMut(u32, u32) -> Step,
     ) {
         match self {
+            BroadPhase::Sweep => sweep::for_each_open_pair(boxes, overlaps, settled, visit),
             BroadPhase::Bvh => bvh::for_each_open_pair(boxes, overlaps, settled, visit),
             BroadPhase::Grid => grid::for_each_open_pair(boxes, overlaps, settled, visit),
         }

@@ -1,0 +1,94 @@
+//! Fixed-work driver for instruction counting (`valgrind --tool=callgrind`, `perf stat`):
+//! `si_bench WORK ITERS PATH...` with WORK one of `si` (meshlab-mode per-face search, what
+//! `check` / `eval` run), `exact` (the same in exact mode), `topo` (weld + analysis, as
+//! `bench eval` times it), `sub16` (si on the mesh subdivided twice), `topo16`. A directory PATH
+//! means every `.obj` in it. Prints a checksum so the work cannot be optimised away.
+
+use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
+use metrics::topology::{analyze, weld_exact, TopologyOptions};
+
+fn subdivide(m: &mesh::Mesh) -> mesh::Mesh {
+    let mut positions = m.positions.clone();
+    let mut mid = std::collections::HashMap::new();
+    let mut faces = Vec::with_capacity(m.faces.len() * 4);
+    for &[a, b, c] in &m.faces {
+        let mut midpoint = |x: u32, y: u32| -> u32 {
+            *mid.entry((x.min(y), x.max(y))).or_insert_with(|| {
+                let (p, q): ([f64; 3], [f64; 3]) = (positions[x as usize], positions[y as usize]);
+                positions.push([0, 1, 2].map(|k| 0.5 * (p[k] + q[k])));
+                (positions.len() - 1) as u32
+            })
+        };
+        let (ab, bc, ca) = (midpoint(a, b), midpoint(b, c), midpoint(c, a));
+        faces.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    mesh::Mesh::new(positions, faces)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let work = args.get(1).expect("usage: si_bench WORK ITERS PATH...").clone();
+    let iters: usize = args[2].parse().expect("ITERS");
+    let mut files = Vec::new();
+    for p in &args[3..] {
+        let p = std::path::PathBuf::from(p);
+        if p.is_dir() {
+            let mut v: Vec<_> = std::fs::read_dir(&p)
+                .unwrap()
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "obj"))
+                .collect();
+            v.sort();
+            files.extend(v);
+        } else {
+            files.push(p);
+        }
+    }
+    let meshes: Vec<mesh::Mesh> = files
+        .iter()
+        .filter_map(|p| match mesh::io::load(p).ok()?.geometry {
+            mesh::Geometry::Mesh(m) if !m.faces.is_empty() && m.validate().is_ok() => {
+                let m = weld_exact(&m).0;
+                Some(if work.ends_with("16") { subdivide(&subdivide(&m)) } else { m })
+            }
+            _ => None,
+        })
+        .collect();
+    let t = std::time::Instant::now();
+    let mut sum = 0usize;
+    for _ in 0..iters {
+        for m in &meshes {
+            sum += match work.as_str() {
+                "si" | "sub16" => {
+                    intersecting_faces(m, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS)
+                        .faces
+                }
+                "exact" => {
+                    intersecting_faces(m, SiMode::Exact, BroadPhase::default(), DEFAULT_MAX_PAIRS).faces
+                }
+                "sweep" | "bvh" | "grid" => {
+                    let boxes: Vec<metrics::intersection::Box3> = (0..m.faces.len())
+                        .map(|f| metrics::intersection::Box3::of_triangle(&m.triangle(f)))
+                        .collect();
+                    let broad = match work.as_str() {
+                        "sweep" => BroadPhase::Sweep,
+                        "bvh" => BroadPhase::Bvh,
+                        _ => BroadPhase::Grid,
+                    };
+                    let mut n = 0usize;
+                    broad.for_each_candidate_pair(&boxes, metrics::intersection::Box3::overlaps_strict, |_, _| n += 1);
+                    n
+                }
+                "topo" | "topo16" => analyze(m, &TopologyOptions::default()).boundary_edges,
+                w => panic!("unknown work {w}"),
+            };
+        }
+    }
+    let el = t.elapsed().as_secs_f64() * 1e3;
+    eprintln!(
+        "{work}: {} meshes × {iters}: {:.3} ms per mesh-iteration (wall, noisy)",
+        meshes.len(),
+        el / (iters * meshes.len()).max(1) as f64
+    );
+    println!("{sum}");
+}
