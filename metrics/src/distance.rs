@@ -174,11 +174,16 @@ impl PointIndex {
     /// Squared Euclidean distance from `q` to the nearest indexed point.
     pub fn nearest_d2(&self, q: &[f64; 3]) -> f64 {
         let mut best = f64::INFINITY;
-        self.search(0, q, &mut best);
+        self.search(0, q, [0.0; 3], &mut best);
         best
     }
 
-    fn search(&self, id: usize, q: &[f64; 3], best: &mut f64) {
+    /// `gaps[k]`: a lower bound of `|q[k] − p[k]|` over the points `p` under `id` (0 on the axes
+    /// no split has separated yet). A far child is entered only when the squared gaps, summed in
+    /// the axis order the leaf distances use, are below the best distance: every point there is
+    /// at least that far in floating point too (monotone rounding), so the result is still the
+    /// brute-force minimum bit for bit, and far-away queries prune on all three axes at once.
+    fn search(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
         let n = &self.nodes[id];
         if n.left == 0 {
             for p in &self.points[n.start as usize..n.end as usize] {
@@ -191,15 +196,18 @@ impl PointIndex {
             return;
         }
         // left holds coordinates <= split, right >= split
-        let gap = q[n.axis as usize] - n.split;
+        let axis = n.axis as usize;
+        let gap = q[axis] - n.split;
         let (near, far) = if gap < 0.0 {
             (n.left, n.left + 1)
         } else {
             (n.left + 1, n.left)
         };
-        self.search(near as usize, q, best);
-        if gap * gap < *best {
-            self.search(far as usize, q, best);
+        self.search(near as usize, q, gaps, best);
+        let mut g = gaps;
+        g[axis] = g[axis].max(gap.abs());
+        if g[0] * g[0] + g[1] * g[1] + g[2] * g[2] < *best {
+            self.search(far as usize, q, g, best);
         }
     }
 

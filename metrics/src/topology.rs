@@ -273,6 +273,11 @@ pub fn drop_repeated_index_faces(mesh: &mut Mesh) -> usize {
 /// Applies `opts` (drop, then merge-close or weld). Returns the prepared mesh, faces dropped
 /// (by the load drop and by the merge), vertices merged.
 pub fn prepare(mesh: &Mesh, opts: &TopologyOptions) -> (Mesh, usize, usize) {
+    if !opts.drop_repeated_index_faces && !opts.merge_close && opts.weld {
+        // the default: one copy (weld_exact's), not two
+        let (w, merged) = weld_exact(mesh);
+        return (w, 0, merged);
+    }
     let mut m = mesh.clone();
     let dropped = if opts.drop_repeated_index_faces {
         drop_repeated_index_faces(&mut m)
@@ -475,7 +480,14 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     let mut thirds: Vec<u32> = Vec::new();
     table.for_each_edge(|lo, hi, inc| {
         edges += 1;
-        if inc.len() > 1 {
+        if inc.len() == 2 {
+            // the common case of the general count below, without the buffer
+            let third = |x: &Incidence| faces[x.face as usize][(x.k as usize + 2) % 3];
+            let (t0, t1) = (third(&inc[0]), third(&inc[1]));
+            if t0 > hi && t0 == t1 {
+                duplicate_faces += 1;
+            }
+        } else if inc.len() > 2 {
             // Faces with one vertex set share all three edges; count each group once, on the
             // edge made of its two smallest indices (third vertex above `hi`).
             thirds.clear();

@@ -187,43 +187,48 @@ pub struct Search {
 /// distance and returns the lowest (earliest on ties). Both sets must be non-empty and finite.
 ///
 /// Same result, bit for bit, as scoring all 48 with [`chamfer_hausdorff`] (what
-/// [`search_reference`] does; the tests compare the two), with less work: the ground truth's
-/// nearest-neighbour index is built once, the prediction → ground truth direction is summed
-/// first, and a permutation is abandoned as soon as a partial sum shows it cannot win. That is
-/// exact: the distances are non-negative and rounding is monotone, so every partial sum, divided
-/// and added as the full one is, is a lower bound of the permutation's CD; a bound `>=` the best
-/// so far loses (ties go to the earlier permutation).
+/// [`search_reference`] does; the tests compare the two), with less work: a permutation is
+/// first bounded from below with two indexes built once — the ground truth's, queried with the
+/// turned prediction points, and the prediction's, queried with the ground-truth points turned
+/// back — and abandoned as soon as the bound reaches the best CD so far; only the permutations
+/// that survive are scored exactly as the reference scores them.
+///
+/// Why the bound is one: distances are non-negative and rounding is monotone, so a partial sum,
+/// divided and added as the full one is, never exceeds the full CD. The prediction → ground
+/// truth terms are the very values `chamfer_hausdorff` sums, in its order. The other direction
+/// turns the query instead of the points; a signed permutation changes no component's
+/// magnitude, only the order in which the three squares are added, which moves each distance by
+/// at most a few ulps and the mean by far less than the `1e-9` relative margin taken off it.
+/// A bound `>=` the best loses (ties go to the earlier permutation).
 pub fn search(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
     let perms = signed_permutations();
     // the identity (entry 0) exactly as chamfer_hausdorff scores it, with its errors
     let identity_cd = chamfer_hausdorff(gt, pred).map_err(|e| e.to_string())?.cd;
     let gt_index = PointIndex::new(gt).map_err(|e| e.to_string())?;
+    let pred_index = PointIndex::new(pred).map_err(|e| e.to_string())?;
     let (na, nb) = (gt.len() as f64, pred.len() as f64);
+    const MARGIN: f64 = 1.0 - 1e-9;
     let (mut best, mut best_cd) = (perms[0], identity_cd);
     'perm: for m in &perms[1..] {
-        let mp = m.apply_all(pred);
-        // prediction → ground truth (chamfer_hausdorff's `ba`)
-        let mut s_ba = 0.0f64;
-        for (k, q) in mp.iter().enumerate() {
-            s_ba += gt_index.nearest_distance(q);
-            if k % 16 == 15 && s_ba / nb >= best_cd {
+        let back = Mat3(transpose(m.0));
+        let (mut s_ab, mut s_ba) = (0.0f64, 0.0f64);
+        for k in 0..gt.len().max(pred.len()) {
+            if let Some(p) = pred.get(k) {
+                s_ba += gt_index.nearest_distance(&m.apply(*p));
+            }
+            if let Some(q) = gt.get(k) {
+                s_ab += pred_index.nearest_distance(&back.apply(*q));
+            }
+            if k % 4 == 3 && (s_ab / na) * MARGIN + s_ba / nb >= best_cd {
                 continue 'perm;
             }
         }
-        let ba = s_ba / nb;
-        if ba >= best_cd {
+        if (s_ab / na) * MARGIN + s_ba / nb >= best_cd {
             continue;
         }
-        // ground truth → prediction (`ab`); cd = ab.mean + ba.mean
-        let index = PointIndex::new(&mp).map_err(|e| e.to_string())?;
-        let mut s_ab = 0.0f64;
-        for (k, q) in gt.iter().enumerate() {
-            s_ab += index.nearest_distance(q);
-            if k % 16 == 15 && s_ab / na + ba >= best_cd {
-                continue 'perm;
-            }
-        }
-        let cd = s_ab / na + ba;
+        let cd = chamfer_hausdorff(gt, &m.apply_all(pred))
+            .map_err(|e| e.to_string())?
+            .cd;
         if cd < best_cd {
             (best, best_cd) = (*m, cd);
         }
@@ -233,6 +238,10 @@ pub fn search(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
         best_cd,
         identity_cd,
     })
+}
+
+fn transpose(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|i| [0, 1, 2].map(|j| m[j][i]))
 }
 
 /// [`search`] without the shortcuts: all 48 permutations scored by [`chamfer_hausdorff`] (the

@@ -383,11 +383,9 @@ fn test_face_face_impl(
     f1: [u32; 3],
     tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
 ) -> bool {
-    let shared: usize = f0
-        .iter()
-        .map(|a| f1.iter().filter(|&b| b == a).count())
-        .sum();
-    let p = |f: [u32; 3]| f.map(|i| pos[i as usize]);
+    let eq = |a: u32| (a == f1[0]) as usize + (a == f1[1]) as usize + (a == f1[2]) as usize;
+    let shared = eq(f0[0]) + eq(f0[1]) + eq(f0[2]);
+    let p = |f: [u32; 3]| [pos[f[0] as usize], pos[f[1] as usize], pos[f[2] as usize]];
     match shared {
         3 => true,
         0 => tri_tri(p(f0), p(f1)),

@@ -93,6 +93,9 @@ fn next_open(nxt: &mut [u32], mut k: u32) -> u32 {
     k
 }
 
+/// Strip width in mean box extents (tuning knob; measured by instruction counts on the corpus).
+const STRIP_MEANS: f64 = 1.0;
+
 /// Strips across the second axis: `count` strips of width `1 / inv_w` from `origin`.
 struct Strips {
     origin: f64,
@@ -104,7 +107,8 @@ impl Strips {
     #[inline(always)]
     fn of(&self, x: f64) -> u32 {
         // monotone in x, so a point inside a box maps into the box's strip range
-        let c = ((x - self.origin) * self.inv_w).floor();
+        // (truncation is floor for positive values; no libm call)
+        let c = (x - self.origin) * self.inv_w;
         if c <= 0.0 {
             0
         } else {
@@ -124,7 +128,7 @@ impl Strips {
         let total = hi - lo;
         let mean = ext / boxes.len() as f64;
         let mut count = if total > 0.0 && mean > 0.0 && total.is_finite() {
-            ((total / (2.0 * mean)).floor() as usize).clamp(1, (boxes.len() / 8).clamp(1, 1024))
+            ((total / (STRIP_MEANS * mean)).floor() as usize).clamp(1, (boxes.len() / 8).clamp(1, 1024))
         } else {
             1
         };
