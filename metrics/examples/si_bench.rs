@@ -1,7 +1,8 @@
 //! Fixed-work driver for instruction counting (`valgrind --tool=callgrind`, `perf stat`):
 //! `si_bench WORK ITERS PATH...` with WORK one of `si` (meshlab-mode per-face search, what
 //! `check` / `eval` run), `exact` (the same in exact mode), `topo` (weld + analysis, as
-//! `bench eval` times it), `sub16` (si on the mesh subdivided twice), `topo16`. A directory PATH
+//! `bench eval` times it), `sweep`, `bvh`, `grid` (broad phase alone); a `16` suffix (`si16`, `topo16`, `sweep16`, …)
+//! runs it on the mesh subdivided twice. A directory PATH
 //! means every `.obj` in it. Prints a checksum so the work cannot be optimised away.
 
 use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
@@ -58,8 +59,8 @@ fn main() {
     let mut sum = 0usize;
     for _ in 0..iters {
         for m in &meshes {
-            sum += match work.as_str() {
-                "si" | "sub16" => {
+            sum += match work.trim_end_matches("16") {
+                "si" | "sub" => {
                     intersecting_faces(m, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS)
                         .faces
                 }
@@ -70,7 +71,7 @@ fn main() {
                     let boxes: Vec<metrics::intersection::Box3> = (0..m.faces.len())
                         .map(|f| metrics::intersection::Box3::of_triangle(&m.triangle(f)))
                         .collect();
-                    let broad = match work.as_str() {
+                    let broad = match work.trim_end_matches("16") {
                         "sweep" => BroadPhase::Sweep,
                         "bvh" => BroadPhase::Bvh,
                         _ => BroadPhase::Grid,
@@ -79,7 +80,7 @@ fn main() {
                     broad.for_each_candidate_pair(&boxes, metrics::intersection::Box3::overlaps_strict, |_, _| n += 1);
                     n
                 }
-                "topo" | "topo16" => analyze(m, &TopologyOptions::default()).boundary_edges,
+                "topo" => analyze(m, &TopologyOptions::default()).boundary_edges,
                 w => panic!("unknown work {w}"),
             };
         }
