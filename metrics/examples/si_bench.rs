@@ -1,7 +1,7 @@
 //! Fixed-work driver for instruction counting (`valgrind --tool=callgrind`, `perf stat`):
 //! `si_bench WORK ITERS PATH...` with WORK one of `si` (meshlab-mode per-face search, what
 //! `check` / `eval` run), `exact` (the same in exact mode), `topo` (weld + analysis, as
-//! `bench eval` times it), `sweep`, `bvh`, `grid` (broad phase alone); a `16` suffix (`si16`, `topo16`, `sweep16`, …)
+//! `bench eval` times it), `si-bvh`, `si-grid` (si with that broad phase), `sweep`, `bvh`, `grid` (broad phase alone); a `16` suffix (`si16`, `topo16`, `sweep16`, …)
 //! runs it on the mesh subdivided twice. A directory PATH
 //! means every `.obj` in it. Prints a checksum so the work cannot be optimised away.
 
@@ -64,6 +64,13 @@ fn main() {
                     intersecting_faces(m, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS)
                         .faces
                 }
+                "si-bvh" | "si-grid" => intersecting_faces(
+                    m,
+                    SiMode::Meshlab,
+                    if work.starts_with("si-bvh") { BroadPhase::Bvh } else { BroadPhase::Grid },
+                    DEFAULT_MAX_PAIRS,
+                )
+                .faces,
                 "exact" => {
                     intersecting_faces(m, SiMode::Exact, BroadPhase::default(), DEFAULT_MAX_PAIRS).faces
                 }
