@@ -70,7 +70,7 @@ fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
                 (args.paper_rows.is_some(), "--paper-rows"),
                 (args.tau != 0.05, "--tau"),
                 (args.missing_threshold != 0.02, "--missing-threshold"),
-                (args.si_mode != SiMode::default(), "--si-mode"),
+                (args.si_mode != metrics::intersection::SiMode::default(), "--si-mode"),
                 (args.weld.weld.is_some() || args.weld.no_weld || args.weld.pymeshlab_compat, "--weld/--no-weld/--pymeshlab-compat"),
             ]
             .into_iter()

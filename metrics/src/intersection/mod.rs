@@ -26,11 +26,12 @@ pub mod exact;
 pub mod faces;
 pub mod grid;
 pub mod meshlab;
+mod search;
 pub mod sweep;
 
-use mesh::Mesh;
 
 pub use faces::{intersecting_faces, FaceHits, DEFAULT_MAX_PAIRS};
+pub use search::{self_intersections, self_intersections_limited, self_intersections_with};
 use serde::{Deserialize, Serialize};
 
 /// Which self-intersection semantics to use.
@@ -68,39 +69,6 @@ pub enum BroadPhase {
     Bvh,
     /// Uniform f64 grid ([`grid`]).
     Grid,
-}
-
-impl BroadPhase {
-    /// Calls `visit(i, j)` once per unordered pair `i < j` of boxes that `overlaps` accepts.
-    pub fn for_each_candidate_pair(
-        self,
-        boxes: &[Box3],
-        overlaps: impl Fn(&Box3, &Box3) -> bool,
-        visit: impl FnMut(u32, u32),
-    ) {
-        match self {
-            BroadPhase::Sweep => sweep::for_each_candidate_pair(boxes, overlaps, visit),
-            BroadPhase::Bvh => bvh::for_each_candidate_pair(boxes, overlaps, visit),
-            BroadPhase::Grid => grid::for_each_candidate_pair(boxes, overlaps, visit),
-        }
-    }
-
-    /// Calls `visit(i, j)` for pairs `i < j` that `overlaps` accepts and of which at least one
-    /// box is still open (not `settled` initially, not settled by an earlier visit); stops when
-    /// a visit says so. An empty `settled` means every box starts open.
-    pub fn for_each_open_pair(
-        self,
-        boxes: &[Box3],
-        overlaps: impl Fn(&Box3, &Box3) -> bool,
-        settled: &[bool],
-        visit: impl FnMut(u32, u32) -> Step,
-    ) {
-        match self {
-            BroadPhase::Sweep => sweep::for_each_open_pair(boxes, overlaps, settled, visit),
-            BroadPhase::Bvh => bvh::for_each_open_pair(boxes, overlaps, settled, visit),
-            BroadPhase::Grid => grid::for_each_open_pair(boxes, overlaps, settled, visit),
-        }
-    }
 }
 
 /// What a visitor of [`BroadPhase::for_each_open_pair`] learned from one candidate pair `(i, j)`.
@@ -146,53 +114,6 @@ pub struct SelfIntersections {
     /// The search stopped at its pair budget; `pairs` and `faces` are what was found so far.
     #[serde(default)]
     pub budget_exceeded: bool,
-}
-
-impl SelfIntersections {
-    fn from_pairs(nf: usize, found: LimitedPairs) -> Self {
-        let mut pairs = found.pairs;
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut hit = vec![false; nf];
-        for &(i, j) in &pairs {
-            hit[i as usize] = true;
-            hit[j as usize] = true;
-        }
-        SelfIntersections {
-            faces: hit.iter().filter(|&&h| h).count(),
-            pairs,
-            candidate_pairs: found.tests,
-            budget_exceeded: found.budget_exceeded,
-        }
-    }
-}
-
-/// Finds the self-intersecting face pairs of `mesh` (as indexed) with the semantics of `mode`.
-/// Indices must be in range and coordinates finite (`Mesh::validate`). The work grows with the
-/// number of overlapping face pairs (quadratic for many identical faces); when only the faces
-/// are needed, [`intersecting_faces`] gives them with output-sensitive work.
-pub fn self_intersections(mesh: &Mesh, mode: SiMode) -> SelfIntersections {
-    self_intersections_with(mesh, mode, BroadPhase::default())
-}
-
-/// [`self_intersections`] with an explicit broad phase (the result does not depend on it).
-pub fn self_intersections_with(mesh: &Mesh, mode: SiMode, broad: BroadPhase) -> SelfIntersections {
-    self_intersections_limited(mesh, mode, broad, u64::MAX)
-}
-
-/// [`self_intersections_with`] stopping after `max_pairs` narrow-phase tests
-/// (`budget_exceeded` then says so and the result is a lower bound).
-pub fn self_intersections_limited(
-    mesh: &Mesh,
-    mode: SiMode,
-    broad: BroadPhase,
-    max_pairs: u64,
-) -> SelfIntersections {
-    let found = match mode {
-        SiMode::Meshlab => meshlab::intersecting_pairs_limited(mesh, broad, max_pairs),
-        SiMode::Exact => exact::intersecting_pairs_limited(mesh, broad, max_pairs),
-    };
-    SelfIntersections::from_pairs(mesh.faces.len(), found)
 }
 
 /// f64 axis-aligned box of face corners.
