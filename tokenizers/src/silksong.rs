@@ -71,8 +71,8 @@ pub mod vcg_dedup;
 
 use structure::Processed;
 
-/// Grid levels (`discrete_bins`).
-pub const LEVELS: u32 = 128;
+pub use reference::LEVELS;
+
 /// Control tokens.
 pub const TOK_C: Token = 0;
 pub const TOK_U: Token = 1;

@@ -150,12 +150,6 @@ impl Table1Run {
         self.rows.iter().skip(c).step_by(n.max(1))
     }
 
-    /// Summary of every combo, in combo order.
-    pub fn summaries(&self) -> Vec<Summary> {
-        (0..self.combos.len())
-            .map(|c| summary::summarise(&self.combos[c].0, self.combos[c].1, self.combo_rows(c), &self.locality[c]))
-            .collect()
-    }
 }
 
 /// Measures every (mesh, tokenizer, protocol) of `items` (module docs for the contract).

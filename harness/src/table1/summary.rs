@@ -174,6 +174,15 @@ pub fn summarise<'a>(
     }
 }
 
+impl super::Table1Run {
+    /// Summary of every combo, in combo order.
+    pub fn summaries(&self) -> Vec<Summary> {
+        (0..self.combos.len())
+            .map(|c| summarise(&self.combos[c].0, self.combos[c].1, self.combo_rows(c), &self.locality[c]))
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,6 +11,9 @@ use mesh::prep::merge_close::{default_threshold, merge_close_vertices};
 use mesh::prep::{normalize, CleanReport, PrepError, Prepared};
 use mesh::{Aabb, Mesh, QuantizedMesh};
 
+/// Grid levels (`discrete_bins`).
+pub const LEVELS: u32 = 128;
+
 /// The f64 mesh entering the tokenizer (golden `tokenizer_input`).
 pub fn tokenizer_input(mesh: &Mesh) -> Result<Mesh, PrepError> {
     if mesh.faces.is_empty() {
@@ -94,7 +97,7 @@ pub fn prepare_from_input(input: &Mesh, faces_input: usize) -> Prepared {
     let vertices = input.positions.iter().map(|p| p.map(quantize)).collect();
     Prepared {
         mesh: QuantizedMesh {
-            levels: super::LEVELS,
+            levels: LEVELS,
             vertices,
             faces: input.faces.clone(),
         },
