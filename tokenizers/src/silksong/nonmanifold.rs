@@ -211,6 +211,12 @@ impl NmState {
             if d.is_empty() {
                 continue;
             }
+            // A connected link gives one class: nothing to split. Before `first` nothing else
+            // happens; after it the class's face groups are united, which changes nothing when
+            // they already share one root (path compression aside, which no result sees).
+            if self.link_is_one_class(d, post) {
+                continue;
+            }
             let classes = Self::one_cc(d, post)?;
             let roots = if post {
                 Some(self.union_f_cc(&classes))
@@ -228,6 +234,31 @@ impl NmState {
             }
         }
         Ok(())
+    }
+
+    /// Whether [`Self::one_cc`] would give one class and `union_f_cc` of it would unite nothing:
+    /// the link is one cycle or path (checked cheaply; other links take the general path) and,
+    /// in post, the faces' groups already have a single root.
+    fn link_is_one_class(&mut self, d: &EdgeFaces, post: bool) -> bool {
+        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
+        if PyGraph::from_edges(&keys).cycle_or_path().is_none() {
+            return false;
+        }
+        if !post {
+            return true;
+        }
+        let mut root = None;
+        for &(_, f) in d {
+            let c = self.triangle_cc[f];
+            if c == -1 {
+                continue;
+            }
+            let r = self.uf.find(c as usize);
+            if *root.get_or_insert(r) != r {
+                return false;
+            }
+        }
+        true
     }
 
     /// `generate_new_vertex_for_NM`; returns `list(set(influenced_neighbor))`.
@@ -259,7 +290,16 @@ impl NmState {
     fn edge_to_face(&self, v: u32, triangles: &[[u32; 3]]) -> EdgeFaces {
         let mut d = EdgeFaces::new();
         for &f in &self.neighbor_faces[v as usize] {
-            let e: Vec<u32> = triangles[f].iter().copied().filter(|&x| x != v).collect();
+            // The face's other two corners, in face order.
+            let mut e = [0u32; 3];
+            let mut k = 0;
+            for &x in &triangles[f] {
+                if x != v {
+                    e[k] = x;
+                    k += 1;
+                }
+            }
+            assert!(k >= 2, "face {f} has two other corners");
             dict_set(&mut d, edge_key(e[0], e[1]), f);
         }
         d
@@ -397,6 +437,15 @@ impl NmState {
     fn init_edge_graph(&mut self, v: usize, d: &EdgeFaces) -> Result<(bool, bool), String> {
         let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
         let graph = PyGraph::from_edges(&keys);
+        // A link that is one cycle or one path (every manifold vertex): its longest cycle or path
+        // takes every edge, so the vertex is manifold whatever order networkx finds it in, and its
+        // pure faces are all its faces (only their set is used).
+        if graph.cycle_or_path().is_some() {
+            self.nm_vert[v] = Some(false);
+            self.pure_faces[v] = d.iter().map(|e| e.1).collect();
+            self.neighbor_points[v] = Some(graph.nodes);
+            return Ok((false, false));
+        }
         if graph.connected_components().len() != 1 {
             return Err("[NM] still meet 1v2cc situation, why".into());
         }

@@ -254,7 +254,7 @@ impl PyGraph {
     /// `nx.connected_components(G)`: components in the order of their first node, each as the
     /// set `_plain_bfs` builds (`{source}` then `add` in BFS order).
     pub fn connected_components(&self) -> Vec<IntSet> {
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = mesh::fasthash::FastSet::default();
         let mut out = Vec::new();
         for &v in &self.nodes {
             if seen.contains(&v) {
@@ -280,6 +280,47 @@ impl PyGraph {
             out.push(comp);
         }
         out
+    }
+    /// `Some(true)` when the graph is one simple cycle, `Some(false)` when it is one simple path,
+    /// `None` otherwise (several components, a node of degree ≥ 3, a self-loop, fewer than two
+    /// nodes). The link of a manifold vertex is one of the two; this answers without networkx's
+    /// cycle enumeration.
+    pub fn cycle_or_path(&self) -> Option<bool> {
+        let n = self.adj.len();
+        if n < 2 {
+            return None;
+        }
+        let mut end = None;
+        for (k, nb) in &self.adj {
+            match nb.len() {
+                1 => end = end.or(Some(*k)),
+                2 => {}
+                _ => return None,
+            }
+            if nb.contains(k) {
+                return None;
+            }
+        }
+        // Walk from an end (or any node of a cycle) and count the nodes reached.
+        let start = end.unwrap_or(self.adj[0].0);
+        let (mut prev, mut cur, mut seen) = (u32::MAX, start, 1usize);
+        loop {
+            let nb = self.neighbors(cur);
+            let next = nb.iter().copied().find(|&x| x != prev);
+            match next {
+                Some(x) if x == start => break,
+                Some(x) if nb.len() == 2 || prev == u32::MAX => {
+                    prev = cur;
+                    cur = x;
+                    seen += 1;
+                    if seen > n {
+                        return None;
+                    }
+                }
+                _ => break,
+            }
+        }
+        (seen == n).then_some(end.is_none())
     }
     /// `G.edges(nbunch)` as `(n, nbr)` pairs, nbunch in the given order.
     pub fn edges_of(&self, nbunch: &[u32]) -> Vec<(u32, u32)> {
@@ -428,74 +469,74 @@ impl PyDiGraph {
             }
         }
     }
-    /// Successors of `n` restricted to the nodes in `members` (a view's adjacency).
-    fn succ_in(&self, n: u32, members: &[u32]) -> Vec<u32> {
-        self.succ[self.slot(n).unwrap()]
-            .1
+    /// The view of `members` in local indices: `succ[i]` lists the successors of `members[i]`
+    /// that are members (in successor order), as indices into `members`.
+    fn local_view(&self, members: &[u32]) -> Vec<Vec<usize>> {
+        let mut sorted: Vec<(u32, usize)> = members.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+        sorted.sort_unstable();
+        let index = |v: u32| sorted.binary_search_by_key(&v, |e| e.0).ok().map(|k| sorted[k].1);
+        members
             .iter()
-            .copied()
-            .filter(|x| members.contains(x))
+            .map(|&v| self.succ[self.slot(v).unwrap()].1.iter().filter_map(|&w| index(w)).collect())
             .collect()
     }
     /// `nx.strongly_connected_components` over the (view) nodes `order` (Tarjan, iterative, as
-    /// networkx writes it); each component as the set it builds.
+    /// networkx writes it); each component as the set it builds. Worked in local indices.
     fn scc(&self, order: &[u32]) -> Vec<IntSet> {
-        let mut preorder: Vec<(u32, usize)> = Vec::new();
-        let mut lowlink: Vec<(u32, usize)> = Vec::new();
-        let mut found: Vec<u32> = Vec::new();
-        let mut scc_queue: Vec<u32> = Vec::new();
+        const NONE: usize = usize::MAX;
+        let n = order.len();
+        let succ = self.local_view(order);
+        let mut preorder = vec![NONE; n];
+        let mut lowlink = vec![NONE; n];
+        let mut found = vec![false; n];
+        let mut scc_queue: Vec<usize> = Vec::new();
         let mut counter = 0usize;
-        let mut iters: Vec<(u32, Vec<u32>, usize)> = order
-            .iter()
-            .map(|&v| (v, self.succ_in(v, order), 0usize))
-            .collect();
-        let pre = |p: &Vec<(u32, usize)>, v: u32| p.iter().find(|(k, _)| *k == v).map(|x| x.1);
+        let mut next = vec![0usize; n];
         let mut out = Vec::new();
-        for &source in order {
-            if found.contains(&source) {
+        for source in 0..n {
+            if found[source] {
                 continue;
             }
             let mut queue = vec![source];
             while let Some(&v) = queue.last() {
-                if pre(&preorder, v).is_none() {
+                if preorder[v] == NONE {
                     counter += 1;
-                    preorder.push((v, counter));
+                    preorder[v] = counter;
                 }
                 let mut done = true;
-                let it = iters.iter_mut().find(|(k, _, _)| *k == v).unwrap();
-                while it.2 < it.1.len() {
-                    let w = it.1[it.2];
-                    it.2 += 1;
-                    if pre(&preorder, w).is_none() {
+                while next[v] < succ[v].len() {
+                    let w = succ[v][next[v]];
+                    next[v] += 1;
+                    if preorder[w] == NONE {
                         queue.push(w);
                         done = false;
                         break;
                     }
                 }
                 if done {
-                    let pv = pre(&preorder, v).unwrap();
+                    let pv = preorder[v];
                     let mut low = pv;
-                    for w in self.succ_in(v, order) {
-                        if !found.contains(&w) {
-                            let pw = pre(&preorder, w).unwrap();
+                    for &w in &succ[v] {
+                        if !found[w] {
+                            let pw = preorder[w];
                             if pw > pv {
-                                low = low.min(pre(&lowlink, w).unwrap());
+                                low = low.min(lowlink[w]);
                             } else {
                                 low = low.min(pw);
                             }
                         }
                     }
-                    lowlink.push((v, low));
+                    lowlink[v] = low;
                     queue.pop();
                     if low == pv {
                         let mut comp = IntSet::new();
-                        comp.insert(v);
-                        found.push(v);
+                        comp.insert(order[v]);
+                        found[v] = true;
                         while let Some(&k) = scc_queue.last() {
-                            if pre(&preorder, k).unwrap() > pv {
+                            if preorder[k] > pv {
                                 scc_queue.pop();
-                                comp.insert(k);
-                                found.push(k);
+                                comp.insert(order[k]);
+                                found[k] = true;
                             } else {
                                 break;
                             }
@@ -509,33 +550,39 @@ impl PyDiGraph {
         }
         out
     }
-    /// `_johnson_cycle_search(G.subgraph(filter), [start])`, appending every cycle found.
+    /// `_johnson_cycle_search(G.subgraph(filter), [start])`, appending every cycle found. Worked
+    /// in local indices (the view does not change during the search).
     fn johnson(&self, filter: &IntSet, start: u32, cycles: &mut Vec<Vec<u32>>) {
         let members: Vec<u32> = filter
             .order()
             .into_iter()
             .filter(|n| self.nodes.contains(n))
             .collect();
-        let nbrs = |v: u32| self.succ_in(v, &members);
-        let mut path = vec![start];
-        let mut blocked: Vec<u32> = vec![start];
-        let mut b: Vec<(u32, Vec<u32>)> = Vec::new();
-        let mut stack: Vec<(Vec<u32>, usize)> = vec![(nbrs(start), 0)];
+        let succ = self.local_view(&members);
+        let n = members.len();
+        let s = members.iter().position(|&m| m == start).expect("start in the view");
+        let mut path = vec![s];
+        let mut blocked = vec![false; n];
+        blocked[s] = true;
+        // B[w] in insertion order (a set: no repeats).
+        let mut b: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut stack: Vec<(usize, usize)> = vec![(s, 0)];
         let mut closed = vec![false];
         while !stack.is_empty() {
             let top = stack.len() - 1;
             let mut descended = false;
-            while stack[top].1 < stack[top].0.len() {
-                let w = stack[top].0[stack[top].1];
+            let node = stack[top].0;
+            while stack[top].1 < succ[node].len() {
+                let w = succ[node][stack[top].1];
                 stack[top].1 += 1;
-                if w == start {
-                    cycles.push(path.clone());
+                if w == s {
+                    cycles.push(path.iter().map(|&i| members[i]).collect());
                     *closed.last_mut().unwrap() = true;
-                } else if !blocked.contains(&w) {
+                } else if !blocked[w] {
                     path.push(w);
                     closed.push(false);
-                    stack.push((nbrs(w), 0));
-                    blocked.push(w);
+                    stack.push((w, 0));
+                    blocked[w] = true;
                     descended = true;
                     break;
                 }
@@ -551,22 +598,15 @@ impl PyDiGraph {
                 }
                 let mut unblock = vec![v];
                 while let Some(u) = unblock.pop() {
-                    if let Some(p) = blocked.iter().position(|&x| x == u) {
-                        blocked.remove(p);
-                        if let Some(e) = b.iter_mut().find(|(k, _)| *k == u) {
-                            unblock.extend(std::mem::take(&mut e.1));
-                        }
+                    if blocked[u] {
+                        blocked[u] = false;
+                        unblock.extend(std::mem::take(&mut b[u]));
                     }
                 }
             } else {
-                for w in nbrs(v) {
-                    match b.iter_mut().find(|(k, _)| *k == w) {
-                        Some(e) => {
-                            if !e.1.contains(&v) {
-                                e.1.push(v)
-                            }
-                        }
-                        None => b.push((w, vec![v])),
+                for &w in &succ[v] {
+                    if !b[w].contains(&v) {
+                        b[w].push(v);
                     }
                 }
             }
