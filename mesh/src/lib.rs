@@ -4,6 +4,7 @@
 //! Data flows one way: `io::load` → `prep::*` → (tokenizers / metrics). Nothing here prints.
 
 pub mod builtin;
+pub mod fasthash;
 pub mod io;
 mod mesh;
 pub mod perturb;

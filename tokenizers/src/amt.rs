@@ -11,7 +11,7 @@
 //! cleanup would have deduplicated) is simply encoded again, and a collapsed face `[a, a, b]` has
 //! third vertex `a` on edge `a–b`, so every face round-trips.
 
-use std::collections::HashMap;
+use mesh::fasthash::FastMap as HashMap;
 
 use mesh::prep::reference::amt::{amt_reference, sort_zyx_faces_ascending};
 use mesh::prep::{PrepError, Prepared};
@@ -105,7 +105,7 @@ pub(crate) struct Welder {
 
 impl Welder {
     pub(crate) fn new(levels: u32) -> Self {
-        Welder { index: HashMap::new(), mesh: QuantizedMesh { levels, ..Default::default() } }
+        Welder { index: HashMap::default(), mesh: QuantizedMesh { levels, ..Default::default() } }
     }
     pub(crate) fn vertex(&mut self, q: [u32; 3]) -> u32 {
         let verts = &mut self.mesh.vertices;

@@ -65,7 +65,7 @@ impl Tokenizer for NautilusCompOnly {
             out.invalid_tokens = tokens.len();
             return out;
         }
-        let mut index = std::collections::HashMap::new();
+        let mut index = mesh::fasthash::FastMap::default();
         let mut u: Option<u32> = None;
         let mut u_unused = false;
         let mut corners: Vec<[u32; 3]> = Vec::with_capacity(3);

@@ -373,7 +373,7 @@ pub(crate) fn check_grid_levels(m: &QuantizedMesh, levels: u32) -> Result<(), cr
 /// dropped and counted as one invalid token (the vertex token that closed it).
 pub(crate) struct FanDecoder {
     mesh: QuantizedMesh,
-    index: std::collections::HashMap<[u32; 3], u32>,
+    index: mesh::fasthash::FastMap<[u32; 3], u32>,
     open: bool,
     centre: Option<[u32; 3]>,
     prev: Option<[u32; 3]>,
@@ -388,7 +388,7 @@ impl FanDecoder {
     pub(crate) fn new(levels: u32) -> Self {
         FanDecoder {
             mesh: QuantizedMesh { levels, vertices: Vec::new(), faces: Vec::new() },
-            index: std::collections::HashMap::new(),
+            index: mesh::fasthash::FastMap::default(),
             open: false,
             centre: None,
             prev: None,

@@ -267,7 +267,7 @@ fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
             }
         }
     }
-    let mut edges = std::collections::HashSet::new();
+    let mut edges = mesh::fasthash::FastSet::default();
     for f in &mesh.faces {
         for j in 0..3 {
             let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
@@ -1036,7 +1036,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     out.invalid_tokens = usize::from(stopped && i < tokens.len());
     out.ignored_tokens = tokens.len() - done - out.invalid_tokens;
     // deduplicate faces by vertex set, first kept
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = mesh::fasthash::FastSet::default();
     out.faces.retain(|f| {
         let mut s = *f;
         s.sort_unstable();
@@ -1048,7 +1048,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
 /// The [`Tokenizer::decode`] view of [`decode_full`]: vertices welded by grid coordinate.
 pub fn decode(tokens: &[Token], levels: u32) -> Decoded {
     let full = decode_full(tokens);
-    let mut map = std::collections::HashMap::new();
+    let mut map = mesh::fasthash::FastMap::default();
     let mut vertices = Vec::new();
     let ids: Vec<u32> = full
         .vertices
@@ -1080,7 +1080,7 @@ pub fn decode(tokens: &[Token], levels: u32) -> Decoded {
 /// The undirected edges of a mesh as grid-coordinate pairs (a multiset, sorted), for the
 /// `roundtrip_edges_match` comparison.
 pub fn edge_multiset_mesh(m: &QuantizedMesh) -> Vec<([u32; 3], [u32; 3])> {
-    let mut set = std::collections::HashSet::new();
+    let mut set = mesh::fasthash::FastSet::default();
     for f in &m.faces {
         for j in 0..3 {
             let (a, b) = (f[j], f[(j + 1) % 3]);

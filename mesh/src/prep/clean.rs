@@ -1,7 +1,7 @@
 //! Cleanup steps on quantised meshes. Each keeps the relative order of what it keeps, so that the
 //! reference orderings built on top stay reproducible.
 
-use std::collections::{HashMap, HashSet};
+use crate::fasthash::{FastMap as HashMap, FastSet as HashSet};
 
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +20,7 @@ pub struct CleanReport {
 /// Merges vertices with equal grid coordinates; the first occurrence keeps its place.
 /// Returns the number of vertices merged away.
 pub fn merge_equal_vertices(m: &mut QuantizedMesh) -> usize {
-    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity(m.vertices.len());
+    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity_and_hasher(m.vertices.len(), Default::default());
     let mut remap = Vec::with_capacity(m.vertices.len());
     let mut kept = Vec::with_capacity(m.vertices.len());
     for v in &m.vertices {
@@ -63,7 +63,7 @@ pub fn drop_zero_area_faces(m: &mut QuantizedMesh) -> usize {
 /// Drops faces whose vertex *set* was seen before (any orientation); the first one is kept.
 pub fn drop_duplicate_faces(m: &mut QuantizedMesh) -> usize {
     let before = m.faces.len();
-    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(m.faces.len());
+    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity_and_hasher(m.faces.len(), Default::default());
     m.faces.retain(|f| {
         let mut k = *f;
         k.sort_unstable();

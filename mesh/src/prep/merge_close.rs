@@ -32,7 +32,7 @@
 //! to f32), which is also the filter's own default value. [`default_threshold`] computes it; the
 //! PyMeshLab cross-check `python-checks/tests/test_merge_close.py` confirms it on real meshes.
 
-use std::collections::HashMap;
+use crate::fasthash::FastMap as HashMap;
 
 use crate::{Aabb, Mesh};
 
@@ -93,7 +93,7 @@ pub fn cluster_close_vertices(mesh: &Mesh, radius: f64) -> MergeClose {
         cluster(&mut pos, radius);
     }
     // RemoveDuplicateVertex: the lowest index of each exact position survives.
-    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(n);
+    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity_and_hasher(n, Default::default());
     let mut remap = Vec::with_capacity(n);
     let mut positions = Vec::with_capacity(n);
     for p in &pos {
@@ -144,7 +144,7 @@ fn cluster(pos: &mut [[f64; 3]], radius: f64) {
     // `as i64` saturates (and maps NaN to 0): far-out or infinite coordinates share border cells,
     // which only costs time — membership is always decided by the exact distance test.
     let cell_of = |p: &[f64; 3]| p.map(|c| (c / cell_size).floor() as i64);
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::default();
     for (i, p) in pos.iter().enumerate() {
         grid.entry(cell_of(p)).or_default().push(i as u32);
     }

@@ -87,7 +87,7 @@ fn collinear(a: [u32; 3], b: [u32; 3], c: [u32; 3]) -> bool {
 pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, String> {
     let nv = vertices.len();
     // [step 1] merge equal grid points onto the first occurrence; the list keeps them.
-    let mut first_of: std::collections::HashMap<[u32; 3], u32> = std::collections::HashMap::new();
+    let mut first_of: mesh::fasthash::FastMap<[u32; 3], u32> = mesh::fasthash::FastMap::default();
     let mut repeat_map: Vec<Option<u32>> = vec![None; nv];
     let mut repeat_mask = vec![false; nv];
     for (i, v) in vertices.iter().enumerate() {
@@ -126,7 +126,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
         }
         kept.push(g);
     }
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = mesh::fasthash::FastSet::default();
     let before = kept.len();
     kept.retain(|f| {
         let mut s = *f;
@@ -176,8 +176,8 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     let nf = triangles.len();
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); unique_roots.len()];
     let mut he: Vec<HalfEdge> = Vec::with_capacity(3 * nf);
-    let mut pending: std::collections::HashMap<(u32, u32), Option<usize>> =
-        std::collections::HashMap::new();
+    let mut pending: mesh::fasthash::FastMap<(u32, u32), Option<usize>> =
+        mesh::fasthash::FastMap::default();
     for (i, t) in triangles.iter().enumerate() {
         let g = reindex[t[0] as usize].expect("coloured vertex");
         groups[g - 1].push(i);

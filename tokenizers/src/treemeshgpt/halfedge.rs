@@ -14,7 +14,7 @@
 //!
 //! Step 4 runs only when step 2 passed for every triangle, as in Open3D.
 
-use std::collections::HashMap;
+use mesh::fasthash::FastMap as HashMap;
 
 use mesh::QuantizedMesh;
 
@@ -57,7 +57,7 @@ pub struct Purged {
 pub fn create_from_triangle_mesh(input: &QuantizedMesh) -> Result<(HalfEdgeMesh, Purged), &'static str> {
     let mut purged = Purged::default();
     // RemoveDuplicatedVertices
-    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity(input.vertices.len());
+    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity_and_hasher(input.vertices.len(), Default::default());
     let mut vertices = Vec::with_capacity(input.vertices.len());
     let remap: Vec<u32> = input
         .vertices
@@ -72,7 +72,7 @@ pub fn create_from_triangle_mesh(input: &QuantizedMesh) -> Result<(HalfEdgeMesh,
     purged.vertices_duplicate = input.vertices.len() - vertices.len();
     let faces: Vec<[u32; 3]> = input.faces.iter().map(|f| f.map(|i| remap[i as usize])).collect();
     // RemoveDuplicatedTriangles: key = the rotation starting at the smallest index.
-    let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(faces.len());
+    let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity_and_hasher(faces.len(), Default::default());
     let mut kept = Vec::with_capacity(faces.len());
     for f in faces {
         let m = (0..3).min_by_key(|&k| f[k]).unwrap();
@@ -109,7 +109,7 @@ pub fn create_from_triangle_mesh(input: &QuantizedMesh) -> Result<(HalfEdgeMesh,
     let mesh = QuantizedMesh { levels: input.levels, vertices: compact, faces: kept };
 
     // Half-edges, failing on the first triangle that repeats a directed edge.
-    let mut index: HashMap<(u32, u32), u32> = HashMap::with_capacity(mesh.faces.len() * 3);
+    let mut index: HashMap<(u32, u32), u32> = HashMap::with_capacity_and_hasher(mesh.faces.len() * 3, Default::default());
     let mut half_edges = Vec::with_capacity(mesh.faces.len() * 3);
     for (i, t) in mesh.faces.iter().enumerate() {
         let base = 3 * i as u32;

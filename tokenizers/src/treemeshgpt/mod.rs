@@ -44,7 +44,7 @@
 pub mod halfedge;
 pub mod reference;
 
-use std::collections::{HashMap, HashSet};
+use mesh::fasthash::{FastMap as HashMap, FastSet as HashSet};
 
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
@@ -256,7 +256,7 @@ fn walk(tokens: &[Token], levels: u32) -> Walk {
         }
     }
     let mut it = valid.iter().copied();
-    let mut seen: HashSet<[[u32; 3]; 3]> = HashSet::new();
+    let mut seen: HashSet<[[u32; 3]; 3]> = HashSet::default();
     // A step's vertex: `Some(token)` for a grid point, `None` for STOP (the reference's −1 vertex).
     let vertex = |t: Token| (t != STOP).then_some(t);
     let corners = |f: [Option<Token>; 3]| -> Option<[[u32; 3]; 3]> {

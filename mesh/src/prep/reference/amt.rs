@@ -15,7 +15,7 @@
 //! The result depends only on the *set* of surviving faces, so the cleanup order of step 4 cannot
 //! change it.
 
-use std::collections::HashMap;
+use crate::fasthash::FastMap as HashMap;
 
 use crate::prep::quantize::amt_quantize;
 use crate::prep::{clean, normalize, CleanReport, PrepError, Prepared};
@@ -37,7 +37,7 @@ pub fn trimesh_merge_vertices(mesh: &Mesh) -> (Mesh, usize) {
         }
     }
     let scale = 100_000_000.0f64; // 10**8 as numpy computes it (an exact integer times the f64)
-    let mut first: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let mut first: HashMap<[i64; 3], u32> = HashMap::with_capacity_and_hasher(mesh.positions.len(), Default::default());
     let mut remap = vec![u32::MAX; mesh.positions.len()];
     let mut positions = Vec::with_capacity(mesh.positions.len());
     for (i, p) in mesh.positions.iter().enumerate() {
