@@ -261,6 +261,12 @@ pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
 /// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals
 /// [`local_ratio`]'s `tok_occ` exactly).
 pub fn grid_points_unique(m: &mesh::QuantizedMesh) -> bool {
+    // Packed into one u64 (21 bits per coordinate) when every coordinate fits, which sorts faster.
+    if m.vertices.iter().flatten().all(|&c| c < 1 << 21) {
+        let mut v: Vec<u64> = m.vertices.iter().map(|&[x, y, z]| (x as u64) << 42 | (y as u64) << 21 | z as u64).collect();
+        v.sort_unstable();
+        return v.windows(2).all(|w| w[0] != w[1]);
+    }
     let mut v = m.vertices.clone();
     v.sort_unstable();
     v.windows(2).all(|w| w[0] != w[1])

@@ -51,5 +51,29 @@ pub fn edge_set(m: &QuantizedMesh) -> Vec<[[u32; 3]; 2]> {
 /// True when `a` and `b` have the same edge graph on the grid ([`edge_set`]): the round trip of a
 /// scheme whose reference decoder recovers faces lossily ([`crate::Tokenizer::lossy_faces`]).
 pub fn same_edges(a: &QuantizedMesh, b: &QuantizedMesh) -> bool {
-    edge_set(a) == edge_set(b)
+    // Packed keys (21 bits per coordinate keep the lexicographic order, so sorted packed lists are
+    // equal exactly when the sorted corner lists are); wider coordinates (none occur) compare unpacked.
+    let wide = |m: &QuantizedMesh| m.vertices.iter().flatten().any(|&c| c >= 1 << 21);
+    if wide(a) || wide(b) {
+        return edge_set(a) == edge_set(b);
+    }
+    packed_edge_set(a) == packed_edge_set(b)
+}
+
+/// [`edge_set`] with every corner packed into 63 bits of a `u64`.
+fn packed_edge_set(m: &QuantizedMesh) -> Vec<(u64, u64)> {
+    let pack = |[x, y, z]: [u32; 3]| (x as u64) << 42 | (y as u64) << 21 | z as u64;
+    let mut out: Vec<(u64, u64)> = Vec::with_capacity(m.faces.len() * 3);
+    for f in &m.faces {
+        let c = f.map(|i| pack(m.vertices[i as usize]));
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            if a != b {
+                out.push(if a < b { (a, b) } else { (b, a) });
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }

@@ -136,6 +136,34 @@ pub fn same_face_multiset(a: &QuantizedMesh, b: &QuantizedMesh, keep_orientation
     if a.levels.max(b.levels) > (1 << 21) {
         return tokenizers::roundtrip::same_faces(a, b, keep_orientation);
     }
+    // Coordinates below 2^10 (every grid in use: 128 or 512 levels) pack a whole face into one
+    // u128 (30 bits per corner, same order), which sorts several times faster than three u64s.
+    let narrow = |m: &QuantizedMesh| m.vertices.iter().flatten().all(|&c| c < 1 << 10);
+    if narrow(a) && narrow(b) {
+        let keys = |m: &QuantizedMesh| -> Vec<u128> {
+            let pack = |i: u32| {
+                let [x, y, z] = m.vertices[i as usize];
+                (x as u32) << 20 | y << 10 | z
+            };
+            let mut k: Vec<u128> = m
+                .faces
+                .iter()
+                .map(|f| {
+                    let mut c = f.map(pack);
+                    if keep_orientation {
+                        let r = (0..3).min_by_key(|&i| [c[i], c[(i + 1) % 3], c[(i + 2) % 3]]).unwrap();
+                        c.rotate_left(r);
+                    } else {
+                        c.sort_unstable();
+                    }
+                    (c[0] as u128) << 60 | (c[1] as u128) << 30 | c[2] as u128
+                })
+                .collect();
+            k.sort_unstable();
+            k
+        };
+        return keys(a) == keys(b);
+    }
     let keys = |m: &QuantizedMesh| -> Vec<[u64; 3]> {
         let pack = |i: u32| {
             let [x, y, z] = m.vertices[i as usize];
