@@ -196,15 +196,14 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         rss_text()
     )?;
 
-    // Single-mesh encode time on the mesh closest to the target face count.
-    let pick = face_counts
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| c.map(|c| (c.abs_diff(args.target_faces), i)))
-        .min()
-        .map(|(_, i)| i);
+    // Single-mesh encode time on the mesh closest to the target face count; a tokenizer whose
+    // reference code refuses that mesh (TreeMeshGPT on non-manifold input, Silksong's structure
+    // limits) is timed on the closest mesh it accepts, and the row says so.
+    let mut by_distance: Vec<(usize, usize)> =
+        face_counts.iter().enumerate().filter_map(|(i, c)| c.map(|c| (c.abs_diff(args.target_faces), i))).collect();
+    by_distance.sort_unstable();
     let mut encode_medians: std::collections::HashMap<String, f64> = Default::default();
-    if let Some(i) = pick {
+    if let Some(&(_, i)) = by_distance.first() {
         let mesh = load_mesh(&items[i]).context("reloading the timed mesh")?;
         writeln!(
             out,
@@ -217,19 +216,58 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             out,
             "Times in ms, median (min–max). \"authors' pipeline\" is the **published** median per mesh of the authors' own code on the \
              shared corpus (tokenizers.md §5.1b: Python pipelines, EdgeRunner's C++), not measured in this run; the ratio compares it with \
-             meshbench's preprocessing + encode median.\n"
+             meshbench's preprocessing + encode median. A tokenizer whose reference code rejects this mesh is timed on the closest mesh \
+             (by faces) that it accepts, named in its row.\n"
         )?;
-        writeln!(out, "| tokenizer | faces encoded | tokens | encode | preprocessing + encode | authors' pipeline (published) | median per mesh (published) | ratio |")?;
-        writeln!(out, "|:---|---:|---:|---:|---:|:---|---:|---:|")?;
+        writeln!(out, "| tokenizer | mesh | faces encoded | tokens | encode | preprocessing + encode | authors' pipeline (published) | median per mesh (published) | ratio |")?;
+        writeln!(out, "|:---|:---|---:|---:|---:|---:|:---|---:|---:|")?;
+        // Meshes tried per tokenizer before giving up on finding one it accepts.
+        const MAX_TRIES: usize = 64;
         for tok in &config.tokenizers {
             let tok = tok.as_ref();
-            let Ok(prepared) = tok.prepare_reference(&mesh) else {
-                writeln!(out, "| {} | preprocessing failed | | | |", tok.name())?;
+            let mut first_refusal: Option<String> = None;
+            let mut chosen = None;
+            for (k, &(_, j)) in by_distance.iter().take(MAX_TRIES).enumerate() {
+                let loaded;
+                let m = if k == 0 {
+                    &mesh
+                } else {
+                    match load_mesh(&items[j]) {
+                        Some(l) => {
+                            loaded = l;
+                            &loaded
+                        }
+                        None => continue,
+                    }
+                };
+                let refusal = match tok.prepare_reference(m) {
+                    Err(e) => format!("preprocessing failed: {e}"),
+                    Ok(prepared) => match tok.encode(&prepared.mesh) {
+                        Ok(enc) => {
+                            chosen = Some((j, m.clone(), prepared, enc));
+                            break;
+                        }
+                        Err(tokenizers::EncodeError::Rejected(reason)) => format!("rejected by the reference: {reason}"),
+                        Err(e) => format!("encode failed: {e}"),
+                    },
+                };
+                first_refusal.get_or_insert(refusal);
+            }
+            let Some((j, m, prepared, enc)) = chosen else {
+                let why = first_refusal.unwrap_or_else(|| "no mesh".into());
+                writeln!(out, "| {} | {} (and the {} next closest meshes) | {why} | | | | | | |", tok.name(), items[i].name, MAX_TRIES - 1)?;
                 continue;
             };
-            let Ok(enc) = tok.encode(&prepared.mesh) else {
-                writeln!(out, "| {} | encode failed | | | |", tok.name())?;
-                continue;
+            let mesh_cell = if j == i {
+                items[j].name.clone()
+            } else {
+                format!(
+                    "{} ({} faces; {} — {})",
+                    items[j].name,
+                    m.faces.len(),
+                    items[i].name,
+                    first_refusal.as_deref().unwrap_or("refused")
+                )
             };
             let encode: Vec<Duration> = (0..args.runs)
                 .map(|_| {
@@ -241,7 +279,7 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             let full: Vec<Duration> = (0..args.runs)
                 .map(|_| {
                     let t0 = Instant::now();
-                    std::hint::black_box(tokenize_one(tok, std::hint::black_box(&mesh)));
+                    std::hint::black_box(tokenize_one(tok, std::hint::black_box(&m)));
                     t0.elapsed()
                 })
                 .collect();
@@ -250,8 +288,9 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             let published = anchors::original_code_shared_corpus(tok.name()).and_then(|a| a.median_ms_per_mesh.map(|t| (a.pipeline, t)));
             writeln!(
                 out,
-                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 tok.name(),
+                mesh_cell,
                 enc.faces_encoded(),
                 enc.tokens.len(),
                 encode.cell(3),
