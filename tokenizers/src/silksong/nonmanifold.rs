@@ -97,6 +97,69 @@ fn dict_get(d: &EdgeFaces, k: (u32, u32)) -> usize {
         .expect("edge of the link graph")
 }
 
+/// Largest link handled by [`link_shape`] on the stack; larger links take the networkx path.
+const LINK_MAX_NODES: usize = 64;
+
+/// Whether the link graph `nx.Graph(d's edges)` is one simple cycle or path, without building it:
+/// `Some((is_cycle, nodes, n))` when the link is one simple cycle or one simple path, where
+/// `nodes[..n]` are its nodes in the graph's insertion order (each edge adds `a`, then `b`).
+/// `None` for anything else (a node of degree ≥ 3, several components, a self-loop, more than
+/// [`LINK_MAX_NODES`] nodes), which the caller hands to the general code.
+fn link_shape(d: &EdgeFaces) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
+    let mut nodes = [0u32; LINK_MAX_NODES];
+    let mut nbrs = [[u32::MAX; 2]; LINK_MAX_NODES];
+    let mut deg = [0u8; LINK_MAX_NODES];
+    let mut n = 0usize;
+    let slot = |x: u32, nodes: &mut [u32; LINK_MAX_NODES], n: &mut usize| -> Option<usize> {
+        if let Some(i) = nodes[..*n].iter().position(|&y| y == x) {
+            return Some(i);
+        }
+        if *n == LINK_MAX_NODES {
+            return None;
+        }
+        nodes[*n] = x;
+        *n += 1;
+        Some(*n - 1)
+    };
+    for &((a, b), _) in d {
+        if a == b {
+            return None;
+        }
+        let (i, j) = (slot(a, &mut nodes, &mut n)?, slot(b, &mut nodes, &mut n)?);
+        // The dict's keys are distinct edges, so no edge repeats: every key adds one to each degree.
+        for (p, q) in [(i, j), (j, i)] {
+            if deg[p] == 2 {
+                return None;
+            }
+            nbrs[p][deg[p] as usize] = q as u32;
+            deg[p] += 1;
+        }
+    }
+    if n < 2 {
+        return None;
+    }
+    let end = (0..n).find(|&i| deg[i] == 1);
+    // Walk from an end (or from any node of a cycle) and count the nodes reached.
+    let start = end.unwrap_or(0);
+    let (mut prev, mut cur, mut seen) = (usize::MAX, start, 1usize);
+    loop {
+        let next = nbrs[cur][..deg[cur] as usize].iter().map(|&x| x as usize).find(|&x| x != prev);
+        match next {
+            Some(x) if x == start => break,
+            Some(x) => {
+                prev = cur;
+                cur = x;
+                seen += 1;
+                if seen > n {
+                    return None;
+                }
+            }
+            None => break,
+        }
+    }
+    (seen == n).then_some((end.is_none(), nodes, n))
+}
+
 /// State and counters of the non-manifold processing.
 #[derive(Clone, Debug, Default)]
 pub struct NmState {
@@ -240,8 +303,7 @@ impl NmState {
     /// the link is one cycle or path (checked cheaply; other links take the general path) and,
     /// in post, the faces' groups already have a single root.
     fn link_is_one_class(&mut self, d: &EdgeFaces, post: bool) -> bool {
-        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
-        if PyGraph::from_edges(&keys).cycle_or_path().is_none() {
+        if link_shape(d).is_none() {
             return false;
         }
         if !post {
@@ -435,17 +497,17 @@ impl NmState {
 
     /// `NM_init_edge_graph` + `find_cycle_or_chain`: (non-manifold?, the link's best is a cycle?).
     fn init_edge_graph(&mut self, v: usize, d: &EdgeFaces) -> Result<(bool, bool), String> {
-        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
-        let graph = PyGraph::from_edges(&keys);
         // A link that is one cycle or one path (every manifold vertex): its longest cycle or path
         // takes every edge, so the vertex is manifold whatever order networkx finds it in, and its
         // pure faces are all its faces (only their set is used).
-        if graph.cycle_or_path().is_some() {
+        if let Some((_, nodes, n)) = link_shape(d) {
             self.nm_vert[v] = Some(false);
             self.pure_faces[v] = d.iter().map(|e| e.1).collect();
-            self.neighbor_points[v] = Some(graph.nodes);
+            self.neighbor_points[v] = Some(nodes[..n].to_vec());
             return Ok((false, false));
         }
+        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
+        let graph = PyGraph::from_edges(&keys);
         if graph.connected_components().len() != 1 {
             return Err("[NM] still meet 1v2cc situation, why".into());
         }
@@ -682,4 +744,33 @@ fn longest_path(view: &View) -> Vec<u32> {
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn link(edges: &[(u32, u32)]) -> EdgeFaces {
+        edges.iter().enumerate().map(|(f, &(a, b))| (edge_key(a, b), f)).collect()
+    }
+
+    #[test]
+    fn link_shape_finds_cycles_and_paths_only() {
+        let shape = |e: &[(u32, u32)]| link_shape(&link(e)).map(|(c, nodes, n)| (c, nodes[..n].to_vec()));
+        assert_eq!(shape(&[(5, 7), (7, 9), (5, 9)]), Some((true, vec![5, 7, 9])));
+        assert_eq!(shape(&[(3, 1), (3, 2)]), Some((false, vec![1, 3, 2])));
+        assert_eq!(shape(&[(1, 2)]), Some((false, vec![1, 2])));
+        // two triangles, a star, a triangle plus a separate edge, a self-loop
+        assert_eq!(shape(&[(1, 2), (2, 3), (1, 3), (4, 5), (5, 6), (4, 6)]), None);
+        assert_eq!(shape(&[(0, 1), (0, 2), (0, 3)]), None);
+        assert_eq!(shape(&[(1, 2), (2, 3), (1, 3), (4, 5)]), None);
+        assert_eq!(shape(&[(1, 1)]), None);
+        // the same verdict as networkx's reading through PyGraph
+        for e in [&[(5u32, 7u32), (7, 9), (5, 9)][..], &[(3, 1), (3, 2)], &[(0, 1), (0, 2), (0, 3)]] {
+            let g = PyGraph::from_edges(&link(e).iter().map(|x| x.0).collect::<Vec<_>>());
+            if let Some((_, nodes, n)) = link_shape(&link(e)) {
+                assert_eq!(g.nodes, nodes[..n].to_vec());
+            }
+        }
+    }
 }

@@ -281,47 +281,6 @@ impl PyGraph {
         }
         out
     }
-    /// `Some(true)` when the graph is one simple cycle, `Some(false)` when it is one simple path,
-    /// `None` otherwise (several components, a node of degree ≥ 3, a self-loop, fewer than two
-    /// nodes). The link of a manifold vertex is one of the two; this answers without networkx's
-    /// cycle enumeration.
-    pub fn cycle_or_path(&self) -> Option<bool> {
-        let n = self.adj.len();
-        if n < 2 {
-            return None;
-        }
-        let mut end = None;
-        for (k, nb) in &self.adj {
-            match nb.len() {
-                1 => end = end.or(Some(*k)),
-                2 => {}
-                _ => return None,
-            }
-            if nb.contains(k) {
-                return None;
-            }
-        }
-        // Walk from an end (or any node of a cycle) and count the nodes reached.
-        let start = end.unwrap_or(self.adj[0].0);
-        let (mut prev, mut cur, mut seen) = (u32::MAX, start, 1usize);
-        loop {
-            let nb = self.neighbors(cur);
-            let next = nb.iter().copied().find(|&x| x != prev);
-            match next {
-                Some(x) if x == start => break,
-                Some(x) if nb.len() == 2 || prev == u32::MAX => {
-                    prev = cur;
-                    cur = x;
-                    seen += 1;
-                    if seen > n {
-                        return None;
-                    }
-                }
-                _ => break,
-            }
-        }
-        (seen == n).then_some(end.is_none())
-    }
     /// `G.edges(nbunch)` as `(n, nbr)` pairs, nbunch in the given order.
     pub fn edges_of(&self, nbunch: &[u32]) -> Vec<(u32, u32)> {
         let mut seen: Vec<u32> = Vec::new();
