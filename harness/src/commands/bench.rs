@@ -221,13 +221,11 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
         )?;
         writeln!(out, "| tokenizer | mesh | faces encoded | tokens | encode | preprocessing + encode | authors' pipeline (published) | median per mesh (published) | ratio |")?;
         writeln!(out, "|:---|:---|---:|---:|---:|---:|:---|---:|---:|")?;
-        // Meshes tried per tokenizer before giving up on finding one it accepts.
-        const MAX_TRIES: usize = 64;
         for tok in &config.tokenizers {
             let tok = tok.as_ref();
             let mut first_refusal: Option<String> = None;
             let mut chosen = None;
-            for (k, &(_, j)) in by_distance.iter().take(MAX_TRIES).enumerate() {
+            for (k, &(_, j)) in by_distance.iter().enumerate() {
                 let loaded;
                 let m = if k == 0 {
                     &mesh
@@ -255,7 +253,7 @@ pub fn tokenize(args: &BenchTokenizeArgs) -> anyhow::Result<ExitCode> {
             }
             let Some((j, m, prepared, enc)) = chosen else {
                 let why = first_refusal.unwrap_or_else(|| "no mesh".into());
-                writeln!(out, "| {} | {} (and the {} next closest meshes) | {why} | | | | | | |", tok.name(), items[i].name, MAX_TRIES - 1)?;
+                writeln!(out, "| {} | {} (and every other mesh of the corpus) | {why} | | | | | | |", tok.name(), items[i].name)?;
                 continue;
             };
             let mesh_cell = if j == i {
