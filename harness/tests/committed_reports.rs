@@ -2,8 +2,7 @@
 //! command named in the report's header in a scratch folder laid out like the repository and
 //! compares every file byte for byte with the committed one.
 //!
-//! Not regenerated here: timings (`reports/bench*`, `python-bench.md`, `table1-shared/bench-tokenize.txt`,
-//! which no two runs share), the baseline (`reports/baselines/ci`, which the CI gate compares
+//! Not regenerated here: timings (`reports/bench/`, `python-bench.md`, which no two runs share), the baseline (`reports/baselines/ci`, which the CI gate compares
 //! against rather than reproduces), and the cross-check (`reports/crosscheck`, made by
 //! `python-checks/crosscheck.py` with PyMeshLab over the shared corpus; python-checks' own tests
 //! check the same agreements on samples).
@@ -89,6 +88,6 @@ fn reports_table1_shared_is_current() {
         "reports/table1-shared",
         &["table1", "--corpus", "datasets-spec/corpora/shared-cc0.toml", "--out", "reports/table1-shared", "--json", "reports/table1-shared/table1.json"],
         Some("stdout.txt"),
-        &["bench-tokenize.txt"],
+        &[],
     );
 }

@@ -19,7 +19,9 @@
 //! * `--json FILE`: `{"machine": {...}, "rows": [{"work", "mesh", "faces", "meshbench_ms":
 //!   {"min", "median", "max"}, "python_ms": {...} | null, "ratio"}]}` with `work` one of
 //!   `self_intersection`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
-//!   python median / meshbench median.
+//!   python median / meshbench median; each row also carries `meshbench_fresh_ms` (first call in
+//!   fresh processes, or null) and `ratio_like_for_like` (fresh vs fresh for PyMeshLab, whose
+//!   figure is a first call; warm vs warm for trimesh+scipy), the ratio the tables print.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -316,8 +318,10 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
                 "mesh": c.label,
                 "faces": c.mesh.faces.len(),
                 "meshbench_ms": warm,
+                "meshbench_fresh_ms": fresh.as_ref().ok(),
                 "python_ms": pys,
                 "ratio": ratio(pys, Some(warm)),
+                "ratio_like_for_like": ratio(pys, like),
             }));
         }
         if let Some(Err(e)) = &pyr {
