@@ -146,6 +146,14 @@ pub(crate) fn progress_bar(len: usize, options: &BatchOptions) -> ProgressBar {
     bar
 }
 
+/// `f()`, with a panic turned into `Err("panic: <message>")` (a per-item failure, not an abort).
+pub fn catch<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => Err(format!("panic: {}", panic_message(p.as_ref()))),
+    }
+}
+
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         s.to_string()

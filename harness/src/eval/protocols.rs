@@ -28,6 +28,7 @@ use metrics::sampling::seed_for;
 use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 
+use crate::batch::catch;
 use crate::corpus::ItemSource;
 use crate::eval::align::Mat3;
 use crate::eval::pairing::{Plan, Unpaired};
@@ -82,16 +83,6 @@ fn frame_check(pair: &PairPoints) -> Option<String> {
     let (cg, cp) = (centre(&pair.gt_bounds), centre(&pair.pred_bounds));
     let off = (0..3).map(|k| (cp[k] - cg[k]).powi(2)).sum::<f64>().sqrt() / dg;
     (off > 0.5).then(|| format!("box centres {off:.3} ground-truth diagonals apart"))
-}
-
-fn catch<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(p) => Err(format!(
-            "panic: {}",
-            p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default()
-        )),
-    }
 }
 
 fn with_file(file: &str, e: String) -> String {

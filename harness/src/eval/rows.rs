@@ -46,6 +46,7 @@ use metrics::sampling::{seed_for, sub_seed};
 use metrics::topology::WeldMode;
 use serde::Serialize;
 
+use crate::batch::catch;
 use crate::corpus::CorpusItem;
 use crate::eval::align::{self, Mat3, AXIS_MISMATCH_RATIO, COARSE_SAMPLES};
 use crate::eval::pairing::{GtGroup, Method, MethodPlan, PairSpec};
@@ -642,14 +643,4 @@ pub fn evaluate_stem(stem: &str, gt_item: &CorpusItem, methods: &[MethodPlan], o
             }
         })
         .collect()
-}
-
-fn catch<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(p) => Err(format!(
-            "panic: {}",
-            p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_default()
-        )),
-    }
 }
