@@ -17,6 +17,7 @@ pub mod amt;
 pub mod amt_comp;
 pub mod coords;
 pub mod edgerunner;
+pub mod libstdcxx_sort;
 pub mod naive;
 pub mod registry;
 pub mod roundtrip;

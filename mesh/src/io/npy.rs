@@ -277,22 +277,26 @@ pub(crate) fn points(path: &Path, data: &[u8], h: &Header) -> Result<Loaded, Loa
     })
 }
 
+/// An NPY 1.0 file of `descr` and `shape` (header padded to 64 bytes) around `payload`, as numpy
+/// writes it (the readers' tests build their inputs with it).
+#[cfg(test)]
+pub(crate) fn npy_bytes(descr: &str, shape: &str, payload: &[u8]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut d = b"\x93NUMPY\x01\x00".to_vec();
+    d.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    d.extend_from_slice(h.as_bytes());
+    d.extend_from_slice(payload);
+    d
+}
+
 #[cfg(test)]
 mod tests {
+    use super::npy_bytes as npy;
     use super::*;
-
-    fn npy(descr: &str, shape: &str, payload: &[u8]) -> Vec<u8> {
-        let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-        while (10 + h.len() + 1) % 64 != 0 {
-            h.push(' ');
-        }
-        h.push('\n');
-        let mut d = b"\x93NUMPY\x01\x00".to_vec();
-        d.extend_from_slice(&(h.len() as u16).to_le_bytes());
-        d.extend_from_slice(h.as_bytes());
-        d.extend_from_slice(payload);
-        d
-    }
 
     #[test]
     fn f8_points_and_bad_shapes() {

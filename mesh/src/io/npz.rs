@@ -264,18 +264,7 @@ mod tests {
     use super::*;
     use std::io::Write;
 
-    fn npy(descr: &str, shape: &str, payload: &[u8]) -> Vec<u8> {
-        let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-        while (10 + h.len() + 1) % 64 != 0 {
-            h.push(' ');
-        }
-        h.push('\n');
-        let mut d = b"\x93NUMPY\x01\x00".to_vec();
-        d.extend_from_slice(&(h.len() as u16).to_le_bytes());
-        d.extend_from_slice(h.as_bytes());
-        d.extend_from_slice(payload);
-        d
-    }
+    use super::npy::npy_bytes as npy;
 
     fn npz(members: &[(&str, Vec<u8>)], deflate: bool) -> Vec<u8> {
         let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));

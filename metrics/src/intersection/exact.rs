@@ -227,18 +227,7 @@ pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64
         if degenerate[i as usize] || degenerate[j as usize] {
             return Step::CONTINUE;
         }
-        if out.tests >= max_pairs {
-            out.budget_exceeded = true;
-            return Step {
-                stop: true,
-                ..Step::CONTINUE
-            };
-        }
-        out.tests += 1;
-        if faces_intersect(pos, mesh.faces[i as usize], mesh.faces[j as usize]) {
-            out.pairs.push((i, j));
-        }
-        Step::CONTINUE
+        out.test(max_pairs, i, j, || faces_intersect(pos, mesh.faces[i as usize], mesh.faces[j as usize]))
     });
     out
 }

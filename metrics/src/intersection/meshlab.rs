@@ -19,7 +19,7 @@
 
 use mesh::Mesh;
 
-use super::{Box3, BroadPhase, LimitedPairs, Step};
+use super::{Box3, BroadPhase, LimitedPairs};
 
 type P = [f64; 3];
 
@@ -428,18 +428,7 @@ pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64
         .collect();
     let mut out = LimitedPairs::default();
     broad.for_each_open_pair(&boxes, Box3::overlaps_strict, &[], |i, j| {
-        if out.tests >= max_pairs {
-            out.budget_exceeded = true;
-            return Step {
-                stop: true,
-                ..Step::CONTINUE
-            };
-        }
-        out.tests += 1;
-        if test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]) {
-            out.pairs.push((i, j));
-        }
-        Step::CONTINUE
+        out.test(max_pairs, i, j, || test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]))
     });
     out
 }

@@ -100,6 +100,23 @@ pub struct LimitedPairs {
     pub budget_exceeded: bool,
 }
 
+impl LimitedPairs {
+    /// One narrow-phase test of the candidate `(i, j)` within a budget of `max_pairs` tests: runs
+    /// `intersect` and records the pair when it says so, or, once the budget is spent, marks the
+    /// search exceeded and asks the broad phase to stop.
+    pub fn test(&mut self, max_pairs: u64, i: u32, j: u32, intersect: impl FnOnce() -> bool) -> Step {
+        if self.tests >= max_pairs {
+            self.budget_exceeded = true;
+            return Step { stop: true, ..Step::CONTINUE };
+        }
+        self.tests += 1;
+        if intersect() {
+            self.pairs.push((i, j));
+        }
+        Step::CONTINUE
+    }
+}
+
 /// Result of a self-intersection search.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SelfIntersections {
