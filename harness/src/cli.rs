@@ -5,13 +5,14 @@
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 
 use metrics::distance::Normalization;
 use metrics::intersection::SiMode;
+use metrics::pair::{AlignMode, GtSamples, NormFrame};
 
 use crate::batch::{BatchOptions, Shard};
-use crate::eval::rows::{AlignMode, GtSamples, NormFrame};
 
 /// meshbench: measure mesh tokenizers and mesh-generation outputs, and reproduce the Nautilus tables.
 ///
@@ -624,7 +625,7 @@ pub struct EvalArgs {
     pub samples: u64,
     /// Ground-truth points: N (a denser cloud is subsampled, seeded and independent of point
     /// order) or all [default: --samples, the paper's 1,024-vs-1,024 protocol].
-    #[arg(long, value_name = "N|all", value_parser = GtSamples::parse)]
+    #[arg(long, value_name = "N|all", value_parser = |s: &str| s.parse::<GtSamples>())]
     pub gt_samples: Option<GtSamples>,
     /// Global seed; each pair's seed is seed_for(seed, ground-truth stem).
     #[arg(long, value_name = "S", default_value_t = 0)]
@@ -637,11 +638,13 @@ pub struct EvalArgs {
     pub norm: NormArg,
     /// Box the prediction is normalised on: each (its own, the paper's protocol) or gt (the
     /// ground truth's, so a truncated prediction is not stretched).
-    #[arg(long, value_enum, value_name = "each|gt", default_value = "each")]
+    #[arg(long, value_name = "each|gt", default_value = "each",
+          value_parser = PossibleValuesParser::new(NormFrame::NAMES).try_map(|s| s.parse::<NormFrame>()))]
     pub norm_frame: NormFrame,
     /// Axis alignment: none, or search (apply the lowest-CD of the 48 signed axis permutations,
     /// found on a coarse seeded sample; recorded in the `align` column).
-    #[arg(long, value_enum, value_name = "none|search", default_value = "none")]
+    #[arg(long, value_name = "none|search", default_value = "none",
+          value_parser = PossibleValuesParser::new(AlignMode::NAMES).try_map(|s| s.parse::<AlignMode>()))]
     pub align: AlignMode,
     /// Self-intersection semantics: meshlab (PyMeshLab's selection, quirks included) or exact (CGAL).
     #[arg(long, value_name = "MODE", default_value = "meshlab")]

@@ -3,7 +3,10 @@
 //! into the figures, then write `record.json` (see [`crate::record`]).
 //!
 //! Memory is bounded by one chunk of meshes plus the per-(group, metric) sums: rows are written
-//! as they are produced, so a 30,000-mesh run holds no more than a 1,500-mesh one.
+//! as they are produced, so a 30,000-mesh run holds no more than a 1,500-mesh one. The exception
+//! is [`RunOptions::keep_rows`]: the parts' own rows (Table 1 rows with their locality
+//! histograms, eval pair rows) are then kept for the paper-style reports `reproduce` renders from
+//! the same run, so no figure is computed twice.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -54,14 +57,37 @@ pub fn options_json(suite: &Suite) -> serde_json::Value {
     serde_json::json!({ "limit": suite.limit, "metrics": suite.metrics, "table1": table1, "eval": eval })
 }
 
+/// How a suite is run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// Only this shard of the corpus.
+    pub shard: Option<Shard>,
+    pub progress: bool,
+    /// Keep the parts' rows in memory ([`RunOutput::rows`]).
+    pub keep_rows: bool,
+}
+
+/// The parts' own rows of a run, as the `table1` and `eval` reports take them.
+#[derive(Debug, Default)]
+pub struct PartRows {
+    /// One Table 1 run per distinct option set of the variants (the order of first appearance);
+    /// a plain part (every variant named after its tokenizer, one option set) has one.
+    pub table1: Vec<table1::Table1Run>,
+    /// Eval pair rows, method by method (suite order), meshes in corpus order within a method;
+    /// `pred_file` and `status` name files relative to the run folder, as the record's rows do.
+    pub eval: Vec<PairRow>,
+}
+
 /// What a finished run reports back.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct RunOutput {
     pub record: Record,
     pub dir: PathBuf,
     /// Rows whose status is neither `ok` nor `rejected: …` (a reference's refusal is a finding).
     pub failed_rows: usize,
     pub wall_seconds: f64,
+    /// With [`RunOptions::keep_rows`].
+    pub rows: Option<PartRows>,
 }
 
 /// The suite's corpus items (after `limit`, before sharding).
@@ -80,10 +106,10 @@ pub fn suite_items(suite: &Suite) -> Result<Vec<CorpusItem>, RecordError> {
 ///
 /// Everything is written into a temporary sibling folder that replaces `out` only when complete
 /// ([`crate::record::stage_dir`]): a run killed half-way leaves the previous run untouched.
-pub fn run_suite(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> Result<RunOutput, RecordError> {
+pub fn run_suite(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, RecordError> {
     let final_dir = out;
     let stage = crate::record::stage_dir(final_dir)?;
-    let result = run_into(suite, shard, &stage, progress);
+    let result = run_into(suite, opts, &stage);
     match result {
         Ok(mut output) => {
             crate::record::commit_dir(&stage, final_dir)?;
@@ -97,7 +123,8 @@ pub fn run_suite(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool
     }
 }
 
-fn run_into(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> Result<RunOutput, RecordError> {
+fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, RecordError> {
+    let (shard, progress) = (opts.shard, opts.progress);
     let start = std::time::Instant::now();
     let items = suite_items(suite)?;
     let corpus_hash = content_hash(&items)?;
@@ -111,17 +138,37 @@ fn run_into(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> 
     let batch = BatchOptions { shard: None, progress, label: suite.name.clone() };
     let table1 = suite.kind.table1.as_ref().map(Table1Plan::new).transpose()?;
     let eval = suite.kind.eval.as_ref().map(|e| EvalPlan::new(e, suite)).transpose()?;
+    let mut kept = opts.keep_rows.then(PartRows::default);
+    // Per method: its kept eval rows, in corpus order.
+    let mut kept_eval: Vec<Vec<PairRow>> = eval.as_ref().map_or(Vec::new(), |e| vec![Vec::new(); e.suite.methods.len()]);
     for chunk in selected.chunks(CHUNK) {
         let mut per_mesh: Vec<Vec<MeshRow>> = vec![Vec::new(); chunk.len()];
         if let Some(t) = &table1 {
-            for (slot, rows) in per_mesh.iter_mut().zip(t.chunk(chunk, &layout, &batch)) {
+            let (rows, runs) = t.chunk(chunk, &layout, &batch);
+            for (slot, rows) in per_mesh.iter_mut().zip(rows) {
                 slot.extend(rows);
+            }
+            if let Some(k) = &mut kept {
+                if k.table1.is_empty() {
+                    k.table1 = runs;
+                } else {
+                    for (all, part) in k.table1.iter_mut().zip(runs) {
+                        all.append(part);
+                    }
+                }
             }
         }
         if let Some(e) = &eval {
             // The eval part covers the first `limit` meshes of the corpus only.
             let sub: Vec<(usize, CorpusItem)> = chunk.iter().filter(|(i, _)| e.suite.limit.is_none_or(|l| *i < l)).cloned().collect();
-            let rows = e.chunk(&sub, out, &layout, &batch)?;
+            let (rows, pairs) = e.chunk(&sub, out, &layout, &batch)?;
+            if kept.is_some() {
+                for mesh_pairs in pairs {
+                    for (m, r) in mesh_pairs.into_iter().enumerate() {
+                        kept_eval[m].push(r);
+                    }
+                }
+            }
             let mut it = rows.into_iter();
             for (slot, (i, _)) in per_mesh.iter_mut().zip(chunk) {
                 if e.suite.limit.is_none_or(|l| *i < l) {
@@ -158,7 +205,10 @@ fn run_into(suite: &Suite, shard: Option<Shard>, out: &Path, progress: bool) -> 
     write_record(out, &record)?;
     let wall_seconds = start.elapsed().as_secs_f64();
     crate::record::write_timing(out, wall_seconds, &format!("run {}", suite.name))?;
-    Ok(RunOutput { record, dir: out.to_path_buf(), failed_rows, wall_seconds })
+    if let Some(k) = &mut kept {
+        k.eval = kept_eval.into_iter().flatten().collect();
+    }
+    Ok(RunOutput { record, dir: out.to_path_buf(), failed_rows, wall_seconds, rows: kept })
 }
 
 /// The Table 1 part: one table1 config per distinct option set (the quirk flag on and off are
@@ -195,14 +245,15 @@ impl<'a> Table1Plan<'a> {
         Ok(Table1Plan { suite: t, configs, where_ })
     }
 
-    /// Rows of every mesh of the chunk, in variant × protocol order.
-    fn chunk(&self, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> Vec<Vec<MeshRow>> {
+    /// Rows of every mesh of the chunk, in variant × protocol order, and the Table 1 runs they
+    /// come from (one per config).
+    fn chunk(&self, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> (Vec<Vec<MeshRow>>, Vec<table1::Table1Run>) {
         let t = self.suite;
         let items: Vec<CorpusItem> = chunk.iter().map(|(_, it)| it.clone()).collect();
         let runs: Vec<table1::Table1Run> = self.configs.iter().map(|c| table1::run(&items, c, batch)).collect();
         let np = t.protocols.len();
         let table1_columns = columns(Part::Table1);
-        chunk
+        let rows = chunk
             .iter()
             .enumerate()
             .map(|(m, (index, item))| {
@@ -219,7 +270,8 @@ impl<'a> Table1Plan<'a> {
                 }
                 rows
             })
-            .collect()
+            .collect();
+        (rows, runs)
     }
 }
 
@@ -238,7 +290,8 @@ struct EvalPlan<'a> {
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
         crate::budgets::check_samples(e.samples as u64, 1).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
-        let opts = EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, ..EvalOptions::default() };
+        let pair = metrics::pair::PairOptions { samples: e.samples, si_mode: e.si_mode, weld: e.weld, ..Default::default() };
+        let opts = EvalOptions { pair, seed: e.seed, ..EvalOptions::default() };
         let dir_inputs: Vec<MethodInput> = e
             .methods
             .iter()
@@ -257,8 +310,10 @@ impl<'a> EvalPlan<'a> {
         Ok(EvalPlan { suite: e, opts, dir_plans })
     }
 
-    /// Writes the chunk's perturbation predictions, scores every pair; rows per mesh in method order.
-    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<Vec<Vec<MeshRow>>, RecordError> {
+    /// Writes the chunk's perturbation predictions, scores every pair; per mesh, in method order,
+    /// the record rows and the pair rows they come from (files named relative to the run folder).
+    #[allow(clippy::type_complexity)]
+    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<(Vec<Vec<MeshRow>>, Vec<Vec<PairRow>>), RecordError> {
         let e = self.suite;
         let items: Vec<CorpusItem> = chunk.iter().map(|(_, it)| it.clone()).collect();
         let stems: Vec<String> = items.iter().map(|it| stem_of(&it.name)).collect();
@@ -303,7 +358,7 @@ impl<'a> EvalPlan<'a> {
         Ok(chunk
             .iter()
             .zip(scored)
-            .map(|((index, item), outcome)| {
+            .map(|((index, item), outcome)| -> (Vec<MeshRow>, Vec<PairRow>) {
                 let rows: Vec<PairRow> = match outcome.result {
                     Ok(r) => r,
                     Err(msg) => methods
@@ -321,17 +376,18 @@ impl<'a> EvalPlan<'a> {
                             _ => r.pred_file.clone(),
                         };
                         let status = r.status.replace(&format!("{}/", out.display()), "");
-                        layout.row(
+                        let row = layout.row(
                             *index,
                             &item.name,
                             &m.name,
-                            status,
-                            &[("gt_file", item.source_display()), ("pred_file", pred_file)],
+                            status.clone(),
+                            &[("gt_file", item.source_display()), ("pred_file", pred_file.clone())],
                             &eval_columns.iter().map(|c| (c.name, c.of_pair(&r))).collect::<Vec<_>>(),
-                        )
+                        );
+                        (row, PairRow { pred_file, status, ..r })
                     })
-                    .collect()
+                    .unzip()
             })
-            .collect())
+            .unzip())
     }
 }

@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use harness::corpus::{CorpusItem, ItemSource};
-use harness::eval::align::{signed_permutations, Mat3};
+use metrics::align::{signed_permutations, Mat3};
 use harness::eval::pairing::{GtGroup, Method, PairSpec};
-use harness::eval::rows::{evaluate_group, AlignMode, EvalOptions};
+use harness::eval::rows::{evaluate_group, EvalOptions};
+use metrics::pair::{AlignMode, PairOptions};
 use mesh::{Geometry, Mesh};
 use metrics::distance::{chamfer_hausdorff, Normalization, PreparedSurface};
 
@@ -126,8 +127,7 @@ fn search_recovers_each_of_the_48_signed_permutations() {
         tokenizer: None,
     }];
     let opts = EvalOptions {
-        align: AlignMode::Search,
-        samples: 512,
+        pair: PairOptions { align: AlignMode::Search, samples: 512, ..Default::default() },
         ..Default::default()
     };
     for path in &meshes {

@@ -108,7 +108,7 @@ perturb = "identical"
 "#;
     let suite = harness::suite::Suite::parse(suite_text, dir.path(), "dummy.toml", "dummy").unwrap();
     let out = dir.path().join("run");
-    let output = harness::run::run_suite(&suite, None, &out, false).unwrap();
+    let output = harness::run::run_suite(&suite, &harness::run::RunOptions::default(), &out).unwrap();
     let record = &output.record;
 
     // Rows: both dummy columns in rows.csv and rows.parquet (read_verified checks the Parquet

@@ -447,3 +447,38 @@ fn history_dashboard_renders_in_headless_chromium() {
     let red = data.chunks(px).filter(|p| p[0] > 200 && p[1] < 60 && p[2] < 60).count();
     assert!(red > 20, "the red failure markers are drawn ({red} red pixels)");
 }
+
+/// `reproduce` renders its paper-style tables from the run's own rows (`RunOptions::keep_rows`),
+/// so the paper tables' means are the record's figures to the last bit, and nothing is computed
+/// twice.
+#[test]
+fn paper_tables_are_rendered_from_the_run_rows_and_equal_the_record() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = small_suite(tmp.path(), "plain", false);
+    let suite = harness::suite::Suite::load(&path, None).unwrap();
+    let out = tmp.path().join("run");
+    let opts = harness::run::RunOptions { keep_rows: true, ..Default::default() };
+    let output = harness::run::run_suite(&suite, &opts, &out).unwrap();
+    let rows = output.rows.as_ref().expect("kept");
+    harness::commands::reproduce::paper_tables(&suite, rows, &out).unwrap();
+    for f in ["paper-table1/table1.md", "paper-eval/table2.md", "paper-eval/tableS1.md"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let fig = |name: &str| output.record.figure(name).unwrap_or_else(|| panic!("no figure {name}")).value.unwrap().to_bits();
+    assert_eq!(rows.table1.len(), 1);
+    let t1 = rows.table1[0].summaries();
+    assert_eq!(t1.len(), 2);
+    for s in &t1 {
+        assert_eq!(s.meshes, 10);
+        assert_eq!(fig(&format!("{}/{}/compression_ratio", s.tokenizer, s.protocol)), s.compression_ratio.unwrap().to_bits());
+        assert_eq!(fig(&format!("{}/{}/local_ratio", s.tokenizer, s.protocol)), s.local_ratio.unwrap().to_bits());
+    }
+    let ev = harness::eval::summary::summarize(&rows.eval, 0, None);
+    assert_eq!((ev.len(), ev[0].pairs), (1, 6));
+    assert_eq!(fig("hole/cd"), ev[0].cd.mean.unwrap().to_bits());
+    assert_eq!(fig("hole/hole_rate"), ev[0].holes.rate.unwrap().to_bits());
+    // The rows name the run folder's files as the record's rows do.
+    assert!(rows.eval.iter().all(|r| r.pred_file.starts_with("predictions/hole/")), "{:?}", rows.eval[0].pred_file);
+    let table2 = std::fs::read_to_string(out.join("paper-eval/table2.md")).unwrap();
+    assert!(table2.contains("| hole |"), "{table2}");
+}

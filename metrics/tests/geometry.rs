@@ -215,11 +215,12 @@ fn missing_parts_proxy() {
     let mut pred = cube([0.0; 3]);
     pred.faces.drain(2..4);
     let pair = |pred: &mesh::Mesh| metrics::pair::evaluate_pair(&mesh::Geometry::Mesh(gt.clone()), pred, &metrics::pair::PairOptions::default(), 9).unwrap();
-    let r = pair(&pred);
+    let tau_of = |pred: &mesh::Mesh| pair(pred).gt.tau;
+    let r = pair(&pred).pred;
     assert!(r.missing_part);
     assert!((0.10..0.17).contains(&r.missing_fraction), "{r:?}");
-    assert!((r.tau - 0.095).abs() < 1e-15);
-    let ok = pair(&gt);
+    assert!((tau_of(&pred) - 0.095).abs() < 1e-15);
+    let ok = pair(&gt).pred;
     assert_eq!((ok.missing_fraction, ok.missing_part), (0.0, false));
     // sample-to-sample on the same perfect prediction: about exp(-λπτ²) ≈ 0.26 false "missing"
     let a = sample_surface(&normalize_mesh(&gt, Normalization::PAPER).unwrap(), 1024, 1).unwrap();

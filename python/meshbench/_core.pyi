@@ -164,6 +164,10 @@ def evaluate(
     si_mode: SiMode = "meshlab",
     tau: float = 0.05,
     missing_threshold: float = 0.02,
+    gt_samples: Union[int, Literal["all"], None] = None,
+    norm_frame: Literal["each", "gt"] = "each",
+    align: Literal["none", "search"] = "none",
+    weld: Weld = "exact",
 ) -> dict[str, Any]:
     """One pair scored with the ``meshbench eval`` protocol: the figures of its row."""
 
@@ -177,6 +181,10 @@ def evaluate_many(
     si_mode: SiMode = "meshlab",
     tau: float = 0.05,
     missing_threshold: float = 0.02,
+    gt_samples: Union[int, Literal["all"], None] = None,
+    norm_frame: Literal["each", "gt"] = "each",
+    align: Literal["none", "search"] = "none",
+    weld: Weld = "exact",
     threads: Optional[int] = None,
     on_error: OnError = "raise",
 ) -> list[Union[dict[str, Any], MeshbenchError]]:

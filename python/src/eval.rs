@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use metrics::distance::{chamfer_hausdorff as cd_hd, normalize_mesh, Normalization};
-use metrics::pair::{evaluate_pair, PairOptions, PairScore};
+use metrics::pair::{evaluate_pair, AlignMode, GtSamples, NormFrame, PairFigures, PairOptions};
 use metrics::parts::MissingPartsOptions;
 use metrics::sampling::{sample_surface as sample, seed_for};
 use pyo3::prelude::*;
@@ -111,7 +111,7 @@ fn pair(
     })
 }
 
-fn score(p: &Pair, opts: &PairOptions) -> Result<PairScore, String> {
+fn score(p: &Pair, opts: &PairOptions) -> Result<PairFigures, String> {
     let gt = p.gt.geometry().map_err(|e| format!("ground truth: {e}"))?;
     let pred: Arc<mesh::Mesh> = match &p.pred {
         Source::Mesh(m) => m.clone(),
@@ -131,40 +131,56 @@ fn score(p: &Pair, opts: &PairOptions) -> Result<PairScore, String> {
     })
 }
 
-fn row(py: Python<'_>, s: PairScore, invalid_tokens: Option<usize>) -> PyResult<Py<PyAny>> {
+fn row(py: Python<'_>, s: PairFigures, invalid_tokens: Option<usize>) -> PyResult<Py<PyAny>> {
     let d = json::ser_to_py(py, &s)?;
     d.bind(py).set_item("invalid_tokens", invalid_tokens)?;
     Ok(d)
 }
 
-fn options(
+/// The eval options of the keyword arguments (the CLI's flags of the same names).
+struct EvalKwargs<'a> {
     samples: usize,
     repeats: usize,
     norm: Option<f64>,
-    si_mode: &str,
+    si_mode: &'a str,
     tau: f64,
     missing_threshold: f64,
-) -> PyResult<PairOptions> {
-    if !(tau > 0.0 && tau.is_finite() && (0.0..1.0).contains(&missing_threshold)) {
-        return Err(MeshbenchError::new_err(
-            "tau must be positive and missing_threshold in [0, 1)",
-        ));
+    gt_samples: Option<&'a Bound<'a, PyAny>>,
+    norm_frame: &'a str,
+    align: &'a str,
+    weld: &'a str,
+}
+
+impl EvalKwargs<'_> {
+    fn options(&self) -> PyResult<PairOptions> {
+        if !(self.tau > 0.0 && self.tau.is_finite() && (0.0..1.0).contains(&self.missing_threshold)) {
+            return Err(MeshbenchError::new_err("tau must be positive and missing_threshold in [0, 1)"));
+        }
+        if self.samples == 0 || self.repeats == 0 {
+            return Err(MeshbenchError::new_err("samples and repeats must be at least 1"));
+        }
+        let gt_samples = match self.gt_samples {
+            None => GtSamples::SameAsPrediction,
+            Some(v) => match v.extract::<usize>() {
+                Ok(n) if n > 0 => GtSamples::Count(n),
+                _ => match v.extract::<String>() {
+                    Ok(s) if s == "all" => GtSamples::All,
+                    _ => return Err(MeshbenchError::new_err("gt_samples: expected a positive count, \"all\" or None")),
+                },
+            },
+        };
+        Ok(PairOptions {
+            samples: self.samples,
+            repeats: self.repeats,
+            normalization: normalization(self.norm)?,
+            si_mode: check::si_mode(self.si_mode)?,
+            missing: MissingPartsOptions { tau_fraction: self.tau, threshold: self.missing_threshold },
+            gt_samples,
+            norm_frame: self.norm_frame.parse::<NormFrame>().map_err(MeshbenchError::new_err)?,
+            align: self.align.parse::<AlignMode>().map_err(MeshbenchError::new_err)?,
+            weld: check::weld_mode(self.weld)?,
+        })
     }
-    if samples == 0 || repeats == 0 {
-        return Err(MeshbenchError::new_err(
-            "samples and repeats must be at least 1",
-        ));
-    }
-    Ok(PairOptions {
-        samples,
-        repeats,
-        normalization: normalization(norm)?,
-        si_mode: check::si_mode(si_mode)?,
-        missing: MissingPartsOptions {
-            tau_fraction: tau,
-            threshold: missing_threshold,
-        },
-    })
 }
 
 /// Scores one prediction against its ground truth with the protocol of ``meshbench eval``
@@ -175,16 +191,23 @@ fn options(
 /// ``non_manifold_vertices``, ``self_intersecting_faces``), the missing-parts proxy
 /// (``missing_fraction``, ``missing_part``, ``tau``), the rates' flags (``has_holes``,
 /// ``has_self_intersections``, ``manifold`` in the paper's sense, ``two_manifold`` in the
-/// topological one), ``gt_kind``, ``seed``, ``pred_faces``, ``invalid_tokens``.
+/// topological one), the frame checks (``align``, ``align_best``, ``cd_best_align``,
+/// ``axis_mismatch``, ``scale_ratio``, ``scale_mismatch``), the ground truth's side (``gt_kind``,
+/// ``gt_points``, ``gt_samples``, ``gt_boundary_edges``, ``gt_self_intersecting_faces``),
+/// ``seed``, ``pred_faces``, ``invalid_tokens``. Keys and values are those of the CLI's
+/// ``rows.csv`` (the directed distances are ``cd_gt_to_pred``, ``cd_pred_to_gt``,
+/// ``hd_gt_to_pred``, ``hd_pred_to_gt``).
 ///
 /// ``gt`` is a :class:`Mesh`, :class:`PointCloud`, ``(vertices, faces)`` or a path; ``pred`` a
 /// :class:`Mesh`, ``(vertices, faces)``, a path, or the tuple :func:`detokenize` returns (its
 /// ``invalid_tokens`` are carried into the row). Options are ``meshbench eval``'s: ``samples``
 /// per surface, ``seed`` and ``stem`` (the pair seed is ``seed_for(seed, stem)`` as in the CLI,
 /// or ``seed`` itself without a stem), ``repeats``, ``norm`` (half-side; None = no
-/// normalisation), ``si_mode``, ``tau`` (fraction of the normalised side), ``missing_threshold``.
+/// normalisation), ``si_mode``, ``tau`` (fraction of the normalised side), ``missing_threshold``,
+/// ``gt_samples`` (a count, ``"all"``, or None = ``samples``), ``norm_frame`` (``"each"`` or
+/// ``"gt"``), ``align`` (``"none"`` or ``"search"``), ``weld`` (as :func:`check`).
 #[pyfunction]
-#[pyo3(signature = (gt, pred, samples=1024, seed=0, stem=None, repeats=1, norm=Some(0.95), si_mode="meshlab", tau=0.05, missing_threshold=0.02))]
+#[pyo3(signature = (gt, pred, samples=1024, seed=0, stem=None, repeats=1, norm=Some(0.95), si_mode="meshlab", tau=0.05, missing_threshold=0.02, gt_samples=None, norm_frame="each", align="none", weld="exact"))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
@@ -198,8 +221,12 @@ pub fn evaluate(
     si_mode: &str,
     tau: f64,
     missing_threshold: f64,
+    gt_samples: Option<&Bound<'_, PyAny>>,
+    norm_frame: &str,
+    align: &str,
+    weld: &str,
 ) -> PyResult<Py<PyAny>> {
-    let opts = options(samples, repeats, norm, si_mode, tau, missing_threshold)?;
+    let opts = EvalKwargs { samples, repeats, norm, si_mode, tau, missing_threshold, gt_samples, norm_frame, align, weld }.options()?;
     let p = pair(gt, pred, seed, stem)?;
     let s = py.detach(|| crate::guard(|| score(&p, &opts)))?;
     row(py, s, p.invalid_tokens)
@@ -209,7 +236,7 @@ pub fn evaluate(
 /// input order, identical for every ``threads``. ``stems`` (one per pair) gives each pair the
 /// CLI's seed ``seed_for(seed, stem)``. ``on_error`` as in :func:`tokenize_many`.
 #[pyfunction]
-#[pyo3(signature = (pairs, samples=1024, seed=0, stems=None, repeats=1, norm=Some(0.95), si_mode="meshlab", tau=0.05, missing_threshold=0.02, threads=None, on_error="raise"))]
+#[pyo3(signature = (pairs, samples=1024, seed=0, stems=None, repeats=1, norm=Some(0.95), si_mode="meshlab", tau=0.05, missing_threshold=0.02, gt_samples=None, norm_frame="each", align="none", weld="exact", threads=None, on_error="raise"))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_many(
     py: Python<'_>,
@@ -222,10 +249,14 @@ pub fn evaluate_many(
     si_mode: &str,
     tau: f64,
     missing_threshold: f64,
+    gt_samples: Option<&Bound<'_, PyAny>>,
+    norm_frame: &str,
+    align: &str,
+    weld: &str,
     threads: Option<usize>,
     on_error: &str,
 ) -> PyResult<Vec<Py<PyAny>>> {
-    let opts = options(samples, repeats, norm, si_mode, tau, missing_threshold)?;
+    let opts = EvalKwargs { samples, repeats, norm, si_mode, tau, missing_threshold, gt_samples, norm_frame, align, weld }.options()?;
     let mode = batch::OnError::parse(on_error)?;
     let mut items = Vec::new();
     for (i, p) in pairs.try_iter()?.enumerate() {

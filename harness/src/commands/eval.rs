@@ -20,7 +20,8 @@ use crate::eval::pairing::{plan, MethodInput, Source};
 use crate::eval::pairlist::read_pairs;
 use crate::eval::perturb::perturb_corpus;
 use crate::eval::report::{json_doc, write_all, EvalOutput};
-use crate::eval::rows::{AlignMode, EvalOptions, NormFrame, SCALE_RATIO_RANGE};
+use crate::eval::rows::EvalOptions;
+use metrics::pair::{AlignMode, NormFrame, PairOptions, SCALE_RATIO_RANGE};
 use crate::eval::summary::{noise_floor, read_user_study, summarize};
 use crate::spec::{resolve, CorpusSpec};
 
@@ -33,17 +34,19 @@ pub fn options_from_args(args: &EvalArgs, demo: bool) -> anyhow::Result<EvalOpti
     }
     crate::budgets::check_samples(args.samples, args.repeats).map_err(anyhow::Error::msg)?;
     Ok(EvalOptions {
-        samples: args.samples as usize,
+        pair: PairOptions {
+            samples: args.samples as usize,
+            repeats: args.repeats as usize,
+            normalization: args.norm.normalization(),
+            si_mode: args.si_mode,
+            missing: MissingPartsOptions { tau_fraction: args.tau, threshold: args.missing_threshold },
+            gt_samples: args.gt_samples.unwrap_or_default(),
+            norm_frame: args.norm_frame,
+            align: args.align,
+            weld: args.weld.mode(),
+        },
         seed: args.seed,
-        repeats: args.repeats as usize,
-        normalization: args.norm.normalization(),
-        si_mode: args.si_mode,
-        missing: MissingPartsOptions { tau_fraction: args.tau, threshold: args.missing_threshold },
         dump_samples: args.dump_samples.clone(),
-        gt_samples: args.gt_samples.unwrap_or_default(),
-        norm_frame: args.norm_frame,
-        align: args.align,
-        weld: args.weld.mode(),
         load: LoadOptions { npz_key: args.npz_key.clone(), limits: None },
         paper_rows: args.paper_rows.as_deref().map_or(demo, |p| p == "nautilus"),
     })
@@ -207,7 +210,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         }
         let axis = rows.iter().filter(|r| r.axis_mismatch == Some(true)).count();
         if axis > 0 {
-            let hint = if opts.align == AlignMode::None { "; rerun with --align search, or give a transform in a pair list" } else { "; --align search applied it" };
+            let hint = if opts.pair.align == AlignMode::None { "; rerun with --align search, or give a transform in a pair list" } else { "; --align search applied it" };
             eprintln!("{axis} pair(s) flagged axis_mismatch: a signed axis permutation scores a clearly lower CD than the file's own axes (align_best, cd_best_align in rows.csv){hint}");
         }
         let scale = rows.iter().filter(|r| r.scale_mismatch == Some(true)).count();

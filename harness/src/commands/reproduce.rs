@@ -6,8 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::cli::{ReproduceArgs};
+use crate::cli::ReproduceArgs;
 use crate::dashboard::{write_dashboard, DashboardOptions};
+use crate::run::{run_suite, PartRows, RunOptions};
 
 /// The suite files of `dir`, sorted by name.
 pub fn suite_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
@@ -26,17 +27,18 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     let mut runs = Vec::new();
     let mut failed = 0usize;
     let mut index = String::from("# meshbench reproduce\n\n");
+    let opts = RunOptions { shard: None, progress: !args.no_progress, keep_rows: true };
     for file in suite_files(&args.suites)? {
         let suite = crate::suite::Suite::load(&file, corpus)?;
         let out = args.out.join(&suite.name);
         eprintln!("== suite {} ({}) on {}", suite.name, file.display(), suite.corpus.name);
-        let output = crate::run::run_suite(&suite, None, &out, !args.no_progress)?;
+        let output = run_suite(&suite, &opts, &out)?;
         let md = output.record.summary_markdown();
         std::fs::write(out.join("summary.md"), &md)?;
         index.push_str(&md);
         index.push('\n');
         failed += output.failed_rows;
-        paper_tables(&suite, &out)?;
+        paper_tables(&suite, output.rows.as_ref().expect("kept: keep_rows"), &out)?;
         eprintln!("   {} rows ({} failed) in {:.1} s → {}", output.record.rows.count, output.failed_rows, output.wall_seconds, out.display());
         runs.push(out);
     }
@@ -46,57 +48,37 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     Ok(crate::exit::exit_for_failures(failed))
 }
 
-/// The paper-style reports of a suite's parts beside its run folder: `paper-table1/` (table1.md
-/// with the paper's and the original code's figures beside ours, per-mesh rows, locality, plots;
+/// The paper-style reports of a suite's parts beside its run folder, rendered from the run's own
+/// rows (so they cannot disagree with its record): `paper-table1/` (table1.md with the paper's
+/// and the original code's figures beside ours, per-mesh rows, locality, plots;
 /// [`crate::table1::report::write_all`]) and `paper-eval/` (table2.md, tableS1.md, tableS2.md
-/// with bootstrap / Wilson intervals and the noise floor; [`crate::eval::report::write_all`]).
-/// These recompute the figures with the `table1` / `eval` commands' own code paths, so the
-/// reproduced tables are exactly what those commands print. A Table 1 part whose variants carry
-/// their own labels or options (the ablation) has no such report: its run folder is the table.
-pub fn paper_tables(suite: &crate::suite::Suite, run_dir: &Path) -> anyhow::Result<()> {
-    use crate::batch::BatchOptions;
-    let batch = BatchOptions { shard: None, progress: false, label: suite.name.clone() };
-    let items = crate::run::suite_items(suite)?;
+/// with bootstrap / Wilson intervals, the noise floor and the paper's rows;
+/// [`crate::eval::report::write_all`]). A Table 1 part whose variants carry their own labels or
+/// options (the ablation) has no such report: its run folder is the table.
+pub fn paper_tables(suite: &crate::suite::Suite, rows: &PartRows, run_dir: &Path) -> anyhow::Result<()> {
     if let Some(t) = &suite.kind.table1 {
         let plain = t.variants.iter().all(|v| v.label == v.tokenizer && v.options == t.variants[0].options);
-        if plain {
-            let names: Vec<String> = t.variants.iter().map(|v| v.tokenizer.clone()).collect();
-            let config = crate::table1::Config::new(&names, t.protocols.clone(), t.variants[0].options.clone()).map_err(anyhow::Error::msg)?;
-            let run = crate::table1::run(&items, &config, &batch);
+        if let (true, [run]) = (plain, rows.table1.as_slice()) {
             let summaries = run.summaries();
             let source = crate::provenance::corpus_source(&suite.corpus);
             let command = format!("meshbench reproduce (suite {})", suite.name);
             let prov = crate::provenance::Provenance { corpus: &suite.corpus.name, corpus_source: &source, command: &command };
-            crate::table1::report::write_all(&run, &summaries, &prov, &run_dir.join("paper-table1"))?;
+            crate::table1::report::write_all(run, &summaries, &prov, &run_dir.join("paper-table1"))?;
         }
     }
     if let Some(e) = &suite.kind.eval {
-        use crate::eval::pairing::{plan, MethodInput, Source};
-        use crate::suite::MethodSource;
-        let methods: Vec<MethodInput> = e
-            .methods
-            .iter()
-            .map(|m| match &m.source {
-                MethodSource::Dir { dir, tokenizer } => MethodInput { name: m.name.clone(), dir: dir.clone(), tokenizer: tokenizer.clone() },
-                // The run wrote these predictions; the eval pairing finds them by stem.
-                MethodSource::Perturb { .. } => MethodInput { name: m.name.clone(), dir: run_dir.join("predictions").join(&m.name), tokenizer: None },
-            })
-            .collect();
-        let mut p = plan(&Source::Corpus(suite.corpus.clone()), &methods, None).map_err(anyhow::Error::msg)?;
-        let limit = e.limit.unwrap_or(usize::MAX).min(items.len());
-        p.truncate(limit);
         // The reproduce suites compare with the paper: its rows go beside ours.
-        let opts = crate::eval::rows::EvalOptions { samples: e.samples, seed: e.seed, si_mode: e.si_mode, weld: e.weld, paper_rows: true, ..Default::default() };
-        let rows = crate::eval::run(&p, &opts);
-        let summaries = crate::eval::summary::summarize(&rows, opts.seed, None);
-        let noise = crate::eval::summary::noise_floor(&rows, opts.seed);
+        let pair = metrics::pair::PairOptions { samples: e.samples, si_mode: e.si_mode, weld: e.weld, ..Default::default() };
+        let opts = crate::eval::rows::EvalOptions { pair, seed: e.seed, paper_rows: true, ..Default::default() };
+        let summaries = crate::eval::summary::summarize(&rows.eval, opts.seed, None);
+        let noise = crate::eval::summary::noise_floor(&rows.eval, opts.seed);
         let gt_source = format!("{} (suite {}; perturbation-demo predictions in {}/predictions)", suite.corpus.name, suite.name, run_dir.display());
         let command = format!("meshbench reproduce (suite {})", suite.name);
         let out = crate::eval::report::EvalOutput {
-            rows: &rows,
+            rows: &rows.eval,
             summaries: &summaries,
             noise: &noise,
-            unpaired: &p.unpaired,
+            unpaired: &[],
             opts: &opts,
             gt_source: &gt_source,
             command: &command,

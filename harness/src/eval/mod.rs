@@ -3,16 +3,14 @@
 //!
 //! * [`pairing`] — ground truth ↔ predictions by stem; unpaired files listed.
 //! * [`pairlist`] — ground truth ↔ predictions from a pair list (`--pairs PAIRS.csv`).
-//! * [`rows`] — one [`rows::PairRow`] per (ground truth, prediction): CD/HD, defects, proxy, flags.
-//! * [`align`] — transforms and the 48 signed axis permutations (`--align`, `axis_mismatch`).
-//! * [`subsample`] — seeded order-independent cloud subsampling (`--gt-samples`).
+//! * [`rows`] — one [`rows::PairRow`] per (ground truth, prediction): the files loaded, scored by
+//!   the pair protocol of [`metrics::pair`] (CD/HD, defects, proxy, flags), named, dumped.
 //! * [`summary`] — per-method means (bootstrap 95 %) and rates (Wilson 95 %), noise floor, user study.
 //! * [`intervals`] — the two interval estimators.
 //! * [`report`] — rows.csv/parquet, table2.md, tableS1.md, tableS2.md, JSON, plots.
 //! * [`protocols`] — `eval --protocol NAME|all`: the peers' protocols as presets, side by side.
 //! * [`perturb`] — `meshbench perturb`: predictions with injected defects and their ledger.
 
-pub mod align;
 pub mod intervals;
 pub mod pairing;
 pub mod pairlist;
@@ -20,7 +18,6 @@ pub mod perturb;
 pub mod protocols;
 pub mod report;
 pub mod rows;
-pub mod subsample;
 pub mod summary;
 
 use rayon::prelude::*;

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use crate::batch::Shard;
 use crate::corpus::{CorpusItem, ItemSource};
-use crate::eval::align::Mat3;
+use metrics::align::Mat3;
 use crate::spec::{resolve, CorpusSpec};
 
 /// One `--pred NAME=DIR` (or `NAME=FILE`).

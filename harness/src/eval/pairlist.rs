@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::corpus::{CorpusItem, ItemSource};
-use crate::eval::align::Mat3;
+use metrics::align::Mat3;
 use crate::eval::pairing::{stem_of, GtGroup, Method, PairSpec, Plan, Unpaired};
 
 const COLUMNS: [&str; 5] = ["method", "pred", "gt", "transform", "stem"];

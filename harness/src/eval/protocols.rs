@@ -30,9 +30,10 @@ use serde_json::{json, Map, Value};
 
 use crate::batch::catch;
 use crate::corpus::ItemSource;
-use crate::eval::align::Mat3;
+use metrics::align::Mat3;
 use crate::eval::pairing::{Plan, Unpaired};
-use crate::eval::rows::{load_prediction, SCALE_RATIO_RANGE};
+use crate::eval::rows::load_prediction;
+use metrics::pair::SCALE_RATIO_RANGE;
 
 /// Options of a preset run.
 #[derive(Clone, Debug)]

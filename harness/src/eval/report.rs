@@ -12,8 +12,9 @@ use serde::Serialize;
 use crate::metric_registry::{columns, ColumnDef, Part};
 use crate::eval::intervals::Interval;
 use crate::eval::pairing::Unpaired;
-use crate::eval::align::Mat3;
-use crate::eval::rows::{AlignMode, EvalOptions, NormFrame, PairRow};
+use metrics::align::Mat3;
+use crate::eval::rows::{EvalOptions, PairRow};
+use metrics::pair::{AlignMode, NormFrame};
 use crate::eval::summary::{Estimate, MethodSummary, NoiseFloor, Rate};
 use crate::report::{self, markdown, plot, Format, Kind, ReportError, Table, Value};
 
@@ -112,7 +113,7 @@ fn str_table(headers: &[&str], rows: Vec<Vec<String>>) -> String {
 }
 
 fn settings(out: &EvalOutput) -> String {
-    let o = out.opts;
+    let (o, seed) = (&out.opts.pair, out.opts.seed);
     let frame = match o.norm_frame {
         NormFrame::Each => "each mesh on its own AABB",
         NormFrame::Gt => "both on the ground truth's AABB",
@@ -129,7 +130,7 @@ fn settings(out: &EvalOutput) -> String {
         out.gt_source,
         o.samples,
         o.gt_samples.describe(o.samples),
-        o.seed,
+        seed,
         o.repeats,
         o.normalization,
         o.weld,
@@ -396,17 +397,11 @@ pub fn json_doc(out: &EvalOutput) -> String {
             })
             .collect(),
         unpaired: out.unpaired,
-        tau_fraction: out.opts.missing.tau_fraction,
-        missing_threshold: out.opts.missing.threshold,
-        weld: out.opts.weld.name(),
-        norm_frame: match out.opts.norm_frame {
-            NormFrame::Each => "each",
-            NormFrame::Gt => "gt",
-        },
-        align: match out.opts.align {
-            AlignMode::None => "none",
-            AlignMode::Search => "search",
-        },
+        tau_fraction: out.opts.pair.missing.tau_fraction,
+        missing_threshold: out.opts.pair.missing.threshold,
+        weld: out.opts.pair.weld.name(),
+        norm_frame: out.opts.pair.norm_frame.name(),
+        align: out.opts.pair.align.name(),
     };
     serde_json::to_string_pretty(&doc).expect("plain data serialises") + "\n"
 }

@@ -1,165 +1,37 @@
-//! Per-pair evaluation: one [`PairRow`] per (ground truth, prediction).
+//! Per-pair evaluation for `meshbench eval`: one [`PairRow`] per (ground truth, prediction).
 //!
-//! Per ground truth (loaded once, whatever the number of predictions): its defect check, its
-//! surface samples and its noise floor (CD/HD against a fresh sample of itself). Per prediction:
-//! the same defect check, its samples, CD/HD against the ground-truth samples, and the
-//! missing-parts proxy (ground-truth samples farther than τ from the prediction's surface;
-//! [`metrics::parts`]).
-//!
-//! Order of operations on a prediction: the pair-list `transform` (raw coordinates), the
-//! normalisation frame (`--norm-frame each`: its own referenced box, the paper's and BPT's
-//! protocol; `gt`: the ground truth's box), the signed axis permutation (`--align search`, about
-//! the frame's origin, [`crate::eval::align`]), then sampling. The permutation search runs for
-//! every pair: with `--align none` its best permutation is only recorded (`align_best`,
-//! `cd_best_align`, `axis_mismatch`). `scale_ratio` compares the raw (transformed) boxes.
+//! The protocol itself (frames, permutation search, sampling, distances, defect checks, the
+//! missing-parts proxy, seeds) is [`metrics::pair`]; this module adds what a command needs
+//! around it: loading the files (a token-file prediction is decoded first), the method and file
+//! names of a row, the pair seed of a ground truth's stem, the per-row status when something
+//! fails (caught per row, panics included), and `--dump-samples`.
 //!
 //! Seeds: the pair seed is `seed_for(seed, key)` with the ground truth's key (its stem), the same
-//! for every prediction of it, so all methods are scored against the *same* ground-truth samples
-//! (a paired comparison). Streams inside a pair are those of `metrics::distance` (0 = ground
-//! truth, 1 = prediction, 2 = ground truth again for the noise floor; 7 and 8 the coarse samples
-//! of the permutation search); with `--repeats K > 1` repeat `i` uses `sub_seed(pair_seed, 100 + i)`
-//! exactly as [`metrics::distance::repeats`], and the proxy uses the repeat-0 ground-truth samples.
-//!
-//! Two notions of manifold, both reported:
-//! * `manifold` — the **paper's** sense (Table S1): no boundary edge (no hole), no
-//!   self-intersecting face and no missing part;
-//! * `two_manifold` — the **topological** sense (PyMeshLab `is_mesh_two_manifold`): no edge with
-//!   more than two faces and no pinched vertex; holes and intersections allowed.
-//!
-//! The defect checks run after the `--weld` preparation ([`metrics::topology::WeldMode`]); CD/HD
-//! and the proxy sample the surface as loaded (a weld moves no surface).
-//!
-//! Ground-truth point clouds: normalised on the box of all their points, then subsampled to
-//! `--gt-samples` points (seeded and order-independent, [`crate::eval::subsample`]; the paper's
-//! 1,024-vs-1,024 protocol by default, `all` for every point); those are the ground-truth samples
-//! of CD/HD and the proxy. There is no noise floor and no ground-truth defect check.
+//! for every prediction of it, so all methods are scored against the *same* ground-truth samples.
 
 use std::path::{Path, PathBuf};
 
 use mesh::io::LoadOptions;
-use mesh::{Aabb, Geometry, Mesh};
-use metrics::check::{check_mesh_with, CheckOptions, CheckReport};
-use metrics::distance::{chamfer_hausdorff, referenced_aabb, CdHd, Normalization, PreparedSurface};
-use metrics::intersection::SiMode;
-use metrics::parts::{missing_parts, MissingPartsOptions};
-use metrics::sampling::{seed_for, sub_seed};
-use metrics::topology::WeldMode;
+use mesh::{Geometry, Mesh};
+use metrics::pair::{self, GroundTruth, GtFigures, PairOptions, PairScore, Scored};
+use metrics::sampling::seed_for;
 use serde::Serialize;
 
 use crate::batch::catch;
 use crate::corpus::CorpusItem;
-use crate::eval::align::{self, Mat3, AXIS_MISMATCH_RATIO, COARSE_SAMPLES};
 use crate::eval::pairing::{GtGroup, Method, MethodPlan, PairSpec};
-use crate::eval::subsample::subsample;
 
-/// How many ground-truth points CD/HD use (`--gt-samples`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum GtSamples {
-    /// As many as the prediction (`--samples`): the paper's protocol.
-    #[default]
-    SameAsPrediction,
-    Count(usize),
-    /// Every point of a cloud; for a mesh ground truth the same as `SameAsPrediction`.
-    All,
-}
-
-impl GtSamples {
-    pub fn parse(s: &str) -> Result<GtSamples, String> {
-        if s.eq_ignore_ascii_case("all") {
-            return Ok(GtSamples::All);
-        }
-        match s.parse::<usize>() {
-            Ok(n) if n > 0 => Ok(GtSamples::Count(n)),
-            _ => Err(format!("--gt-samples {s:?}: expected a positive count or all")),
-        }
-    }
-    /// Samples drawn on a mesh ground truth.
-    fn for_mesh(self, samples: usize) -> usize {
-        match self {
-            GtSamples::Count(n) => n,
-            GtSamples::SameAsPrediction | GtSamples::All => samples,
-        }
-    }
-    /// Points kept of a cloud ground truth (`None` = all).
-    fn for_cloud(self, samples: usize) -> Option<usize> {
-        match self {
-            GtSamples::Count(n) => Some(n),
-            GtSamples::SameAsPrediction => Some(samples),
-            GtSamples::All => None,
-        }
-    }
-    pub fn describe(self, samples: usize) -> String {
-        match self {
-            GtSamples::SameAsPrediction => format!("{samples} (= --samples)"),
-            GtSamples::Count(n) => n.to_string(),
-            GtSamples::All => "all cloud points (meshes: --samples)".into(),
-        }
-    }
-}
-
-/// Which box normalises the prediction (`--norm-frame`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum NormFrame {
-    /// Each mesh on its own box (the paper's and BPT's protocol).
-    #[default]
-    Each,
-    /// Both on the ground truth's box (a truncated prediction stays truncated).
-    Gt,
-}
-
-/// Whether the prediction is turned by the best signed axis permutation (`--align`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum AlignMode {
-    /// Scored as given; the best permutation is still recorded and mismatches flagged.
-    #[default]
-    None,
-    /// The lowest-CD permutation of the 48 (coarse seeded sample) is applied.
-    Search,
-}
-
-/// Scale ratios outside this range are flagged `scale_mismatch`.
-pub const SCALE_RATIO_RANGE: (f64, f64) = (0.5, 2.0);
-
-/// Everything a pair evaluation depends on.
-#[derive(Clone, Debug, PartialEq)]
+/// Everything an eval run depends on: the protocol's options and the command's own.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct EvalOptions {
-    pub samples: usize,
+    pub pair: PairOptions,
     pub seed: u64,
-    pub repeats: usize,
-    pub normalization: Normalization,
-    pub si_mode: SiMode,
-    pub missing: MissingPartsOptions,
     /// Write each pair's samples to `DIR/<method>/<stem>.json`.
     pub dump_samples: Option<PathBuf>,
-    pub gt_samples: GtSamples,
-    pub norm_frame: NormFrame,
-    pub align: AlignMode,
-    /// Preparation before the defect checks (`--weld`, `--pymeshlab-compat`).
-    pub weld: WeldMode,
     /// Format options of the loaders (`--npz-key`).
     pub load: LoadOptions,
     /// Append the Nautilus paper's rows to the tables (`--paper-rows nautilus`).
     pub paper_rows: bool,
-}
-
-impl Default for EvalOptions {
-    fn default() -> Self {
-        EvalOptions {
-            samples: metrics::sampling::DEFAULT_SAMPLES,
-            seed: 0,
-            repeats: 1,
-            normalization: Normalization::PAPER,
-            si_mode: SiMode::Meshlab,
-            missing: MissingPartsOptions::default(),
-            dump_samples: None,
-            gt_samples: GtSamples::default(),
-            norm_frame: NormFrame::default(),
-            align: AlignMode::default(),
-            weld: WeldMode::default(),
-            load: LoadOptions::default(),
-            paper_rows: false,
-        }
-    }
 }
 
 /// One (ground truth, prediction) row. Metric fields are `None` when `status` is an error.
@@ -232,145 +104,47 @@ impl PairRow {
     pub fn is_ok(&self) -> bool {
         self.status == "ok"
     }
-}
 
-/// Centre and uniform scale of a normalisation: `p' = (p − centre) · scale`, per coordinate in
-/// the operation order of `metrics::distance::normalize_mesh` (so `each` is bit-identical to it).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Frame {
-    pub centre: [f64; 3],
-    pub scale: f64,
-}
-
-impl Frame {
-    /// The frame `norm` gives a box; errors on a zero extent, and "coordinates overflow" when
-    /// the box's size or centre or the scale factor is not finite (finite coordinates near ±f64::MAX).
-    pub fn of(b: &Aabb, norm: Normalization) -> Result<Option<Frame>, String> {
-        if b.overflows() {
-            return Err("coordinates overflow: the bounding box has a non-finite size or centre".into());
-        }
-        match norm {
-            Normalization::None => Ok(None),
-            Normalization::LongestSide(target) => {
-                let l = b.longest_side();
-                if l <= 0.0 {
-                    return Err("all points coincide; it cannot be normalised".into());
-                }
-                let scale = target / l;
-                if !(scale.is_finite() && scale > 0.0) {
-                    return Err(format!("coordinates overflow: the normalisation scale factor is {scale}"));
-                }
-                Ok(Some(Frame { centre: b.center(), scale }))
-            }
-        }
+    /// The ground-truth columns.
+    fn set_gt(&mut self, g: &GtFigures) {
+        self.gt_kind = g.gt_kind.clone();
+        self.gt_points = g.gt_points;
+        self.gt_samples = g.gt_samples;
+        self.noise_cd = g.noise_cd;
+        self.noise_hd = g.noise_hd;
+        self.gt_boundary_edges = g.gt_boundary_edges;
+        self.gt_self_intersecting_faces = g.gt_self_intersecting_faces;
+        self.tau = Some(g.tau);
     }
-    pub fn apply(&self, p: &[f64; 3]) -> [f64; 3] {
-        let (c, s) = (self.centre, self.scale);
-        [0, 1, 2].map(|k| (p[k] - c[k]) * s)
-    }
-}
 
-fn in_frame(frame: Option<Frame>, points: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    match frame {
-        Some(f) => points.iter().map(|p| f.apply(p)).collect(),
-        None => points.to_vec(),
-    }
-}
-
-/// A loaded ground truth, ready to score predictions against.
-pub struct GroundTruth {
-    pub kind: &'static str,
-    /// Per repeat: the ground-truth samples (normalised).
-    pub samples: Vec<Vec<[f64; 3]>>,
-    pub noise: Option<(CdHd, f64, f64)>,
-    pub check: Option<CheckReport>,
-    pub tau: f64,
-    /// The ground truth's normalisation frame (`--norm-frame gt` puts predictions in it).
-    pub frame: Option<Frame>,
-    /// Raw box diagonal (the denominator of `scale_ratio`).
-    pub diagonal: f64,
-    /// Points of a cloud file.
-    pub points: Option<usize>,
-}
-
-fn check_options(opts: &EvalOptions) -> CheckOptions {
-    CheckOptions { mode: opts.si_mode, topology: opts.weld.topology(), ..CheckOptions::default() }
-}
-
-/// The stream seed of repeat `i` (module docs).
-fn repeat_seed(pair_seed: u64, repeats: usize, i: usize) -> u64 {
-    if repeats <= 1 { pair_seed } else { sub_seed(pair_seed, 100 + i as u64) }
-}
-
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
-}
-
-/// Prepares a ground truth (module docs). Errors name what is wrong (zero area, empty cloud, …).
-pub fn ground_truth(geometry: &Geometry, opts: &EvalOptions, pair_seed: u64) -> Result<GroundTruth, String> {
-    let k = opts.repeats.max(1);
-    match geometry {
-        Geometry::Mesh(m) => {
-            m.validate()?;
-            let b = referenced_aabb(m).ok_or("the mesh has no face")?;
-            let frame = Frame::of(&b, opts.normalization)?;
-            let normalised = Mesh { positions: in_frame(frame, &m.positions), faces: m.faces.clone() };
-            let g = PreparedSurface::new(&normalised, Normalization::None).map_err(|e| e.to_string())?;
-            let n_gt = opts.gt_samples.for_mesh(opts.samples);
-            let samples: Vec<Vec<[f64; 3]>> = (0..k).map(|i| g.sample(n_gt, sub_seed(repeat_seed(pair_seed, k, i), 0))).collect();
-            let mut cds = Vec::with_capacity(k);
-            let mut hds = Vec::with_capacity(k);
-            let mut first = None;
-            for (i, gs) in samples.iter().enumerate() {
-                let again = g.sample(opts.samples, sub_seed(repeat_seed(pair_seed, k, i), 2));
-                let r = chamfer_hausdorff(gs, &again).map_err(|e| e.to_string())?;
-                first.get_or_insert(r);
-                cds.push(r.cd);
-                hds.push(r.hd);
-            }
-            let (cd, _) = mean_std(&cds);
-            let (hd, _) = mean_std(&hds);
-            let tau = metrics::parts::tau_for(m, opts.normalization, opts.missing.tau_fraction).map_err(|e| e.to_string())?;
-            Ok(GroundTruth {
-                kind: "mesh",
-                samples,
-                noise: first.map(|f| (f, cd, hd)),
-                check: Some(check_mesh_with(m, &check_options(opts))),
-                tau,
-                frame,
-                diagonal: b.diagonal(),
-                points: None,
-            })
-        }
-        Geometry::Points(p) => {
-            let b = Aabb::of_points(&p.points).ok_or("the ground-truth point cloud is empty")?;
-            if !p.points.iter().flatten().all(|c| c.is_finite()) {
-                return Err("the ground-truth point cloud has a non-finite coordinate".into());
-            }
-            let frame = Frame::of(&b, opts.normalization).map_err(|e| format!("ground-truth point cloud: {e}"))?;
-            let side = match opts.normalization {
-                Normalization::LongestSide(t) => t,
-                Normalization::None => b.longest_side(),
-            };
-            let all = in_frame(frame, &p.points);
-            let samples = (0..k)
-                .map(|i| match opts.gt_samples.for_cloud(opts.samples) {
-                    Some(n) => subsample(&all, n, sub_seed(repeat_seed(pair_seed, k, i), 0)),
-                    None => all.clone(),
-                })
-                .collect();
-            Ok(GroundTruth {
-                kind: "points",
-                samples,
-                noise: None,
-                check: None,
-                tau: opts.missing.tau_fraction * side,
-                frame,
-                diagonal: b.diagonal(),
-                points: Some(p.points.len()),
-            })
-        }
+    /// The prediction columns.
+    fn set_score(&mut self, s: &PairScore) {
+        self.pred_faces = Some(s.pred_faces);
+        self.cd = Some(s.cd);
+        self.hd = Some(s.hd);
+        self.cd_gt_to_pred = Some(s.cd_gt_to_pred);
+        self.cd_pred_to_gt = Some(s.cd_pred_to_gt);
+        self.hd_gt_to_pred = Some(s.hd_gt_to_pred);
+        self.hd_pred_to_gt = Some(s.hd_pred_to_gt);
+        self.cd_std = Some(s.cd_std);
+        self.hd_std = Some(s.hd_std);
+        self.align = s.align.clone();
+        self.align_best = s.align_best.clone();
+        self.cd_best_align = Some(s.cd_best_align);
+        self.axis_mismatch = Some(s.axis_mismatch);
+        self.scale_ratio = Some(s.scale_ratio);
+        self.scale_mismatch = Some(s.scale_mismatch);
+        self.boundary_edges = Some(s.boundary_edges);
+        self.boundary_loops = Some(s.boundary_loops);
+        self.non_manifold_edges = Some(s.non_manifold_edges);
+        self.non_manifold_vertices = Some(s.non_manifold_vertices);
+        self.self_intersecting_faces = Some(s.self_intersecting_faces);
+        self.missing_fraction = Some(s.missing_fraction);
+        self.missing_part = Some(s.missing_part);
+        self.has_holes = Some(s.has_holes);
+        self.has_self_intersections = Some(s.has_self_intersections);
+        self.manifold = Some(s.manifold);
+        self.two_manifold = Some(s.two_manifold);
     }
 }
 
@@ -438,123 +212,32 @@ pub fn dump_path(dir: &Path, method: &str, stem: &str) -> PathBuf {
     dir.join(method).join(format!("{stem}.json"))
 }
 
-fn score(spec: &PairSpec, method: &str, gt: &GroundTruth, pred: &Prediction, opts: &EvalOptions, pair_seed: u64, row: &mut PairRow) -> Result<(), String> {
-    pred.mesh.validate()?;
-    let k = opts.repeats.max(1);
-    let check = check_mesh_with(&pred.mesh, &check_options(opts));
-    row.pred_faces = Some(pred.mesh.faces.len());
-    // 1. the pair list's transform, on the raw coordinates
-    let transform = spec.transform.unwrap_or(Mat3::IDENTITY);
-    let raw = Mesh { positions: transform.apply_all(&pred.mesh.positions), faces: pred.mesh.faces.clone() };
-    let b = referenced_aabb(&raw).ok_or("the prediction has no face")?;
-    let ratio = b.diagonal() / gt.diagonal;
-    row.scale_ratio = Some(ratio);
-    row.scale_mismatch = Some(!(SCALE_RATIO_RANGE.0..=SCALE_RATIO_RANGE.1).contains(&ratio));
-    // 2. the normalisation frame
-    let frame = match opts.norm_frame {
-        NormFrame::Each => Frame::of(&b, opts.normalization).map_err(|e| format!("prediction: {e}"))?,
-        NormFrame::Gt => gt.frame,
+/// Writes one pair's `--dump-samples` file.
+fn dump(dir: &Path, method: &str, stem: &str, gt: &GroundTruth, scored: &Scored, opts: &EvalOptions, pair_seed: u64) -> Result<(), String> {
+    let r = &scored.first_repeat;
+    let dump = SampleDump {
+        method,
+        stem,
+        seed: pair_seed,
+        samples: opts.pair.samples,
+        normalization: format!("{:?}", opts.pair.normalization),
+        norm_frame: opts.pair.norm_frame.name().to_string(),
+        align: scored.score.align.clone(),
+        gt_samples: &gt.samples[0],
+        pred_samples: &scored.pred_samples,
+        cd: r.cd,
+        hd: r.hd,
+        cd_gt_to_pred: r.cd_ab,
+        cd_pred_to_gt: r.cd_ba,
+        hd_gt_to_pred: r.hd_ab,
+        hd_pred_to_gt: r.hd_ba,
     };
-    let normalised = Mesh { positions: in_frame(frame, &raw.positions), faces: raw.faces };
-    let mut p = PreparedSurface::new(&normalised, Normalization::None).map_err(|e| e.to_string())?;
-    // 3. the permutation search (always; applied with --align search)
-    let coarse_gt = subsample(&gt.samples[0], COARSE_SAMPLES, sub_seed(pair_seed, 8));
-    let found = align::search(&coarse_gt, &p.sample(COARSE_SAMPLES, sub_seed(pair_seed, 7)))?;
-    row.align_best = found.best.to_string();
-    row.axis_mismatch = Some(!found.best.is_identity() && found.best_cd < AXIS_MISMATCH_RATIO * found.identity_cd);
-    let applied = match opts.align {
-        AlignMode::Search => found.best,
-        AlignMode::None => Mat3::IDENTITY,
-    };
-    row.align = applied.to_string();
-    if !applied.is_identity() {
-        let turned = Mesh { positions: applied.apply_all(p.mesh().positions.as_slice()), faces: p.mesh().faces.clone() };
-        p = PreparedSurface::new(&turned, Normalization::None).map_err(|e| e.to_string())?;
+    let path = dump_path(dir, method, stem);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     }
-    // 4. sampling and distances
-    let mut runs = Vec::with_capacity(k);
-    let mut first_pred = None;
-    for (i, gs) in gt.samples.iter().enumerate() {
-        let ps = p.sample(opts.samples, sub_seed(repeat_seed(pair_seed, k, i), 1));
-        runs.push(chamfer_hausdorff(gs, &ps).map_err(|e| e.to_string())?);
-        if i == 0 {
-            first_pred = Some(ps);
-        }
-    }
-    let first_pred = first_pred.unwrap_or_default();
-    // The CD under the best permutation, on the same samples (a linear map of the samples is a
-    // sample of the mapped surface).
-    let relative = Mat3(matmul(found.best.0, transpose(applied.0)));
-    row.cd_best_align = Some(if relative.is_identity() {
-        runs[0].cd
-    } else {
-        chamfer_hausdorff(&gt.samples[0], &relative.apply_all(&first_pred)).map_err(|e| e.to_string())?.cd
-    });
-    let mp = missing_parts(&gt.samples[0], p.mesh(), gt.tau, opts.missing.threshold).map_err(|e| e.to_string())?;
-    let pick = |f: fn(&CdHd) -> f64| mean_std(&runs.iter().map(f).collect::<Vec<_>>());
-    let (cd, cd_std) = pick(|r| r.cd);
-    let (hd, hd_std) = pick(|r| r.hd);
-    row.cd = Some(cd);
-    row.hd = Some(hd);
-    row.cd_std = Some(cd_std);
-    row.hd_std = Some(hd_std);
-    // chamfer_hausdorff(a = ground truth, b = prediction): `ab` is ground truth → prediction.
-    row.cd_gt_to_pred = Some(pick(|r| r.cd_ab).0);
-    row.cd_pred_to_gt = Some(pick(|r| r.cd_ba).0);
-    row.hd_gt_to_pred = Some(pick(|r| r.hd_ab).0);
-    row.hd_pred_to_gt = Some(pick(|r| r.hd_ba).0);
-    row.boundary_edges = Some(check.boundary_edges);
-    row.boundary_loops = Some(check.boundary_loops);
-    row.non_manifold_edges = Some(check.non_manifold_edges);
-    row.non_manifold_vertices = Some(check.non_manifold_vertices);
-    row.self_intersecting_faces = Some(check.self_intersecting_faces);
-    row.missing_fraction = Some(mp.fraction);
-    row.missing_part = Some(mp.flagged);
-    row.has_holes = Some(check.has_holes());
-    row.has_self_intersections = Some(check.has_self_intersections());
-    row.manifold = Some(!check.has_holes() && !check.has_self_intersections() && !mp.flagged);
-    row.two_manifold = Some(check.two_manifold);
-    if let Some(dir) = &opts.dump_samples {
-        let r = &runs[0];
-        let dump = SampleDump {
-            method,
-            stem: &spec.stem,
-            seed: pair_seed,
-            samples: opts.samples,
-            normalization: format!("{:?}", opts.normalization),
-            norm_frame: format!("{:?}", opts.norm_frame).to_lowercase(),
-            align: row.align.clone(),
-            gt_samples: &gt.samples[0],
-            pred_samples: &first_pred,
-            cd: r.cd,
-            hd: r.hd,
-            cd_gt_to_pred: r.cd_ab,
-            cd_pred_to_gt: r.cd_ba,
-            hd_gt_to_pred: r.hd_ab,
-            hd_pred_to_gt: r.hd_ba,
-        };
-        let path = dump_path(dir, method, &spec.stem);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-        }
-        let text = serde_json::to_string(&dump).map_err(|e| e.to_string())?;
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    Ok(())
-}
-
-fn matmul(a: [[f64; 3]; 3], b: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let mut m = [[0.0; 3]; 3];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    m
-}
-
-fn transpose(a: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    [0, 1, 2].map(|i| [0, 1, 2].map(|j| a[j][i]))
+    let text = serde_json::to_string(&dump).map_err(|e| e.to_string())?;
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Evaluates one ground truth against every prediction of its group (rows in pair order). Never
@@ -562,7 +245,7 @@ fn transpose(a: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
 /// prediction gives its row its error. Panics inside are caught per row.
 pub fn evaluate_group(group: &GtGroup, methods: &[Method], opts: &EvalOptions) -> Vec<PairRow> {
     let pair_seed = seed_for(opts.seed, &group.key);
-    let gt = catch(|| ground_truth(&group.gt.load_with(&opts.load)?.geometry, opts, pair_seed));
+    let gt = catch(|| pair::ground_truth(&group.gt.load_with(&opts.load)?.geometry, &opts.pair, pair_seed));
     group.pairs.iter().map(|spec| evaluate_pair(spec, &methods[spec.method], &group.gt, &gt, opts, pair_seed)).collect()
 }
 
@@ -584,23 +267,17 @@ fn evaluate_pair(spec: &PairSpec, method: &Method, gt_item: &CorpusItem, gt: &Re
             return row;
         }
     };
-    row.gt_kind = gt.kind.to_string();
-    row.tau = Some(gt.tau);
-    row.gt_points = gt.points;
-    row.gt_samples = gt.samples.first().map(|s| s.len());
-    if let Some((_, cd, hd)) = gt.noise {
-        row.noise_cd = Some(cd);
-        row.noise_hd = Some(hd);
-    }
-    if let Some(c) = &gt.check {
-        row.gt_boundary_edges = Some(c.boundary_edges);
-        row.gt_self_intersecting_faces = Some(c.self_intersecting_faces);
-    }
+    row.set_gt(&gt.figures());
     let mut scored = row.clone();
     let result = catch(|| {
         let pred = load_prediction(&spec.pred, method.tokenizer.as_deref(), &opts.load)?;
         scored.invalid_tokens = pred.invalid_tokens;
-        score(spec, &method.name, gt, &pred, opts, pair_seed, &mut scored)
+        let s = pair::score(gt, &pred.mesh, spec.transform.as_ref(), &opts.pair, pair_seed)?;
+        scored.set_score(&s.score);
+        match &opts.dump_samples {
+            Some(dir) => dump(dir, &method.name, &spec.stem, gt, &s, opts, pair_seed),
+            None => Ok(()),
+        }
     });
     match result {
         Ok(()) => PairRow { status: "ok".into(), ..scored },

@@ -150,6 +150,16 @@ impl Table1Run {
         self.rows.iter().skip(c).step_by(n.max(1))
     }
 
+    /// Appends the run of the next meshes with the same config (rows stay mesh by mesh, the
+    /// locality histograms add up): the chunks of a suite run make the run of the whole corpus.
+    pub fn append(&mut self, next: Table1Run) {
+        debug_assert_eq!(self.combos, next.combos);
+        self.meshes += next.meshes;
+        self.rows.extend(next.rows);
+        for (h, n) in self.locality.iter_mut().zip(&next.locality) {
+            h.merge(n);
+        }
+    }
 }
 
 /// Measures every (mesh, tokenizer, protocol) of `items` (module docs for the contract).

@@ -30,6 +30,12 @@ impl LocalityHistogram {
             self.counts[i] += n as u64;
         }
     }
+    /// Adds another histogram's counts.
+    pub fn merge(&mut self, other: &LocalityHistogram) {
+        for (c, o) in self.counts.iter_mut().zip(&other.counts) {
+            *c += o;
+        }
+    }
     /// Every occurrence counted.
     pub fn total(&self) -> u64 {
         self.counts.iter().sum()

@@ -1,4 +1,5 @@
-//! Seeded, order-independent subsampling of a point cloud (`eval --gt-samples N`).
+//! Seeded, order-independent subsampling of a point cloud (the eval protocol's `--gt-samples N`
+//! and the coarse samples of its axis search, [`crate::pair`]).
 //!
 //! Each point gets a key that depends only on its coordinates and the seed (a SplitMix64 hash of
 //! the coordinate bit patterns, −0.0 folded onto +0.0); the `n` points with the smallest keys are
@@ -7,7 +8,7 @@
 //! keys can only come from equal coordinates (up to a 64-bit hash collision, then ordered by the
 //! coordinates themselves), so ties never depend on input order either.
 
-use metrics::sampling::mix64;
+use crate::sampling::mix64;
 
 fn key(p: &[f64; 3], seed: u64) -> u64 {
     let b = p.map(|c| (c + 0.0).to_bits());

@@ -11,7 +11,7 @@
 
 use std::fmt;
 
-use metrics::distance::{chamfer_hausdorff, PointIndex};
+use crate::distance::{chamfer_hausdorff, PointIndex};
 
 /// A row-major 3×3 matrix acting on column vectors: `out[i] = Σ_j m[i][j] · p[j]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +36,22 @@ impl Mat3 {
         } else {
             points.iter().map(|p| self.apply(*p)).collect()
         }
+    }
+
+    pub fn transpose(&self) -> Mat3 {
+        Mat3(transpose(self.0))
+    }
+
+    /// The product `self · other` (apply `other` first).
+    pub fn mul(&self, other: &Mat3) -> Mat3 {
+        let (a, b) = (&self.0, &other.0);
+        let mut m = [[0.0; 3]; 3];
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+            }
+        }
+        Mat3(m)
     }
 
     /// The nine entries, row-major (the JSON form).
@@ -210,7 +226,7 @@ pub fn search(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
     const MARGIN: f64 = 1.0 - 1e-9;
     let (mut best, mut best_cd) = (perms[0], identity_cd);
     'perm: for m in &perms[1..] {
-        let back = Mat3(transpose(m.0));
+        let back = m.transpose();
         let (mut s_ab, mut s_ba) = (0.0f64, 0.0f64);
         for k in 0..gt.len().max(pred.len()) {
             if let Some(p) = pred.get(k) {
@@ -292,7 +308,7 @@ mod tests {
     fn pruned_search_equals_the_reference() {
         let mut s = 17u64;
         let mut next = || {
-            s = metrics::sampling::mix64(s);
+            s = crate::sampling::mix64(s);
             (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         let perms = signed_permutations();
