@@ -203,57 +203,62 @@ pub struct Search {
 /// distance and returns the lowest (earliest on ties). Both sets must be non-empty and finite.
 ///
 /// Same result, bit for bit, as scoring all 48 with [`chamfer_hausdorff`] (what
-/// [`search_reference`] does; the tests compare the two), with less work: a permutation is
-/// first bounded from below with two indexes built once — the ground truth's, queried with the
-/// turned prediction points, and the prediction's, queried with the ground-truth points turned
-/// back — and abandoned as soon as the bound reaches the best CD so far; only the permutations
-/// that survive are scored exactly as the reference scores them.
+/// [`search_reference`] does; the tests compare the two), with less work: two indexes are built
+/// once — the ground truth's, queried with the turned prediction points, and the prediction's,
+/// queried with the ground-truth points turned back — and a permutation is abandoned as soon as
+/// its partial CD reaches the best CD so far.
 ///
-/// Why the bound is one: distances are non-negative and rounding is monotone, so a partial sum,
-/// divided and added as the full one is, never exceeds the full CD. The prediction → ground
-/// truth terms are the very values `chamfer_hausdorff` sums, in its order. The other direction
-/// turns the query instead of the points; a signed permutation changes no component's
-/// magnitude, only the order in which the three squares are added, which moves each distance by
-/// at most a few ulps and the mean by far less than the `1e-9` relative margin taken off it.
-/// A bound `>=` the best loses (ties go to the earlier permutation).
+/// Why the sums are `chamfer_hausdorff`'s own: the prediction → ground truth terms are the very
+/// distances it computes, in its order. The other direction turns the query instead of the
+/// points; a signed permutation changes no squared difference, only the order in which the
+/// three are added, and [`PointIndex::nearest_d2_in_order`] adds them in the turned order, so
+/// each term is again bit-identical; the means are summed, divided and added as in
+/// `chamfer_hausdorff`. Why abandoning is exact: distances are non-negative and rounding is
+/// monotone, so a partial CD never exceeds the full one, and a CD `>=` the best loses (ties go
+/// to the earlier permutation).
 pub fn search(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<Search, String> {
-    let perms = signed_permutations();
-    // the identity (entry 0) exactly as chamfer_hausdorff scores it, with its errors
-    let identity_cd = chamfer_hausdorff(gt, pred).map_err(|e| e.to_string())?.cd;
     let gt_index = PointIndex::new(gt).map_err(|e| e.to_string())?;
     let pred_index = PointIndex::new(pred).map_err(|e| e.to_string())?;
-    let (na, nb) = (gt.len() as f64, pred.len() as f64);
-    const MARGIN: f64 = 1.0 - 1e-9;
-    let (mut best, mut best_cd) = (perms[0], identity_cd);
-    'perm: for m in &perms[1..] {
-        let back = m.transpose();
-        let (mut s_ab, mut s_ba) = (0.0f64, 0.0f64);
-        for k in 0..gt.len().max(pred.len()) {
-            if let Some(p) = pred.get(k) {
-                s_ba += gt_index.nearest_distance(&m.apply(*p));
-            }
-            if let Some(q) = gt.get(k) {
-                s_ab += pred_index.nearest_distance(&back.apply(*q));
-            }
-            if k % 4 == 3 && (s_ab / na) * MARGIN + s_ba / nb >= best_cd {
-                continue 'perm;
-            }
-        }
-        if (s_ab / na) * MARGIN + s_ba / nb >= best_cd {
-            continue;
-        }
-        let cd = chamfer_hausdorff(gt, &m.apply_all(pred))
-            .map_err(|e| e.to_string())?
-            .cd;
-        if cd < best_cd {
-            (best, best_cd) = (*m, cd);
+    Ok(search_indexed(gt, &gt_index, pred, &pred_index))
+}
+
+/// [`search`] with both indexes built by the caller (`gt_index` of `gt`, `pred_index` of `pred`).
+pub fn search_indexed(gt: &[[f64; 3]], gt_index: &PointIndex, pred: &[[f64; 3]], pred_index: &PointIndex) -> Search {
+    let mut found: Option<Search> = None;
+    for m in signed_permutations() {
+        let abandon_at = found.map_or(f64::INFINITY, |f| f.best_cd);
+        match (&mut found, turned_cd(gt, gt_index, pred, pred_index, &m, abandon_at)) {
+            (None, Some(cd)) => found = Some(Search { best: m, best_cd: cd, identity_cd: cd }),
+            (Some(f), Some(cd)) if cd < f.best_cd => (f.best, f.best_cd) = (m, cd),
+            _ => {}
         }
     }
-    Ok(Search {
-        best,
-        best_cd,
-        identity_cd,
-    })
+    found.expect("the identity is never abandoned")
+}
+
+/// The Chamfer distance between `a` and `pred` turned by the signed permutation `m`, bit for bit
+/// `chamfer_hausdorff(a, &m.apply_all(pred)).cd` ([`search`] says why), without building a
+/// turned copy or its index; `None` as soon as a partial sum reaches `abandon_at` (the full CD
+/// would too). `a_index` must index `a` and `pred_index` `pred`.
+pub fn turned_cd(a: &[[f64; 3]], a_index: &PointIndex, pred: &[[f64; 3]], pred_index: &PointIndex, m: &Mat3, abandon_at: f64) -> Option<f64> {
+    let back = m.transpose();
+    // Turned axis i is the prediction's axis order[i]: the summation order of its squares.
+    let order = m.0.map(|row| row.iter().position(|&v| v != 0.0).expect("a signed permutation"));
+    let (na, nb) = (a.len() as f64, pred.len() as f64);
+    let (mut s_ab, mut s_ba) = (0.0f64, 0.0f64);
+    for k in 0..a.len().max(pred.len()) {
+        if let Some(p) = pred.get(k) {
+            s_ba += a_index.nearest_distance(&m.apply(*p));
+        }
+        if let Some(q) = a.get(k) {
+            s_ab += pred_index.nearest_d2_in_order(&back.apply(*q), order).sqrt();
+        }
+        if k % 4 == 3 && s_ab / na + s_ba / nb >= abandon_at {
+            return None;
+        }
+    }
+    let cd = s_ab / na + s_ba / nb;
+    (cd < abandon_at).then_some(cd)
 }
 
 fn transpose(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
@@ -330,6 +335,25 @@ mod tests {
         }
         assert!(search(&[], &[[0.0; 3]]).is_err());
         assert!(search(&[[0.0; 3]], &[[f64::NAN, 0.0, 0.0]]).is_err());
+    }
+
+    /// Every permutation's turned CD equals the CD of a turned copy, bit for bit, and a bound at
+    /// or below it abandons.
+    #[test]
+    fn turned_cd_equals_the_cd_of_a_turned_copy() {
+        let mut s = 5u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let a: Vec<[f64; 3]> = (0..300).map(|_| [next(), 0.3 * next(), 0.7 * next()]).collect();
+        let b: Vec<[f64; 3]> = (0..257).map(|_| [0.9 * next(), next(), 0.2 * next() - 0.1]).collect();
+        let (ai, bi) = (PointIndex::new(&a).unwrap(), PointIndex::new(&b).unwrap());
+        for m in signed_permutations() {
+            let want = chamfer_hausdorff(&a, &m.apply_all(&b)).unwrap().cd;
+            assert_eq!(turned_cd(&a, &ai, &b, &bi, &m, f64::INFINITY).map(f64::to_bits), Some(want.to_bits()), "{m}");
+            assert_eq!(turned_cd(&a, &ai, &b, &bi, &m, want), None, "{m}");
+        }
     }
 
     #[test]

@@ -114,6 +114,9 @@ struct KdNode {
 
 const LEAF_SIZE: usize = 8;
 
+/// The six summation orders of [`PointIndex::nearest_d2_in_order`]; entry 0 is x, y, z.
+const AXIS_ORDERS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+
 impl PointIndex {
     /// Builds the index. Errors on an empty set or non-finite coordinates.
     pub fn new(points: &[[f64; 3]]) -> Result<PointIndex, DistanceError> {
@@ -174,21 +177,42 @@ impl PointIndex {
     /// Squared Euclidean distance from `q` to the nearest indexed point.
     pub fn nearest_d2(&self, q: &[f64; 3]) -> f64 {
         let mut best = f64::INFINITY;
-        self.search(0, q, [0.0; 3], &mut best);
+        self.search::<0>(0, q, [0.0; 3], &mut best);
+        best
+    }
+
+    /// [`PointIndex::nearest_d2`] with the three squared differences summed in the axis order
+    /// `order` (`order[0]` first) instead of x, y, z: bit for bit the distance a copy of the set
+    /// with its axes permuted (output axis `i` = input axis `order[i]`, any signs) would give
+    /// for the correspondingly permuted query, since negation is exact and only the order of the
+    /// three additions differs. The axis search of `crate::align` scores a permutation with it
+    /// without building a turned copy. `order` must be a permutation of 0, 1, 2.
+    pub fn nearest_d2_in_order(&self, q: &[f64; 3], order: [usize; 3]) -> f64 {
+        let mut best = f64::INFINITY;
+        match AXIS_ORDERS.iter().position(|o| *o == order).expect("a permutation of 0, 1, 2") {
+            0 => self.search::<0>(0, q, [0.0; 3], &mut best),
+            1 => self.search::<1>(0, q, [0.0; 3], &mut best),
+            2 => self.search::<2>(0, q, [0.0; 3], &mut best),
+            3 => self.search::<3>(0, q, [0.0; 3], &mut best),
+            4 => self.search::<4>(0, q, [0.0; 3], &mut best),
+            _ => self.search::<5>(0, q, [0.0; 3], &mut best),
+        }
         best
     }
 
     /// `gaps[k]`: a lower bound of `|q[k] − p[k]|` over the points `p` under `id` (0 on the axes
     /// no split has separated yet). A far child is entered only when the squared gaps, summed in
-    /// the axis order the leaf distances use, are below the best distance: every point there is
-    /// at least that far in floating point too (monotone rounding), so the result is still the
-    /// brute-force minimum bit for bit, and far-away queries prune on all three axes at once.
-    fn search(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
+    /// the axis order the leaf distances use (`AXIS_ORDERS[O]`), are below the best distance:
+    /// every point there is at least that far in floating point too (monotone rounding), so the
+    /// result is still the brute-force minimum bit for bit, and far-away queries prune on all
+    /// three axes at once.
+    fn search<const O: usize>(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
+        let [a, b, c] = AXIS_ORDERS[O];
         let n = &self.nodes[id];
         if n.left == 0 {
             for p in &self.points[n.start as usize..n.end as usize] {
                 let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let d2 = d[a] * d[a] + d[b] * d[b] + d[c] * d[c];
                 if d2 < *best {
                     *best = d2;
                 }
@@ -203,11 +227,11 @@ impl PointIndex {
         } else {
             (n.left + 1, n.left)
         };
-        self.search(near as usize, q, gaps, best);
+        self.search::<O>(near as usize, q, gaps, best);
         let mut g = gaps;
         g[axis] = g[axis].max(gap.abs());
-        if g[0] * g[0] + g[1] * g[1] + g[2] * g[2] < *best {
-            self.search(far as usize, q, g, best);
+        if g[a] * g[a] + g[b] * g[b] + g[c] * g[c] < *best {
+            self.search::<O>(far as usize, q, g, best);
         }
     }
 
@@ -242,16 +266,27 @@ fn summarize(d: &[f64]) -> Directed {
 /// Symmetric Chamfer (sum of the directed means, unsquared) and Hausdorff (max of the directed
 /// maxima) between two non-empty finite point sets.
 pub fn chamfer_hausdorff(a: &[[f64; 3]], b: &[[f64; 3]]) -> Result<CdHd, DistanceError> {
-    let ab = directed(a, b)?;
-    let ba = directed(b, a)?;
-    Ok(CdHd {
+    check_points(a)?;
+    let b_index = PointIndex::new(b)?;
+    let a_index = PointIndex::new(a)?;
+    Ok(chamfer_hausdorff_indexed(a, &a_index, b, &b_index))
+}
+
+/// [`chamfer_hausdorff`] with both indexes built by the caller (a ground truth's samples are
+/// scored against every prediction of it): the same figures, bit for bit, since the nearest
+/// distance is the minimum of the same values whatever index finds it. `a_index` must index
+/// `a` and `b_index` `b`.
+pub fn chamfer_hausdorff_indexed(a: &[[f64; 3]], a_index: &PointIndex, b: &[[f64; 3]], b_index: &PointIndex) -> CdHd {
+    let ab = summarize(&a.iter().map(|q| b_index.nearest_distance(q)).collect::<Vec<_>>());
+    let ba = summarize(&b.iter().map(|q| a_index.nearest_distance(q)).collect::<Vec<_>>());
+    CdHd {
         cd: ab.mean + ba.mean,
         hd: ab.max.max(ba.max),
         cd_ab: ab.mean,
         cd_ba: ba.mean,
         hd_ab: ab.max,
         hd_ba: ba.max,
-    })
+    }
 }
 
 /// Closest-point queries against a triangle surface: an obvhs BVH2 over conservatively rounded

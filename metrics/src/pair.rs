@@ -48,7 +48,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::align::{self, Mat3, AXIS_MISMATCH_RATIO, COARSE_SAMPLES};
 use crate::check::{check_mesh_with, CheckOptions, CheckReport};
-use crate::distance::{chamfer_hausdorff, referenced_aabb, CdHd, Normalization, PreparedSurface};
+use crate::distance::{chamfer_hausdorff_indexed, referenced_aabb, CdHd, Normalization, PointIndex, PreparedSurface};
 use crate::intersection::SiMode;
 use crate::parts::{missing_parts, tau_for, MissingPartsOptions};
 use crate::sampling::{sub_seed, DEFAULT_SAMPLES};
@@ -264,6 +264,12 @@ pub struct GroundTruth {
     pub kind: &'static str,
     /// Per repeat: the ground-truth samples (normalised).
     pub samples: Vec<Vec<[f64; 3]>>,
+    /// Per repeat: the index of those samples, built once for every prediction.
+    indexes: Vec<PointIndex>,
+    /// The coarse sample of the permutation search (stream 8, from the repeat-0 samples) and its
+    /// index: the same for every prediction of this ground truth.
+    coarse: Vec<[f64; 3]>,
+    coarse_index: PointIndex,
     /// Noise floor (mesh ground truths): mean CD and HD over the repeats of the ground truth
     /// against a fresh sample of itself.
     pub noise: Option<(f64, f64)>,
@@ -378,6 +384,21 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
 }
 
+/// The per-prediction work that depends on the ground truth alone: the sample indexes and the
+/// coarse sample of the permutation search.
+struct Prepared {
+    indexes: Vec<PointIndex>,
+    coarse: Vec<[f64; 3]>,
+    coarse_index: PointIndex,
+}
+
+fn prepare(samples: &[Vec<[f64; 3]>], pair_seed: u64) -> Result<Prepared, String> {
+    let indexes = samples.iter().map(|s| PointIndex::new(s)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+    let coarse = subsample(&samples[0], COARSE_SAMPLES, sub_seed(pair_seed, 8));
+    let coarse_index = PointIndex::new(&coarse).map_err(|e| e.to_string())?;
+    Ok(Prepared { indexes, coarse, coarse_index })
+}
+
 /// Prepares a ground truth (module docs). Errors name what is wrong (zero area, empty cloud, …).
 pub fn ground_truth(geometry: &Geometry, opts: &PairOptions, pair_seed: u64) -> Result<GroundTruth, String> {
     let k = opts.repeats.max(1);
@@ -391,11 +412,13 @@ pub fn ground_truth(geometry: &Geometry, opts: &PairOptions, pair_seed: u64) -> 
             let n_gt = opts.gt_samples.for_mesh(opts.samples);
             let samples: Vec<Vec<[f64; 3]>> =
                 (0..k).map(|i| g.sample(n_gt, sub_seed(repeat_seed(pair_seed, k, i), 0))).collect();
+            let prepared = prepare(&samples, pair_seed)?;
             let mut cds = Vec::with_capacity(k);
             let mut hds = Vec::with_capacity(k);
-            for (i, gs) in samples.iter().enumerate() {
+            for (i, (gs, gs_index)) in samples.iter().zip(&prepared.indexes).enumerate() {
                 let again = g.sample(opts.samples, sub_seed(repeat_seed(pair_seed, k, i), 2));
-                let r = chamfer_hausdorff(gs, &again).map_err(|e| e.to_string())?;
+                let again_index = PointIndex::new(&again).map_err(|e| e.to_string())?;
+                let r = chamfer_hausdorff_indexed(gs, gs_index, &again, &again_index);
                 cds.push(r.cd);
                 hds.push(r.hd);
             }
@@ -403,6 +426,9 @@ pub fn ground_truth(geometry: &Geometry, opts: &PairOptions, pair_seed: u64) -> 
             Ok(GroundTruth {
                 kind: "mesh",
                 samples,
+                indexes: prepared.indexes,
+                coarse: prepared.coarse,
+                coarse_index: prepared.coarse_index,
                 noise: Some((mean_std(&cds).0, mean_std(&hds).0)),
                 check: Some(check_mesh_with(m, &opts.check_options())),
                 tau,
@@ -422,15 +448,19 @@ pub fn ground_truth(geometry: &Geometry, opts: &PairOptions, pair_seed: u64) -> 
                 Normalization::None => b.longest_side(),
             };
             let all = in_frame(frame, &p.points);
-            let samples = (0..k)
+            let samples: Vec<Vec<[f64; 3]>> = (0..k)
                 .map(|i| match opts.gt_samples.for_cloud(opts.samples) {
                     Some(n) => subsample(&all, n, sub_seed(repeat_seed(pair_seed, k, i), 0)),
                     None => all.clone(),
                 })
                 .collect();
+            let prepared = prepare(&samples, pair_seed)?;
             Ok(GroundTruth {
                 kind: "points",
                 samples,
+                indexes: prepared.indexes,
+                coarse: prepared.coarse,
+                coarse_index: prepared.coarse_index,
                 noise: None,
                 check: None,
                 tau: opts.missing.tau_fraction * side,
@@ -470,8 +500,9 @@ pub fn score(
     let normalised = Mesh { positions: in_frame(frame, &raw.positions), faces: raw.faces };
     let mut p = PreparedSurface::new(&normalised, Normalization::None).map_err(|e| e.to_string())?;
     // 3. the permutation search (always; applied with AlignMode::Search)
-    let coarse_gt = subsample(&gt.samples[0], COARSE_SAMPLES, sub_seed(pair_seed, 8));
-    let found = align::search(&coarse_gt, &p.sample(COARSE_SAMPLES, sub_seed(pair_seed, 7)))?;
+    let coarse = p.sample(COARSE_SAMPLES, sub_seed(pair_seed, 7));
+    let coarse_index = PointIndex::new(&coarse).map_err(|e| e.to_string())?;
+    let found = align::search_indexed(&gt.coarse, &gt.coarse_index, &coarse, &coarse_index);
     let applied = match opts.align {
         AlignMode::Search => found.best,
         AlignMode::None => Mat3::IDENTITY,
@@ -482,21 +513,24 @@ pub fn score(
     }
     // 4. sampling and distances
     let mut runs = Vec::with_capacity(k);
-    let mut pred_samples = Vec::new();
-    for (i, gs) in gt.samples.iter().enumerate() {
+    let mut first = None;
+    for (i, (gs, gs_index)) in gt.samples.iter().zip(&gt.indexes).enumerate() {
         let ps = p.sample(opts.samples, sub_seed(repeat_seed(pair_seed, k, i), 1));
-        runs.push(chamfer_hausdorff(gs, &ps).map_err(|e| e.to_string())?);
+        let ps_index = PointIndex::new(&ps).map_err(|e| e.to_string())?;
+        runs.push(chamfer_hausdorff_indexed(gs, gs_index, &ps, &ps_index));
         if i == 0 {
-            pred_samples = ps;
+            first = Some((ps, ps_index));
         }
     }
+    let (pred_samples, pred_index) = first.expect("at least one repeat");
     // The CD under the best permutation, on the same samples (a linear map of the samples is a
     // sample of the mapped surface).
     let relative = found.best.mul(&applied.transpose());
     let cd_best_align = if relative.is_identity() {
         runs[0].cd
     } else {
-        chamfer_hausdorff(&gt.samples[0], &relative.apply_all(&pred_samples)).map_err(|e| e.to_string())?.cd
+        align::turned_cd(&gt.samples[0], &gt.indexes[0], &pred_samples, &pred_index, &relative, f64::INFINITY)
+            .expect("never abandoned without a bound")
     };
     let mp = missing_parts(&gt.samples[0], p.mesh(), gt.tau, opts.missing.threshold).map_err(|e| e.to_string())?;
     let pick = |f: fn(&CdHd) -> f64| mean_std(&runs.iter().map(f).collect::<Vec<_>>());
