@@ -324,34 +324,40 @@ impl SurfaceIndex {
         Ok(SurfaceIndex { bvh, triangles })
     }
 
-    /// Euclidean distance from `q` to the closest point of the surface.
-    pub fn distance(&self, q: &[f64; 3]) -> f64 {
-        let box_d2 = |node: &obvhs::bvh2::node::Bvh2Node| {
-            let b = node.aabb();
-            let (lo, hi) = (b.min.to_array(), b.max.to_array());
-            (0..3)
-                .map(|k| {
-                    let d = (lo[k] as f64 - q[k]).max(0.0).max(q[k] - hi[k] as f64);
-                    d * d
-                })
-                .sum::<f64>()
-        };
+    /// Squared distance from `q` to a node's box: at most the squared distance to any triangle
+    /// under it (the f32 boxes are rounded outward and rounding is monotone).
+    fn box_d2(&self, id: u32, q: &[f64; 3]) -> f64 {
+        let b = self.bvh.nodes[id as usize].aabb();
+        let (lo, hi) = (b.min.to_array(), b.max.to_array());
+        (0..3)
+            .map(|k| {
+                let d = (lo[k] as f64 - q[k]).max(0.0).max(q[k] - hi[k] as f64);
+                d * d
+            })
+            .sum::<f64>()
+    }
+
+    /// Visits the nodes nearest first (by box distance) and the triangles of each leaf reached,
+    /// skipping a node when `skip(its box's squared distance)`; `visit` gets a triangle's squared
+    /// distance and returns whether to stop.
+    fn walk(&self, q: &[f64; 3], skip: impl Fn(f64) -> bool, mut visit: impl FnMut(f64) -> bool) {
         let nodes = &self.bvh.nodes;
-        let mut best = f64::INFINITY;
-        let mut stack: Vec<(f64, u32)> = vec![(box_d2(&nodes[0]), 0)];
+        let mut stack: Vec<(f64, u32)> = vec![(self.box_d2(0, q), 0)];
         while let Some((d2, id)) = stack.pop() {
-            if d2 >= best {
+            if skip(d2) {
                 continue;
             }
             let node = &nodes[id as usize];
             if node.is_leaf() {
                 let s = node.first_index as usize;
                 for &p in &self.bvh.primitive_indices[s..s + node.prim_count as usize] {
-                    best = best.min(point_triangle_d2(*q, &self.triangles[p as usize]));
+                    if visit(point_triangle_d2(*q, &self.triangles[p as usize])) {
+                        return;
+                    }
                 }
             } else {
                 let (a, b) = (node.first_index, node.first_index + 1);
-                let (da, db) = (box_d2(&nodes[a as usize]), box_d2(&nodes[b as usize]));
+                let (da, db) = (self.box_d2(a, q), self.box_d2(b, q));
                 // nearer child on top of the stack
                 if da < db {
                     stack.push((db, b));
@@ -362,7 +368,29 @@ impl SurfaceIndex {
                 }
             }
         }
-        best.sqrt()
+    }
+
+    /// Euclidean distance from `q` to the closest point of the surface.
+    pub fn distance(&self, q: &[f64; 3]) -> f64 {
+        let best = std::cell::Cell::new(f64::INFINITY);
+        self.walk(q, |d2| d2 >= best.get(), |d2| {
+            best.set(best.get().min(d2));
+            false
+        });
+        best.get().sqrt()
+    }
+
+    /// `self.distance(q) <= radius`, without finding the closest point: the walk stops at the
+    /// first triangle within `radius` and skips every box beyond it. Square roots are compared
+    /// as `distance` takes them (monotone rounding), so the answer is `distance`'s for every
+    /// `radius`.
+    pub fn within(&self, q: &[f64; 3], radius: f64) -> bool {
+        let mut hit = false;
+        self.walk(q, |d2| d2.sqrt() > radius, |d2| {
+            hit = d2.sqrt() <= radius;
+            hit
+        });
+        hit
     }
 }
 
@@ -659,6 +687,27 @@ mod tests {
                     .fold(f64::INFINITY, f64::min)
             })
             .collect()
+    }
+
+    /// `within` answers as `distance <= radius` does, at the radius itself and a float either
+    /// side of it included.
+    #[test]
+    fn within_is_distance_at_most_radius() {
+        let mut s = 3u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let positions: Vec<[f64; 3]> = (0..90).map(|_| [next(), next(), 0.2 * next()]).collect();
+        let faces: Vec<[u32; 3]> = (0..30).map(|f| [3 * f, 3 * f + 1, 3 * f + 2]).collect();
+        let index = SurfaceIndex::new(&Mesh { positions, faces }).unwrap();
+        for _ in 0..400 {
+            let q = [1.5 * next(), 1.5 * next(), next()];
+            let d = index.distance(&q);
+            for r in [d, f64::from_bits(d.to_bits() + 1), f64::from_bits(d.to_bits() - 1), 0.5 * d, 2.0 * d, 0.05, 0.3] {
+                assert_eq!(index.within(&q, r), d <= r, "q {q:?} d {d} r {r}");
+            }
+        }
     }
 
     #[test]

@@ -55,13 +55,12 @@ pub struct MissingParts {
     pub flagged: bool,
 }
 
-fn summarize(d: &[f64], tau: f64, threshold: f64) -> MissingParts {
-    let far = d.iter().filter(|&&x| x > tau).count();
-    let fraction = far as f64 / d.len() as f64;
+fn summarize(far: usize, samples: usize, tau: f64, threshold: f64) -> MissingParts {
+    let fraction = far as f64 / samples as f64;
     MissingParts {
         tau,
         far_samples: far,
-        samples: d.len(),
+        samples,
         fraction,
         flagged: fraction > threshold,
     }
@@ -82,8 +81,8 @@ pub fn missing_parts(
         return Err(DistanceError::NonFinite);
     }
     let index = SurfaceIndex::new(pred)?;
-    let d: Vec<f64> = gt_samples.iter().map(|q| index.distance(q)).collect();
-    Ok(summarize(&d, tau, threshold))
+    let far = gt_samples.iter().filter(|q| !index.within(q, tau)).count();
+    Ok(summarize(far, gt_samples.len(), tau, threshold))
 }
 
 /// Sample-to-sample variant (nearest prediction sample instead of the surface). Noisy at 1,024
@@ -94,11 +93,8 @@ pub fn missing_parts_to_samples(
     tau: f64,
     threshold: f64,
 ) -> Result<MissingParts, DistanceError> {
-    Ok(summarize(
-        &nearest_distances(gt_samples, pred_samples)?,
-        tau,
-        threshold,
-    ))
+    let d = nearest_distances(gt_samples, pred_samples)?;
+    Ok(summarize(d.iter().filter(|&&x| x > tau).count(), d.len(), tau, threshold))
 }
 
 /// Absolute τ for a ground-truth mesh under `norm`.
