@@ -145,7 +145,8 @@ impl Box3 {
     pub fn of_triangle(t: &[[f64; 3]; 3]) -> Box3 {
         Box3::of_points(t)
     }
-    /// Box of a non-empty point list (panics on an empty one).
+    /// Box of a non-empty point list (panics on an empty one); vcglib `Box3::Add` point by
+    /// point (a compare and select per coordinate, no NaN handling: coordinates are finite).
     pub fn of_points(points: &[[f64; 3]]) -> Box3 {
         let mut b = Box3 {
             min: points[0],
@@ -153,21 +154,23 @@ impl Box3 {
         };
         for p in &points[1..] {
             for (k, &c) in p.iter().enumerate() {
-                b.min[k] = b.min[k].min(c);
-                b.max[k] = b.max[k].max(c);
+                b.min[k] = if c < b.min[k] { c } else { b.min[k] };
+                b.max[k] = if c > b.max[k] { c } else { b.max[k] };
             }
         }
         b
     }
     /// vcglib `Box3::Collide`: open intervals on every axis (touching or flat-coplanar boxes do not
-    /// collide).
+    /// collide). All six comparisons without short-circuit: the broad phase calls this on many
+    /// pairs that fail on a random axis, where branches mispredict.
     #[inline]
     pub fn overlaps_strict(&self, o: &Box3) -> bool {
-        (0..3).all(|k| o.min[k] < self.max[k] && o.max[k] > self.min[k])
+        (0..3).fold(true, |acc, k| acc & (o.min[k] < self.max[k]) & (o.max[k] > self.min[k]))
     }
-    /// Closed intervals on every axis (CGAL's box intersection).
+    /// Closed intervals on every axis (CGAL's box intersection), evaluated as
+    /// [`Box3::overlaps_strict`] is.
     #[inline]
     pub fn overlaps_inclusive(&self, o: &Box3) -> bool {
-        (0..3).all(|k| o.min[k] <= self.max[k] && o.max[k] >= self.min[k])
+        (0..3).fold(true, |acc, k| acc & (o.min[k] <= self.max[k]) & (o.max[k] >= self.min[k]))
     }
 }

@@ -6,7 +6,8 @@ use mesh::Mesh;
 use super::{bvh, exact, grid, meshlab, sweep, Box3, BroadPhase, LimitedPairs, SelfIntersections, SiMode, Step};
 
 impl BroadPhase {
-    /// Calls `visit(i, j)` once per unordered pair `i < j` of boxes that `overlaps` accepts.
+    /// Calls `visit(i, j)` once per unordered pair `i < j` of boxes that `overlaps` accepts
+    /// (a symmetric test: the broad phases may call it with the two boxes in either order).
     pub fn for_each_candidate_pair(
         self,
         boxes: &[Box3],

@@ -3,10 +3,14 @@
 //! Boxes are sorted once along the axis where their centres spread most, by their minimum
 //! rounded down to f32 (a 64-bit key: ordered f32 bits and the box index, so the order is total
 //! and deterministic). Each box is then compared with the boxes after it whose sorted minimum
-//! does not exceed its maximum: the other two axes are tested on structure-of-arrays f64 copies
-//! in sweep order (a branch-free compaction of the survivors), and only the survivors go through
-//! the caller's exact f64 test. Rounding the sort key down keeps every inclusive overlap (a key
-//! above the row's maximum means the true minimum is above it too, and so is every later key).
+//! does not exceed its maximum: four entries at a time (SSE), on structure-of-arrays f32 copies
+//! in sweep order rounded outward, so the f32 test keeps every pair that overlaps even
+//! inclusively; the survivors are compacted without branches and go through the caller's exact
+//! f64 test (`overlaps`, which must be symmetric). Rounding the sort key down keeps every
+//! inclusive overlap (a key above the row's maximum means the true minimum is above it too, and
+//! so is every later key). Most survivors that fail the exact test are neighbours whose boxes
+//! touch exactly (a shared vertex's coordinate is one box's maximum and the other's minimum);
+//! f32 rounding cannot tell such a tie from an overlap, so they are the f64 test's work.
 //!
 //! Settled boxes: a row whose box is settled only visits open boxes after it, skipping settled
 //! runs through forward links with path halving, so 20k mutually crossing faces cost O(n) once
@@ -23,14 +27,7 @@ use super::{Box3, Step};
 fn f32_down(x: f64) -> f32 {
     let f = x as f32;
     if (f as f64) > x {
-        if f == f32::NEG_INFINITY {
-            return f;
-        }
-        if f == 0.0 {
-            return -f32::from_bits(1);
-        }
-        let b = f.to_bits();
-        f32::from_bits(if f > 0.0 { b - 1 } else { b + 1 })
+        f.next_down()
     } else {
         f
     }
@@ -176,110 +173,102 @@ pub fn for_each_open_pair(
     let (axis, a1) = sweep_axes(boxes);
     let a2 = 3 - axis - a1;
     let strips = Strips::choose(boxes, a1);
+    // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
+    // `rank` numbers boxes in that order; `id[rank]` is the box.
     let mut keys: Vec<u64> = boxes
         .iter()
         .enumerate()
         .map(|(i, b)| (ordered_bits(f32_down(b.min[axis])) as u64) << 32 | i as u64)
         .collect();
     keys.sort_unstable();
-    let range: Vec<(u32, u32)> = boxes
-        .iter()
-        .map(|b| (strips.of(b.min[a1]), strips.of(b.max[a1])))
-        .collect();
-    // strip s holds entries strip_start[s]..strip_start[s + 1], in sweep order
+    let id: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+    drop(keys);
+    let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
+    // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
+    // PAD sentinels (key +inf) that end every block scan inside the strip.
     let sc = strips.count as usize;
-    let mut strip_start = vec![0u32; sc + 1];
-    for &(s0, s1) in &range {
-        for s in s0..=s1 {
-            strip_start[s as usize + 1] += 1;
+    let mut strip_len = vec![0u32; sc];
+    for &i in &id {
+        let (s0, s1) = range(&boxes[i as usize]);
+        for l in &mut strip_len[s0..=s1] {
+            *l += 1;
         }
     }
+    let mut strip_start = vec![0u32; sc + 1];
     for s in 0..sc {
-        strip_start[s + 1] += strip_start[s];
+        strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
     }
     let ne = strip_start[sc] as usize;
-    // entries of box x: ent_pos[ent_start[x]..ent_start[x + 1]], one per strip of its range
-    let mut ent_start = vec![0u32; n + 1];
-    for (x, &(s0, s1)) in range.iter().enumerate() {
-        ent_start[x + 1] = ent_start[x] + (s1 - s0 + 1);
-    }
-    let mut ent_pos = vec![0u32; ne];
+    let mut e = Entries::new(ne);
     let mut fill = strip_start.clone();
-    let mut id = vec![0u32; ne];
-    for &k in &keys {
-        let x = k as u32 as usize;
-        let (s0, s1) = range[x];
+    for (r, &i) in id.iter().enumerate() {
+        let b = &boxes[i as usize];
+        let (s0, s1) = range(b);
+        let key = f32_down(b.min[axis]);
+        let lanes = entry_lanes(b, a1, a2);
         for s in s0..=s1 {
-            let p = fill[s as usize];
-            fill[s as usize] += 1;
-            id[p as usize] = x as u32;
-            ent_pos[(ent_start[x] + s - s0) as usize] = p;
+            let p = fill[s] as usize;
+            fill[s] += 1;
+            e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+            e.lo0[p] = key;
+            for k in 0..4 {
+                e.lanes[k][p] = lanes[k];
+            }
         }
     }
-    drop(keys);
     drop(fill);
-    // Sweep key (rounded down) and, per entry, the other two axes as one f32 quadruple
-    // `[lo1, lo2, -hi1, -hi2]` rounded outward, so "all four lanes of entry j <= the row's
-    // `[hi1, hi2, -lo1, -lo2]`" is a superset of inclusive overlap on those axes.
-    let lo0: Vec<f32> = id.iter().map(|&i| f32_down(boxes[i as usize].min[axis])).collect();
-    let hi0: Vec<f32> = id.iter().map(|&i| -f32_down(-boxes[i as usize].max[axis])).collect();
-    let quad: Vec<[f32; 4]> = id
-        .iter()
-        .map(|&i| {
-            let b = &boxes[i as usize];
-            [f32_down(b.min[a1]), f32_down(b.min[a2]), f32_down(-b.max[a1]), f32_down(-b.max[a2])]
-        })
-        .collect();
-    let row_quad: Vec<[f32; 4]> = quad.iter().map(|q| [-q[2], -q[3], -q[0], -q[1]]).collect();
-    // entry's box starts (on the strip axis) in the entry's strip
-    let mut starts_here = vec![false; ne];
-    for s in 0..sc {
-        for p in strip_start[s] as usize..strip_start[s + 1] as usize {
-            starts_here[p] = range[id[p] as usize].0 == s as u32;
-        }
-    }
-    // nxt[p] == p: entry p open (or p == ne); else a link toward the next open entry.
+    // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
+    // entry.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
     for p in 0..ne {
-        if done[id[p] as usize] {
+        if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
             nxt[p] = p as u32 + 1;
         }
     }
-    let mut buf = vec![0u32; n];
-    // Tests one surviving pair; false = stop.
-    let mut pair = |bi: u32, bj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>| -> bool {
-        let (a, b) = if bi < bj { (bi, bj) } else { (bj, bi) };
-        if (done[a as usize] && done[b as usize])
-            || !overlaps(&boxes[a as usize], &boxes[b as usize])
-        {
+    let mut buf = vec![0u32; n + PAD];
+    // Visits one pair of ranks whose boxes passed `overlaps`; false = stop.
+    let mut pair = |ri: u32, rj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>, e: &Entries| -> bool {
+        let (bi, bj) = (id[ri as usize], id[rj as usize]);
+        let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
+        if done[a as usize] && done[b as usize] {
             return true;
         }
-        let s = visit(a, b);
-        for (flag, x) in [(s.settled_first, a), (s.settled_second, b)] {
+        let st = visit(a, b);
+        for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
             if flag && !done[x as usize] {
                 done[x as usize] = true;
-                for &p in &ent_pos[ent_start[x as usize] as usize..ent_start[x as usize + 1] as usize] {
-                    nxt[p as usize] = p + 1;
+                // its entries: one per strip of its range, found by rank (strips are in rank order)
+                let (s0, s1) = range(&boxes[x as usize]);
+                for s in s0..=s1 {
+                    let (first, len) = (strip_start[s] as usize, strip_len[s] as usize);
+                    let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
+                    nxt[p] = p as u32 + 1;
                 }
             }
         }
-        !s.stop
+        !st.stop
     };
     for s in 0..sc {
-        let (first, last) = (strip_start[s] as usize, strip_start[s + 1] as usize);
+        let first = strip_start[s] as usize;
+        let last = first + strip_len[s] as usize;
         for i in first..last {
-            let bi = id[i];
-            let h = hi0[i];
-            let rq = row_quad[i];
+            let ri = e.rank[i] & !STARTS;
+            let row = &boxes[id[ri as usize] as usize];
+            let h = -f32_down(-row.max[axis]);
+            let q = entry_lanes(row, a1, a2);
+            let rq = [-q[2], -q[3], -q[0], -q[1]];
             // a pair is reported in the strip where the later-starting box starts
-            let own = starts_here[i];
-            if done[bi as usize] {
+            let own = e.rank[i] & STARTS != 0;
+            if done[id[ri as usize] as usize] {
                 // only open partners can matter
                 let mut j = next_open(&mut nxt, i as u32 + 1) as usize;
-                while j < last && lo0[j] <= h {
-                    if (own || starts_here[j])
-                        && quad_le(&quad[j], &rq)
-                        && !pair(bi, id[j], &mut done, &mut nxt)
+                while j < last && e.lo0[j] <= h {
+                    let rj = e.rank[j] & !STARTS;
+                    let q = [e.lanes[0][j], e.lanes[1][j], e.lanes[2][j], e.lanes[3][j]];
+                    if (own || e.rank[j] & STARTS != 0)
+                        && quad_le(&q, &rq)
+                        && overlaps(row, &boxes[id[rj as usize] as usize])
+                        && !pair(ri, rj, &mut done, &mut nxt, &e)
                     {
                         return;
                     }
@@ -287,18 +276,30 @@ pub fn for_each_open_pair(
                 }
                 continue;
             }
-            let (lo0, quad, starts) = (&lo0[i + 1..last], &quad[i + 1..last], &starts_here[i + 1..last]);
+            // Branch-free compactions (survivors are few and unpredictable): the blocks' survivors
+            // into `buf`, then in place those that pass the exact test.
             let mut cnt = 0;
-            for k in 0..lo0.len() {
-                if lo0[k] > h {
+            let mut j = i + 1;
+            loop {
+                let (pass, end) = block(&e, j, h, &rq, own);
+                let m = pass & !end;
+                for k in 0..PAD {
+                    buf[cnt] = e.rank[j + k] & !STARTS;
+                    cnt += (m >> k) as usize & 1;
+                }
+                if end != 0 {
                     break;
                 }
-                let ok = (own | starts[k]) & quad_le(&quad[k], &rq);
-                buf[cnt] = (i + 1 + k) as u32;
-                cnt += ok as usize;
+                j += PAD;
             }
-            for &j in &buf[..cnt] {
-                if !pair(bi, id[j as usize], &mut done, &mut nxt) {
+            let mut kept = 0;
+            for k in 0..cnt {
+                let rj = buf[k];
+                buf[kept] = rj;
+                kept += overlaps(row, &boxes[id[rj as usize] as usize]) as usize;
+            }
+            for &rj in &buf[..kept] {
+                if !pair(ri, rj, &mut done, &mut nxt, &e) {
                     return;
                 }
             }
@@ -306,19 +307,83 @@ pub fn for_each_open_pair(
     }
 }
 
-/// Every lane of `a` <= the same lane of `b` (no NaN here: boxes are finite).
+/// A box's lanes `[lo1, lo2, -hi1, -hi2]` on the two non-sweep axes, rounded down, so that
+/// "every lane of entry j <= the row's `[hi1, hi2, -lo1, -lo2]` rounded up" (the row's lanes
+/// negated and swapped) holds for every pair overlapping, even inclusively, on those axes.
 #[inline(always)]
-fn quad_le(a: &[f32; 4], b: &[f32; 4]) -> bool {
+fn entry_lanes(b: &Box3, a1: usize, a2: usize) -> [f32; 4] {
+    [f32_down(b.min[a1]), f32_down(b.min[a2]), f32_down(-b.max[a1]), f32_down(-b.max[a2])]
+}
+
+/// Rank bit of an entry whose box starts (on the strip axis) in the entry's strip (ranks are
+/// below 2^31: boxes are indexed by u32 and sentinels are `u32::MAX`).
+const STARTS: u32 = 1 << 31;
+
+/// The strips' entries as a structure of arrays of one length (see [`for_each_open_pair`]).
+struct Entries {
+    /// Sweep rank of the entry's box, with [`STARTS`] (`u32::MAX` for a sentinel).
+    rank: Vec<u32>,
+    /// Sweep key, rounded down (`+inf` for a sentinel).
+    lo0: Vec<f32>,
+    /// [`entry_lanes`], one array per lane.
+    lanes: [Vec<f32>; 4],
+}
+
+impl Entries {
+    fn new(len: usize) -> Entries {
+        Entries {
+            rank: vec![u32::MAX; len],
+            lo0: vec![f32::INFINITY; len],
+            lanes: std::array::from_fn(|_| vec![0.0; len]),
+        }
+    }
+}
+
+/// Sentinel entries after every strip, and the width of one scan block.
+const PAD: usize = 4;
+
+/// Entries `j..j + 4` of a strip against a row with sweep maximum `h` and quadruple `rq`: bit `k`
+/// of the first mask says entry `j + k` passes the quadruple test and starts in the strip or
+/// `own` is set, bit `k` of the second that its sweep key exceeds `h` (that entry and, in sweep
+/// order, every later one of the strip cannot overlap). `j` must be at most the strip's end, so
+/// that the block ends within its sentinels.
+#[inline(always)]
+fn block(e: &Entries, j: usize, h: f32, rq: &[f32; 4], own: bool) -> (u32, u32) {
+    assert!(j + PAD <= e.lo0.len());
     #[cfg(target_arch = "x86_64")]
     {
-        use std::arch::x86_64::{_mm_cmple_ps, _mm_loadu_ps, _mm_movemask_ps};
-        // SAFETY: SSE is part of the x86_64 baseline; both pointers reference four f32.
-        unsafe { _mm_movemask_ps(_mm_cmple_ps(_mm_loadu_ps(a.as_ptr()), _mm_loadu_ps(b.as_ptr()))) == 15 }
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86_64 baseline; the six arrays have the length of `lo0`,
+        // so every load reads four 32-bit values inside its array (asserted above).
+        unsafe {
+            let ld = |a: &[f32]| _mm_loadu_ps(a.as_ptr().add(j));
+            let end = _mm_movemask_ps(_mm_cmpgt_ps(ld(&e.lo0), _mm_set1_ps(h)));
+            let c = |k: usize| _mm_cmple_ps(ld(&e.lanes[k]), _mm_set1_ps(rq[k]));
+            let pass = _mm_movemask_ps(_mm_and_ps(_mm_and_ps(c(0), c(1)), _mm_and_ps(c(2), c(3))));
+            let starts = if own {
+                15
+            } else {
+                _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(e.rank.as_ptr().add(j).cast())))
+            };
+            ((pass & starts) as u32, end as u32)
+        }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        (a[0] <= b[0]) & (a[1] <= b[1]) & (a[2] <= b[2]) & (a[3] <= b[3])
+        let (mut pass, mut end) = (0, 0);
+        for k in j..j + PAD {
+            end |= ((e.lo0[k] > h) as u32) << (k - j);
+            let ok = (own || e.rank[k] & STARTS != 0) && (0..4).all(|a| e.lanes[a][k] <= rq[a]);
+            pass |= (ok as u32) << (k - j);
+        }
+        (pass, end)
     }
+}
+
+/// Every lane of `a` <= the same lane of `b` (no NaN here: boxes are finite).
+#[inline(always)]
+fn quad_le(a: &[f32; 4], b: &[f32; 4]) -> bool {
+    (a[0] <= b[0]) & (a[1] <= b[1]) & (a[2] <= b[2]) & (a[3] <= b[3])
 }
 
 #[cfg(test)]
