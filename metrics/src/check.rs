@@ -25,7 +25,7 @@ use mesh::Mesh;
 use serde::{Deserialize, Serialize};
 
 use crate::intersection::{intersecting_faces, self_intersections_limited, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
-use crate::topology::{analyze_indexed, prepare, TopologyOptions};
+use crate::topology::{analyze_indexed, prepare_cow, TopologyOptions};
 
 /// Everything [`check_mesh_with`] needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -132,7 +132,7 @@ pub fn check_mesh(mesh: &Mesh, mode: SiMode) -> CheckReport {
 /// Welds / drops as `opts.topology` says, then computes topology and self-intersections on the
 /// same prepared mesh. Indices must be in range and coordinates finite (`Mesh::validate`).
 pub fn check_mesh_with(mesh: &Mesh, opts: &CheckOptions) -> CheckReport {
-    let (m, dropped, merged) = prepare(mesh, &opts.topology);
+    let (m, dropped, merged) = prepare_cow(mesh, &opts.topology);
     let t = analyze_indexed(&m);
     let (si_faces, si_tests, si_exceeded, si_pairs) = if opts.pairs {
         let si = self_intersections_limited(&m, opts.mode, BroadPhase::default(), opts.max_pairs);

@@ -29,6 +29,8 @@
 //!   meshes, `None` otherwise (PyMeshLab: −1). For a closed mesh it is the usual genus per
 //!   component sum.
 
+use std::borrow::Cow;
+
 use mesh::Mesh;
 use serde::{Deserialize, Serialize};
 
@@ -218,6 +220,12 @@ impl Topology {
 /// re-indexed. Returns the welded mesh and the number of vertices merged away. Unreferenced
 /// vertices are kept.
 pub fn weld_exact(mesh: &Mesh) -> (Mesh, usize) {
+    let (m, merged) = weld_exact_cow(mesh);
+    (m.into_owned(), merged)
+}
+
+/// [`weld_exact`] borrowing the input when nothing merges (no copy).
+fn weld_exact_cow(mesh: &Mesh) -> (Cow<'_, Mesh>, usize) {
     let n = mesh.positions.len();
     let key = |i: usize| mesh.positions[i].map(|c| (c + 0.0).to_bits());
     // open addressing, power-of-two table at most half full; slots hold vertex index + 1
@@ -252,14 +260,14 @@ pub fn weld_exact(mesh: &Mesh) -> (Mesh, usize) {
     }
     let merged = n - positions.len();
     if merged == 0 {
-        return (mesh.clone(), 0);
+        return (Cow::Borrowed(mesh), 0);
     }
     let faces = mesh
         .faces
         .iter()
         .map(|f| f.map(|v| new_id[rep[v as usize] as usize]))
         .collect();
-    (Mesh { positions, faces }, merged)
+    (Cow::Owned(Mesh { positions, faces }), merged)
 }
 
 /// Removes faces that use one vertex index twice; returns the number removed.
@@ -273,9 +281,15 @@ pub fn drop_repeated_index_faces(mesh: &mut Mesh) -> usize {
 /// Applies `opts` (drop, then merge-close or weld). Returns the prepared mesh, faces dropped
 /// (by the load drop and by the merge), vertices merged.
 pub fn prepare(mesh: &Mesh, opts: &TopologyOptions) -> (Mesh, usize, usize) {
+    let (m, dropped, merged) = prepare_cow(mesh, opts);
+    (m.into_owned(), dropped, merged)
+}
+
+/// [`prepare`] borrowing the input when the preparation changes nothing (the default weld of an
+/// already welded mesh: no copy).
+pub(crate) fn prepare_cow<'a>(mesh: &'a Mesh, opts: &TopologyOptions) -> (Cow<'a, Mesh>, usize, usize) {
     if !opts.drop_repeated_index_faces && !opts.merge_close && opts.weld {
-        // the default: one copy (weld_exact's), not two
-        let (w, merged) = weld_exact(mesh);
+        let (w, merged) = weld_exact_cow(mesh);
         return (w, 0, merged);
     }
     let mut m = mesh.clone();
@@ -288,12 +302,12 @@ pub fn prepare(mesh: &Mesh, opts: &TopologyOptions) -> (Mesh, usize, usize) {
         let radius = mesh::prep::merge_close::default_threshold(&m);
         let r = mesh::prep::merge_close::merge_close_vertices(&m, radius);
         let merged = r.vertices_merged;
-        (Mesh { positions: r.positions, faces: r.faces }, dropped + r.faces_dropped, merged)
+        (Cow::Owned(Mesh { positions: r.positions, faces: r.faces }), dropped + r.faces_dropped, merged)
     } else if opts.weld {
         let (w, merged) = weld_exact(&m);
-        (w, dropped, merged)
+        (Cow::Owned(w), dropped, merged)
     } else {
-        (m, dropped, 0)
+        (Cow::Owned(m), dropped, 0)
     }
 }
 
@@ -316,12 +330,15 @@ impl Dsu {
         }
         x
     }
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
+    /// Joins the sets of `a` and `b`; true if they were two sets (so set counts follow from
+    /// element counts minus merges, without a final pass of finds).
+    pub(crate) fn union(&mut self, a: u32, b: u32) -> bool {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra != rb {
             let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
             self.parent[hi as usize] = lo;
         }
+        ra != rb
     }
 }
 
@@ -449,7 +466,7 @@ pub(crate) fn collinear(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
 
 /// Prepares `mesh` as `opts` says and computes every figure of [`Topology`].
 pub fn analyze(mesh: &Mesh, opts: &TopologyOptions) -> Topology {
-    let (m, dropped, merged) = prepare(mesh, opts);
+    let (m, dropped, merged) = prepare_cow(mesh, opts);
     let mut t = analyze_indexed(&m);
     t.vertices = mesh.positions.len();
     t.faces_dropped_repeated_index = dropped;
@@ -465,15 +482,21 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     let nf = faces.len();
     let table = EdgeTable::new(nv, faces);
 
+    // Set counts are element counts minus successful unions.
     let mut face_dsu = Dsu::new(nf);
+    let mut face_merges = 0;
     let mut boundary_dsu = Dsu::new(nv);
+    let (mut boundary_vertices, mut boundary_merges) = (0, 0);
     let mut on_boundary = vec![false; nv];
     let mut on_nm_edge = vec![false; nv];
-    // parity DSU for orientability: node 2f = f as is, 2f+1 = f flipped
+    // parity DSU for orientability: node 2f = f as is, 2f+1 = f flipped; non-orientable as soon
+    // as an edge asks for a parity its faces' sets already contradict
     let mut orient_dsu = Dsu::new(2 * nf);
     let mut orientable = true;
-    // fans: corners (3·face + local) of one vertex joined across its two-face edges
+    // fans: corners (3·face + local) of one vertex joined across its two-face edges; a set holds
+    // corners of one vertex, so its fans are its corners minus the merges there
     let mut corner_dsu = Dsu::new(3 * nf);
+    let mut corner_merges = vec![0u32; nv];
     let (mut edges, mut boundary, mut nm_edges, mut nm_incidences, mut inconsistent) =
         (0, 0, 0, 0, 0);
     let mut duplicate_faces = 0;
@@ -502,19 +525,21 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
             }
         }
         for w in inc.windows(2) {
-            face_dsu.union(w[0].face, w[1].face);
+            face_merges += face_dsu.union(w[0].face, w[1].face) as usize;
         }
         match inc.len() {
             1 => {
                 boundary += 1;
-                on_boundary[lo as usize] = true;
-                on_boundary[hi as usize] = true;
-                boundary_dsu.union(lo, hi);
+                for v in [lo, hi] {
+                    boundary_vertices += !on_boundary[v as usize] as usize;
+                    on_boundary[v as usize] = true;
+                }
+                boundary_merges += boundary_dsu.union(lo, hi) as usize;
             }
             2 => {
                 let ((f_lo, f_hi), (g_lo, g_hi)) = (inc[0].corners(), inc[1].corners());
-                corner_dsu.union(f_lo, g_lo);
-                corner_dsu.union(f_hi, g_hi);
+                corner_merges[lo as usize] += corner_dsu.union(f_lo, g_lo) as u32;
+                corner_merges[hi as usize] += corner_dsu.union(f_hi, g_hi) as u32;
                 let (f, g) = (inc[0].face, inc[1].face);
                 let same_dir = inc[0].forward == inc[1].forward;
                 if same_dir {
@@ -528,6 +553,9 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
                     } else {
                         (2 * g, 2 * g + 1)
                     };
+                    if orient_dsu.find(a0) == orient_dsu.find(b_flip) {
+                        orientable = false;
+                    }
                     orient_dsu.union(a0, b_same);
                     orient_dsu.union(a1, b_flip);
                 }
@@ -540,40 +568,28 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
             }
         }
     });
-    for f in 0..nf as u32 {
-        if orient_dsu.find(2 * f) == orient_dsu.find(2 * f + 1) {
-            orientable = false;
-            break;
-        }
-    }
 
     // pinched vertices: more than one fan (corner set) at a vertex not on a non-manifold edge
-    let mut fans = vec![0u32; nv];
-    let mut referenced_flag = vec![false; nv];
-    for (fi, f) in faces.iter().enumerate() {
-        for (k, &v) in f.iter().enumerate() {
-            referenced_flag[v as usize] = true;
-            let c = 3 * fi as u32 + k as u32;
-            if corner_dsu.find(c) == c {
-                fans[v as usize] += 1;
-            }
+    let mut corners = vec![0u32; nv];
+    for f in faces {
+        for &v in f {
+            corners[v as usize] += 1;
         }
     }
-    let referenced = referenced_flag.iter().filter(|&&r| r).count();
-    let nm_vertices = (0..nv).filter(|&v| fans[v] > 1 && !on_nm_edge[v]).count();
+    let referenced = corners.iter().filter(|&&c| c > 0).count();
+    let nm_vertices = (0..nv)
+        .filter(|&v| corners[v] - corner_merges[v] > 1 && !on_nm_edge[v])
+        .count();
 
-    let components = (0..nf as u32).filter(|&f| face_dsu.find(f) == f).count();
+    let components = nf - face_merges;
     let mut vertex_dsu = Dsu::new(nv);
+    let mut vertex_merges = 0;
     for f in faces {
-        vertex_dsu.union(f[0], f[1]);
-        vertex_dsu.union(f[1], f[2]);
+        vertex_merges += vertex_dsu.union(f[0], f[1]) as usize;
+        vertex_merges += vertex_dsu.union(f[1], f[2]) as usize;
     }
-    let components_vertex = (0..nv as u32)
-        .filter(|&v| referenced_flag[v as usize] && vertex_dsu.find(v) == v)
-        .count();
-    let boundary_loops = (0..nv as u32)
-        .filter(|&v| on_boundary[v as usize] && boundary_dsu.find(v) == v)
-        .count();
+    let components_vertex = referenced - vertex_merges;
+    let boundary_loops = boundary_vertices - boundary_merges;
 
     let mut repeated = 0;
     let mut zero_area = 0;
