@@ -442,6 +442,35 @@ mod tests {
     }
 
     #[test]
+    fn short_strips_and_block_edges_match_brute_force() {
+        // Every count from 2 to 13 boxes (strips shorter than, equal to and just over one
+        // four-entry block), all overlapping or in a chain of touching boxes.
+        for n in 2..14u32 {
+            for chain in [false, true] {
+                let boxes: Vec<Box3> = (0..n)
+                    .map(|i| {
+                        let x = if chain { i as f64 } else { 0.1 * i as f64 };
+                        Box3 {
+                            min: [x, 0.0, 0.0],
+                            max: [x + 1.0, 1.0, 1.0],
+                        }
+                    })
+                    .collect();
+                for f in [Box3::overlaps_inclusive as fn(&Box3, &Box3) -> bool, Box3::overlaps_strict] {
+                    let mut got = Vec::new();
+                    for_each_candidate_pair(&boxes, f, |i, j| got.push((i, j)));
+                    got.sort_unstable();
+                    let want: Vec<(u32, u32)> = (0..n)
+                        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                        .filter(|&(i, j)| f(&boxes[i as usize], &boxes[j as usize]))
+                        .collect();
+                    assert_eq!(got, want, "{n} boxes, chain {chain}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn settled_boxes_are_skipped() {
         // 200 identical boxes: once all are settled nothing more is visited.
         let boxes = vec![
