@@ -422,8 +422,14 @@ fn next_layer_run(ring: &[u32], layered: &[bool]) -> Vec<u32> {
 /// Per valid component its layers, and the symbolic token stream.
 type Layered = (Vec<Vec<Vec<u32>>>, Vec<Symbol>);
 
+/// "Not in the layer at hand" in the per-vertex slot table of [`layer_and_tokens`].
+const NO_SLOT: u32 = u32::MAX;
+
 fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String> {
     let mut layered = vec![false; p.coords.len()];
+    // Per vertex, its index in the layer being built or read (NO_SLOT outside it): the layers'
+    // vertices are distinct, so this answers the reference's `list.index` lookups directly.
+    let mut slot = vec![NO_SLOT; p.coords.len()];
     let mut all_layers = Vec::new();
     let mut max_lv = 0usize;
     for (c, faces) in p.cc_faces.iter().enumerate() {
@@ -449,7 +455,8 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
             let mut next: Vec<u32> = Vec::new();
             for &v in layers.last().unwrap() {
                 for u in next_layer_run(&rings[v as usize], &layered) {
-                    if !next.contains(&u) {
+                    if slot[u as usize] == NO_SLOT {
+                        slot[u as usize] = 0;
                         next.push(u);
                     }
                 }
@@ -460,6 +467,7 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
             max_lv = max_lv.max(next.len());
             for &u in &next {
                 layered[u as usize] = true;
+                slot[u as usize] = NO_SLOT;
             }
             layers.push(next);
             current += 1;
@@ -475,8 +483,8 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
         let max_layer = layers.len() - 1;
         for l in 1..=max_layer {
             let (last, this) = (&layers[l - 1], &layers[l]);
-            let inm = inlayer_matrix(this, rings)?;
-            let outm = outlayer_matrix(last, this, rings);
+            let inm = inlayer_matrix(this, rings, &mut slot)?;
+            let outm = outlayer_matrix(last, this, rings, &mut slot);
             let ins = compress_inlayer(&inm);
             let outs = compress_outlayer(&outm, last.len());
             for (k, &v) in this.iter().enumerate() {
@@ -490,35 +498,51 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
     Ok((all_layers, symbols))
 }
 
-fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>]) -> Result<Vec<Vec<bool>>, String> {
+/// Sets `slot` of `layer`'s vertices to their indices, runs `f`, and clears them again.
+fn with_slots<T>(layer: &[u32], slot: &mut [u32], f: impl FnOnce(&[u32]) -> T) -> T {
+    for (i, &v) in layer.iter().enumerate() {
+        slot[v as usize] = i as u32;
+    }
+    let out = f(slot);
+    for &v in layer {
+        slot[v as usize] = NO_SLOT;
+    }
+    out
+}
+
+fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Result<Vec<Vec<bool>>, String> {
     let m = layer.len();
     let mut a = vec![vec![false; m]; m];
-    for (i, &v) in layer.iter().enumerate() {
-        a[i][i] = true;
-        for u in &rings[v as usize] {
-            if let Some(j) = layer.iter().position(|x| x == u) {
-                a[i][j] = true;
+    with_slots(layer, slot, |slot| {
+        for (i, &v) in layer.iter().enumerate() {
+            a[i][i] = true;
+            for &u in &rings[v as usize] {
+                if slot[u as usize] != NO_SLOT {
+                    a[i][slot[u as usize] as usize] = true;
+                }
             }
         }
-    }
+    });
     if (0..m).any(|i| (0..m).any(|j| a[i][j] != a[j][i])) {
         return Err("in-layer matrix not symmetrix".into());
     }
     Ok(a)
 }
 
-fn outlayer_matrix(last: &[u32], this: &[u32], rings: &[Vec<u32>]) -> Vec<Vec<bool>> {
-    this.iter()
-        .map(|&v| {
-            let mut row = vec![false; last.len()];
-            for u in &rings[v as usize] {
-                if let Some(j) = last.iter().position(|x| x == u) {
-                    row[j] = true;
+fn outlayer_matrix(last: &[u32], this: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Vec<Vec<bool>> {
+    with_slots(last, slot, |slot| {
+        this.iter()
+            .map(|&v| {
+                let mut row = vec![false; last.len()];
+                for &u in &rings[v as usize] {
+                    if slot[u as usize] != NO_SLOT {
+                        row[slot[u as usize] as usize] = true;
+                    }
                 }
-            }
-            row
-        })
-        .collect()
+                row
+            })
+            .collect()
+    })
 }
 
 /// `compress_inlayer_matrix`: per row, the byte over the first 8 cyclic successors (+200), then

@@ -80,8 +80,10 @@ fn edge_key(a: u32, b: u32) -> (u32, u32) {
     }
 }
 
+/// One entry `edge_key → face` of a vertex's opposite-edge dict.
+type EdgeFace = ((u32, u32), usize);
 /// An insertion-ordered dict `edge_key → face` (a vertex's opposite edges).
-type EdgeFaces = Vec<((u32, u32), usize)>;
+type EdgeFaces = Vec<EdgeFace>;
 
 fn dict_set(d: &mut EdgeFaces, k: (u32, u32), f: usize) {
     match d.iter_mut().find(|(key, _)| *key == k) {
@@ -90,7 +92,7 @@ fn dict_set(d: &mut EdgeFaces, k: (u32, u32), f: usize) {
     }
 }
 
-fn dict_get(d: &EdgeFaces, k: (u32, u32)) -> usize {
+fn dict_get(d: &[EdgeFace], k: (u32, u32)) -> usize {
     d.iter()
         .find(|(key, _)| *key == k)
         .map(|e| e.1)
@@ -105,7 +107,7 @@ const LINK_MAX_NODES: usize = 64;
 /// `nodes[..n]` are its nodes in the graph's insertion order (each edge adds `a`, then `b`).
 /// `None` for anything else (a node of degree ≥ 3, several components, a self-loop, more than
 /// [`LINK_MAX_NODES`] nodes), which the caller hands to the general code.
-fn link_shape(d: &EdgeFaces) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
+fn link_shape(d: &[EdgeFace]) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
     let mut nodes = [0u32; LINK_MAX_NODES];
     let mut nbrs = [[u32::MAX; 2]; LINK_MAX_NODES];
     let mut deg = [0u8; LINK_MAX_NODES];
@@ -226,19 +228,46 @@ impl NmState {
         Ok(())
     }
 
-    /// The per-vertex opposite-edge dicts, built from `triangles` as they are now.
-    fn face_groups(&self, triangles: &[[u32; 3]]) -> Vec<EdgeFaces> {
-        let mut g: Vec<EdgeFaces> = vec![Vec::new(); self.coords.len()];
-        for (fi, f) in triangles.iter().enumerate() {
-            dict_set(&mut g[f[0] as usize], edge_key(f[1], f[2]), fi);
-            dict_set(&mut g[f[1] as usize], edge_key(f[2], f[0]), fi);
-            dict_set(&mut g[f[2] as usize], edge_key(f[0], f[1]), fi);
+    /// The per-vertex opposite-edge dicts, built from `triangles` as they are now, as one CSR
+    /// (vertex `v`'s dict is `entries[start[v]..start[v + 1]]`): each vertex's entries in face
+    /// order, a repeated key keeping its first place and taking the later face, as a dict does.
+    fn face_groups(&self, triangles: &[[u32; 3]]) -> (Vec<usize>, Vec<EdgeFace>) {
+        let n = self.coords.len();
+        let mut start = vec![0usize; n + 1];
+        for f in triangles {
+            for &x in f {
+                start[x as usize + 1] += 1;
+            }
         }
-        g
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut raw = vec![((0, 0), 0); 3 * triangles.len()];
+        for (fi, f) in triangles.iter().enumerate() {
+            for (x, key) in [(f[0], edge_key(f[1], f[2])), (f[1], edge_key(f[2], f[0])), (f[2], edge_key(f[0], f[1]))] {
+                raw[fill[x as usize]] = (key, fi);
+                fill[x as usize] += 1;
+            }
+        }
+        let mut entries: Vec<EdgeFace> = Vec::with_capacity(raw.len());
+        let mut dict_start = Vec::with_capacity(n + 1);
+        dict_start.push(0);
+        for v in 0..n {
+            let at = entries.len();
+            for &(key, fi) in &raw[start[v]..start[v + 1]] {
+                match entries[at..].iter_mut().find(|e| e.0 == key) {
+                    Some(e) => e.1 = fi,
+                    None => entries.push((key, fi)),
+                }
+            }
+            dict_start.push(entries.len());
+        }
+        (dict_start, entries)
     }
 
     /// `NM_oneCC` / `NM_oneCC_post`: the face groups of a vertex's link components.
-    fn one_cc(d: &EdgeFaces, post: bool) -> Result<Vec<Vec<usize>>, String> {
+    fn one_cc(d: &[EdgeFace], post: bool) -> Result<Vec<Vec<usize>>, String> {
         let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
         let graph = PyGraph::from_edges(&keys);
         let mut out = Vec::new();
@@ -269,8 +298,9 @@ impl NmState {
     }
 
     fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool) -> Result<(), String> {
-        let groups = self.face_groups(triangles);
-        for (v, d) in groups.iter().enumerate() {
+        let (start, entries) = self.face_groups(triangles);
+        for v in 0..start.len() - 1 {
+            let d = &entries[start[v]..start[v + 1]];
             if d.is_empty() {
                 continue;
             }
@@ -302,7 +332,7 @@ impl NmState {
     /// Whether [`Self::one_cc`] would give one class and `union_f_cc` of it would unite nothing:
     /// the link is one cycle or path (checked cheaply; other links take the general path) and,
     /// in post, the faces' groups already have a single root.
-    fn link_is_one_class(&mut self, d: &EdgeFaces, post: bool) -> bool {
+    fn link_is_one_class(&mut self, d: &[EdgeFace], post: bool) -> bool {
         if link_shape(d).is_none() {
             return false;
         }
@@ -409,7 +439,11 @@ impl NmState {
             ));
         }
         // Pre-components over manifold vertices (BFS through neighbour points).
-        let is_nm = |x: u32, nm: &[u32]| nm.contains(&x);
+        let mut nm_mask = vec![false; self.coords.len()];
+        for &x in &nm_verts {
+            nm_mask[x as usize] = true;
+        }
+        let is_nm = |x: u32| nm_mask[x as usize];
         let mut temp_cc: i64 = -1;
         for &m in &mani_verts {
             if self.pre_cc[m as usize].is_some() {
@@ -422,7 +456,7 @@ impl NmState {
                 .clone()
                 .unwrap_or_default()
                 .into_iter()
-                .filter(|&e| !is_nm(e, &nm_verts) && self.pre_cc[e as usize].is_none())
+                .filter(|&e| !is_nm(e) && self.pre_cc[e as usize].is_none())
                 .collect();
             while let Some(first) = queue.pop_front() {
                 let fu = first as usize;
@@ -440,7 +474,7 @@ impl NmState {
                     .clone()
                     .unwrap_or_default()
                     .into_iter()
-                    .filter(|&e| !is_nm(e, &nm_verts))
+                    .filter(|&e| !is_nm(e))
                     .collect();
                 let seen: Vec<u32> = all
                     .iter()
@@ -496,10 +530,15 @@ impl NmState {
     }
 
     /// `NM_init_edge_graph` + `find_cycle_or_chain`: (non-manifold?, the link's best is a cycle?).
-    fn init_edge_graph(&mut self, v: usize, d: &EdgeFaces) -> Result<(bool, bool), String> {
-        // A link that is one cycle or one path (every manifold vertex): its longest cycle or path
-        // takes every edge, so the vertex is manifold whatever order networkx finds it in, and its
-        // pure faces are all its faces (only their set is used).
+    ///
+    /// The reference takes the link's longest simple cycle (when the link has a cycle) or its
+    /// longest BFS path (a tree), calls the vertex non-manifold when that misses an edge, and keeps
+    /// the faces along it as the vertex's pure faces, which are only read for manifold vertices
+    /// (and only as a set). A connected link's longest cycle or path takes every edge exactly when
+    /// the link is one cycle or one path, i.e. when no node has three neighbours, so neither
+    /// search is run: the verdict is the link's shape, and a manifold vertex's pure faces are all
+    /// its faces.
+    fn init_edge_graph(&mut self, v: usize, d: &[EdgeFace]) -> Result<(bool, bool), String> {
         if let Some((_, nodes, n)) = link_shape(d) {
             self.nm_vert[v] = Some(false);
             self.pure_faces[v] = d.iter().map(|e| e.1).collect();
@@ -515,38 +554,18 @@ impl NmState {
             graph: &graph,
             order: graph.nodes.clone(),
         };
-        let (path, is_cycle) = if !view.is_tree() {
-            let cycles = view.simple_cycles();
-            let mut best: Option<&Vec<u32>> = None;
-            for c in &cycles {
-                if best.is_none_or(|b| c.len() > b.len()) {
-                    best = Some(c);
-                }
-            }
-            match best {
-                Some(c) => (c.clone(), true),
-                None => return Err("can not find cycle ?".into()),
-            }
-        } else {
-            (longest_path(&view), false)
-        };
-        let edges: Vec<(u32, u32)> = if is_cycle {
-            (0..path.len())
-                .map(|i| edge_key(path[i], path[(i + 1) % path.len()]))
-                .collect()
-        } else {
-            path.windows(2).map(|w| edge_key(w[0], w[1])).collect()
-        };
-        let pure: Vec<usize> = edges.iter().map(|&e| dict_get(d, e)).collect();
-        let nonmani = pure.len() != d.len();
+        // A connected link that is not a tree has a cycle of three or more nodes (faces have
+        // distinct corners, so the link has no self-loop): the reference's search finds one.
+        let is_cycle = !view.is_tree();
+        let nonmani = graph.nodes.iter().any(|&x| graph.neighbors(x).len() > 2);
         self.nm_vert[v] = Some(nonmani);
-        self.neighbor_points[v] = Some(graph.nodes.clone());
-        self.pure_faces[v] = pure;
+        self.neighbor_points[v] = Some(view.order);
+        self.pure_faces[v] = if nonmani { Vec::new() } else { d.iter().map(|e| e.1).collect() };
         Ok((nonmani, is_cycle))
     }
 
     /// `max_cycle_rule` on one link component.
-    fn max_cycle_rule(&mut self, view: &View, d: &EdgeFaces) -> Result<(Vec<u32>, bool), String> {
+    fn max_cycle_rule(&mut self, view: &View, d: &[EdgeFace]) -> Result<(Vec<u32>, bool), String> {
         if view.is_tree() {
             return Ok((longest_path(view), false));
         }

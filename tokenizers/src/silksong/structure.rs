@@ -160,17 +160,14 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     let parents = nm.uf.parent.len();
     let roots: Vec<u32> = (0..parents).map(|i| nm.uf.find(i) as u32).collect();
     let unique_roots = set_order_ints(roots);
+    // 1-based place of each root in that order (roots are group ids below `parents`).
+    let mut place = vec![usize::MAX; parents];
+    for (k, &r) in unique_roots.iter().enumerate() {
+        place[r as usize] = k + 1;
+    }
     let reindex: Vec<Option<usize>> = cc_of_triangle
         .iter()
-        .map(|c| {
-            c.map(|c| {
-                unique_roots
-                    .iter()
-                    .position(|&r| r as usize == c)
-                    .expect("root listed")
-                    + 1
-            })
-        })
+        .map(|c| c.map(|c| place[c]))
         .collect();
     // [step 4] half-edges and twins.
     let nf = triangles.len();
@@ -273,7 +270,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     };
     // The centre uses `f.vertices`, which is the triangle before the flip: same vertex set.
     let mut order: Vec<usize> = (0..nf).collect();
-    order.sort_by_key(|&f| centre(f));
+    order.sort_by_cached_key(|&f| centre(f));
     // [step 6] components by BFS over twins in sorted order.
     let mut ic: Vec<Option<usize>> = vec![None; nf];
     let mut ncc = 0usize;
