@@ -17,8 +17,8 @@ use mesh::prep::reference::nautilus::{bpt_reference, VertexOrder};
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::shell::{encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
-use crate::{Decoded, EncodeError, Encoding, Options, Token, Tokenizer};
+use crate::shell::{BPT_STEPS, encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
+use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// Blocks per axis (8) and offsets per axis (16) on the 128-level grid.
 pub const BLOCKS: u32 = 8;
@@ -70,6 +70,9 @@ impl Tokenizer for Bpt {
 
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         bpt_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        BPT_STEPS
     }
 
     /// Orders the mesh as the reference does (weld, block-first vertex sort, drop repeated-index

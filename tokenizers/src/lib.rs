@@ -100,6 +100,20 @@ pub struct Options {
     pub fix_centre_u_quirk: bool,
 }
 
+/// Per-mesh steps that several tokenizers run identically ([`Tokenizer::shared_steps`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SharedSteps {
+    /// `Some(key)`: [`Tokenizer::prepare_reference`] is the same function of the mesh for every
+    /// tokenizer declaring this key (the Nautilus-family pipelines are named after their functions
+    /// in [`mesh::prep::reference`]).
+    pub reference: Option<&'static str>,
+    /// `Some(order)`: [`Tokenizer::encode`] first puts its input in
+    /// [`order_mesh`](mesh::prep::reference::nautilus::order_mesh)`(m, order)` order, so encoding
+    /// that ordered mesh gives the same result as encoding `m` (the ordering is idempotent and
+    /// linear on ordered input); a harness may order a prepared mesh once for all such tokenizers.
+    pub encode_order: Option<mesh::prep::reference::nautilus::VertexOrder>,
+}
+
 /// A tokenization scheme.
 pub trait Tokenizer: Send + Sync {
     /// Registry name, e.g. `"nautilus"`.
@@ -126,6 +140,11 @@ pub trait Tokenizer: Send + Sync {
     /// harness may prepare it once per mesh for every such scheme.
     fn shares_common_protocol(&self) -> bool {
         true
+    }
+    /// The per-mesh steps this tokenizer shares with others of its family ([`SharedSteps`]), so a
+    /// harness running several tokenizers on one mesh can do each of them once. By default none.
+    fn shared_steps(&self) -> SharedSteps {
+        SharedSteps::default()
     }
     /// The ids exactly as the reference emits them (TreeMeshGPT's STOP and EOS are -1 and -2
     /// there, while [`Token`] is unsigned); by default the tokens themselves.

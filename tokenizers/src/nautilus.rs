@@ -18,8 +18,8 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
 use crate::coords::{join, split, CENTRE_U_BASE, CODE_END, U_SIZE, V_BASE};
-use crate::shell::{encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
-use crate::{Decoded, EncodeError, Encoding, Options, Token, Tokenizer};
+use crate::shell::{NAUTILUS_STEPS, encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
+use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// The Nautilus tokenizer in one of its traversal modes.
 #[derive(Clone, Debug)]
@@ -55,6 +55,9 @@ impl Tokenizer for Nautilus {
 
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         nautilus_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        NAUTILUS_STEPS
     }
 
     /// Orders the mesh as the reference does (weld, (y, x, z) vertex sort, drop repeated-index

@@ -12,8 +12,8 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
 use crate::coords::{join, split, CENTRE_U_BASE, LEVELS, U_SIZE};
-use crate::shell::{ordered_for_encoding, Emitter};
-use crate::{Decoded, EncodeError, Encoding, Options, Token, Tokenizer};
+use crate::shell::{NAUTILUS_STEPS, ordered_for_encoding, Emitter};
+use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// The compression-only ablation.
 #[derive(Clone, Debug, Default)]
@@ -35,6 +35,9 @@ impl Tokenizer for NautilusCompOnly {
 
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         nautilus_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        NAUTILUS_STEPS
     }
 
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {

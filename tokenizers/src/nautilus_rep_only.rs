@@ -13,8 +13,8 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
 use crate::coords::LEVELS;
-use crate::shell::{ordered_for_encoding, shells, Emitter, FanDecoder, Traversal};
-use crate::{Decoded, EncodeError, Encoding, Options, Token, Tokenizer};
+use crate::shell::{NAUTILUS_STEPS, ordered_for_encoding, shells, Emitter, FanDecoder, Traversal};
+use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// Offset of the centre's x coordinate (the shell-start marker).
 pub const CENTRE_X_BASE: u32 = LEVELS;
@@ -41,6 +41,9 @@ impl Tokenizer for NautilusRepOnly {
 
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         nautilus_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        NAUTILUS_STEPS
     }
 
     /// Same ordering and shells as `nautilus`, 3 tokens per vertex emission.

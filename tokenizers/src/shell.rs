@@ -269,6 +269,15 @@ fn is_rotation_of(t: [u32; 3], f: [u32; 3]) -> bool {
     (0..3).any(|k| t == [f[k], f[(k + 1) % 3], f[(k + 2) % 3]])
 }
 
+/// [`SharedSteps`](crate::SharedSteps) of the tokenizers on Nautilus's reference pipeline
+/// ([`nautilus_reference`](mesh::prep::reference::nautilus::nautilus_reference)) and order.
+pub(crate) const NAUTILUS_STEPS: crate::SharedSteps =
+    crate::SharedSteps { reference: Some("nautilus_reference"), encode_order: Some(VertexOrder::Yxz) };
+/// [`SharedSteps`](crate::SharedSteps) of BPT
+/// ([`bpt_reference`](mesh::prep::reference::nautilus::bpt_reference), block-first order).
+pub(crate) const BPT_STEPS: crate::SharedSteps =
+    crate::SharedSteps { reference: Some("bpt_reference"), encode_order: Some(VertexOrder::BlockFirstYxz) };
+
 /// The mesh a Nautilus-family encoder (`nautilus*`, `bpt`) serialises: `mesh` checked by
 /// [`check_grid`] and put in the reference order `order` (identity on `prepare_reference`
 /// output). Errors: [`check_grid`]'s, or `Empty` when no face survives the ordering.

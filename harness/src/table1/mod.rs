@@ -2,7 +2,8 @@
 //!
 //! [`run`] streams the corpus through the batch runner in chunks: each mesh is loaded once, then
 //! every selected tokenizer × protocol prepares, encodes, decodes and measures it
-//! ([`measure::measure`]); the chunk's per-mesh rows are kept (they are small) and its locality
+//! ([`measure::measure`]), a preparation that several tokenizers declare they share being made
+//! once per mesh ([`preps`]); the chunk's per-mesh rows are kept (they are small) and its locality
 //! profiles are folded into per-(tokenizer, protocol) histograms, so memory does not grow with the
 //! meshes' size, only with the row count. Every (mesh, tokenizer, protocol) yields exactly one
 //! [`Row`], `ok`, `rejected: <reason>` (the reference code refuses the mesh: a finding, counted in its
@@ -17,6 +18,7 @@ pub mod anchors;
 pub mod dump;
 pub mod measure;
 pub mod plots;
+pub mod preps;
 pub mod report;
 pub mod summary;
 
@@ -215,30 +217,14 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
         Err(e) => return combos.iter().map(|_| (None, Err(err(e.clone())))).collect(),
     };
     let faces_input = mesh.faces.len();
-    // The common protocol is the same for every tokenizer that shares it: prepare it once per mesh.
-    let common = config.protocols.contains(&Protocol::Common).then(|| mesh::prep::common_protocol(&mesh));
+    let mut preps = preps::MeshPreps::new(&mesh);
     combos
         .iter()
         .map(|&(t, protocol)| {
             let tok = config.tokenizers[t].as_ref();
-            let own;
-            let prepared: Result<&mesh::prep::Prepared, String> = match protocol {
-                Protocol::Common if !tok.shares_common_protocol() => {
-                    own = measure::prepare(tok, &mesh, protocol);
-                    own.as_ref().map_err(Clone::clone)
-                }
-                Protocol::Common => common
-                    .as_ref()
-                    .expect("prepared above when common is selected")
-                    .as_ref()
-                    .map_err(|e| format!("common preprocessing: {e}")),
-                Protocol::Reference => {
-                    own = measure::prepare(tok, &mesh, protocol);
-                    own.as_ref().map_err(Clone::clone)
-                }
-            };
+            let prepared = preps.get(tok, protocol);
             let encoded = prepared.map_err(err).and_then(|p| {
-                measure::encode_or_reject(tok, p).map_err(|e| match e {
+                measure::encode_or_reject(tok, &p).map_err(|e| match e {
                     measure::EncodeFailure::Rejected(reason) => RowError { message: reason, measured: None, rejected: true },
                     measure::EncodeFailure::Failed(message) => err(message),
                 })

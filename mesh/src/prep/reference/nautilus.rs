@@ -108,6 +108,12 @@ pub fn order_mesh(m: &QuantizedMesh, order: VertexOrder) -> (QuantizedMesh, Clea
 /// ends with the full coordinate triple is), so equal points sort next to each other and welding
 /// neighbours is welding equals.
 pub fn order_mesh_by<K: Ord>(m: &QuantizedMesh, key: impl Fn([u32; 3]) -> K) -> (QuantizedMesh, CleanReport) {
+    // Encoders order their input again (it may come from any protocol); on a mesh this function
+    // made, or any mesh already in its order, every step below is the identity: check that in one
+    // linear pass instead of sorting again.
+    if is_ordered_by(m, &key) {
+        return (m.clone(), CleanReport::default());
+    }
     let mut report = CleanReport::default();
     // Weld and sort in one pass: sorting by the full key puts equal grid points next to each
     // other, and the welded list is in sorted order either way (as `np.unique` + `lexsort`).
@@ -148,6 +154,34 @@ pub fn order_mesh_by<K: Ord>(m: &QuantizedMesh, key: impl Fn([u32; 3]) -> K) -> 
     let mut out = QuantizedMesh { levels: m.levels, vertices, faces };
     report.vertices_unreferenced = clean::drop_unreferenced_vertices(&mut out);
     (out, report)
+}
+
+/// Whether [`order_mesh_by`] would return `m` unchanged: vertices strictly ascending by `key` (so
+/// sorted, and distinct, as the key is injective: nothing to weld), every face with three distinct
+/// indices and its smallest first, sorted index triples non-decreasing in face order (the stable
+/// sort keeps that order), every vertex referenced.
+fn is_ordered_by<K: Ord>(m: &QuantizedMesh, key: &impl Fn([u32; 3]) -> K) -> bool {
+    let n = m.vertices.len();
+    if !m.vertices.windows(2).all(|w| key(w[0]) < key(w[1])) {
+        return false;
+    }
+    let mut used = vec![false; n];
+    let mut prev = [0u32; 3];
+    for f in &m.faces {
+        let [a, b, c] = *f;
+        if a >= b || a >= c || b == c || b as usize >= n || c as usize >= n {
+            return false;
+        }
+        let sorted = if b < c { [a, b, c] } else { [a, c, b] };
+        if sorted < prev {
+            return false;
+        }
+        prev = sorted;
+        for i in [a, b, c] {
+            used[i as usize] = true;
+        }
+    }
+    used.iter().all(|&u| u)
 }
 
 #[cfg(test)]
@@ -192,6 +226,19 @@ mod tests {
             let (b, _) = order_mesh(&a, order);
             assert_eq!(a, b);
         }
+    }
+
+    #[test]
+    fn nearly_ordered_meshes_are_still_ordered() {
+        // In (y, x, z) order with smallest-first faces, each breaking one condition of the
+        // already-ordered check: an unreferenced vertex, faces out of order, a face not rotated.
+        let v = vec![[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [9, 9, 9]];
+        let unreferenced = QuantizedMesh { levels: 128, vertices: v.clone(), faces: vec![[0, 1, 2], [1, 3, 2]] };
+        assert_eq!(order_mesh(&unreferenced, VertexOrder::Yxz).0.vertices.len(), 4);
+        let swapped = QuantizedMesh { levels: 128, vertices: v[..4].to_vec(), faces: vec![[1, 3, 2], [0, 1, 2]] };
+        assert_eq!(order_mesh(&swapped, VertexOrder::Yxz).0.faces, vec![[0, 1, 2], [1, 3, 2]]);
+        let unrotated = QuantizedMesh { levels: 128, vertices: v[..4].to_vec(), faces: vec![[1, 2, 0], [1, 3, 2]] };
+        assert_eq!(order_mesh(&unrotated, VertexOrder::Yxz).0.faces, vec![[0, 1, 2], [1, 3, 2]]);
     }
 
     #[test]
