@@ -140,57 +140,61 @@ pub fn same_face_multiset(a: &QuantizedMesh, b: &QuantizedMesh, keep_orientation
     if a.levels.max(b.levels) > (1 << 21) {
         return tokenizers::roundtrip::same_faces(a, b, keep_orientation);
     }
-    // Coordinates below 2^10 (every grid in use: 128 or 512 levels) pack a whole face into one
-    // u128 (30 bits per corner, same order), which sorts several times faster than three u64s.
-    let narrow = |m: &QuantizedMesh| m.vertices.iter().flatten().all(|&c| c < 1 << 10);
-    if narrow(a) && narrow(b) {
-        let keys = |m: &QuantizedMesh| -> Vec<u128> {
-            let pack = |i: u32| {
-                let [x, y, z] = m.vertices[i as usize];
-                (x as u32) << 20 | y << 10 | z
-            };
-            let mut k: Vec<u128> = m
-                .faces
-                .iter()
-                .map(|f| {
-                    let mut c = f.map(pack);
-                    if keep_orientation {
-                        let r = (0..3).min_by_key(|&i| [c[i], c[(i + 1) % 3], c[(i + 2) % 3]]).unwrap();
-                        c.rotate_left(r);
-                    } else {
-                        c.sort_unstable();
-                    }
-                    (c[0] as u128) << 60 | (c[1] as u128) << 30 | c[2] as u128
-                })
-                .collect();
-            k.sort_unstable();
-            k
-        };
-        return keys(a) == keys(b);
+    // Narrow coordinates pack a whole face into one integer (3 corners of 3 coordinates, same
+    // order), which sorts several times faster than three u64s: below 2^7 (the 128-level grids)
+    // into a u64, below 2^10 (512 levels) into a u128.
+    let below = |bits: u32| [a, b].iter().all(|m| m.vertices.iter().flatten().all(|&c| c < 1 << bits));
+    if below(7) {
+        return packed_face_keys::<u64>(a, 7, keep_orientation) == packed_face_keys::<u64>(b, 7, keep_orientation);
+    }
+    if below(10) {
+        return packed_face_keys::<u128>(a, 10, keep_orientation) == packed_face_keys::<u128>(b, 10, keep_orientation);
     }
     let keys = |m: &QuantizedMesh| -> Vec<[u64; 3]> {
         let pack = |i: u32| {
             let [x, y, z] = m.vertices[i as usize];
             (x as u64) << 42 | (y as u64) << 21 | z as u64
         };
-        let mut k: Vec<[u64; 3]> = m
-            .faces
-            .iter()
-            .map(|f| {
-                let mut c = f.map(pack);
-                if keep_orientation {
-                    let r = (0..3).min_by_key(|&i| [c[i], c[(i + 1) % 3], c[(i + 2) % 3]]).unwrap();
-                    c.rotate_left(r);
-                } else {
-                    c.sort_unstable();
-                }
-                c
-            })
-            .collect();
+        let mut k: Vec<[u64; 3]> = m.faces.iter().map(|f| canonical_corners(f.map(pack), keep_orientation)).collect();
         k.sort_unstable();
         k
     };
     keys(a) == keys(b)
+}
+
+/// A face's packed corners in canonical order: the smallest rotation when orientation matters,
+/// sorted otherwise.
+fn canonical_corners<T: Ord + Copy>(mut c: [T; 3], keep_orientation: bool) -> [T; 3] {
+    if keep_orientation {
+        let r = (0..3).min_by_key(|&i| [c[i], c[(i + 1) % 3], c[(i + 2) % 3]]).unwrap_or(0);
+        c.rotate_left(r);
+    } else {
+        c.sort_unstable();
+    }
+    c
+}
+
+/// The sorted canonical face keys of [`same_face_multiset`] with every coordinate below `2^bits`
+/// (`9·bits` must fit `K`): corners packed as `x y z`, `bits` each, and the face's corners in
+/// canonical order packed most significant first.
+fn packed_face_keys<K>(m: &QuantizedMesh, bits: u32, keep_orientation: bool) -> Vec<K>
+where
+    K: Ord + Copy + From<u32> + std::ops::Shl<u32, Output = K> + std::ops::BitOr<Output = K>,
+{
+    let pack = |i: u32| {
+        let [x, y, z] = m.vertices[i as usize];
+        x << (2 * bits) | y << bits | z
+    };
+    let mut k: Vec<K> = m
+        .faces
+        .iter()
+        .map(|f| {
+            let c = canonical_corners(f.map(pack), keep_orientation);
+            K::from(c[0]) << (6 * bits) | K::from(c[1]) << (3 * bits) | K::from(c[2])
+        })
+        .collect();
+    k.sort_unstable();
+    k
 }
 
 /// Measures one encoding; `faces_input` is the loaded mesh's face count.
