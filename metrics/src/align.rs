@@ -311,11 +311,7 @@ mod tests {
     /// and clouds with repeated points.
     #[test]
     fn pruned_search_equals_the_reference() {
-        let mut s = 17u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sampling::test_stream(17);
         let perms = signed_permutations();
         for case in 0..40 {
             let n = 20 + case * 7;
@@ -341,11 +337,7 @@ mod tests {
     /// or below it abandons.
     #[test]
     fn turned_cd_equals_the_cd_of_a_turned_copy() {
-        let mut s = 5u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sampling::test_stream(5);
         let a: Vec<[f64; 3]> = (0..300).map(|_| [next(), 0.3 * next(), 0.7 * next()]).collect();
         let b: Vec<[f64; 3]> = (0..257).map(|_| [0.9 * next(), next(), 0.2 * next() - 0.1]).collect();
         let (ai, bi) = (PointIndex::new(&a).unwrap(), PointIndex::new(&b).unwrap());

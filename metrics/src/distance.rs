@@ -693,11 +693,7 @@ mod tests {
     /// side of it included.
     #[test]
     fn within_is_distance_at_most_radius() {
-        let mut s = 3u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sampling::test_stream(3);
         let positions: Vec<[f64; 3]> = (0..90).map(|_| [next(), next(), 0.2 * next()]).collect();
         let faces: Vec<[u32; 3]> = (0..30).map(|f| [3 * f, 3 * f + 1, 3 * f + 2]).collect();
         let index = SurfaceIndex::new(&Mesh { positions, faces }).unwrap();

@@ -47,6 +47,16 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A seeded stream of uniform values in [-1, 1) for the crate's tests (fixtures of random points).
+#[cfg(test)]
+pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = mix64(s);
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 /// The seed of one mesh: a stable hash of the run's `global_seed` and the mesh's relative path
 /// (use `/` separators so the value does not depend on the platform). Equal inputs give equal
 /// seeds on every machine, independently of the order meshes are processed in.
