@@ -9,9 +9,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- bench-table:begin -->", "<!-- bench-table:end -->"
-WORK = {"self_intersection": "self-intersection", "topology": "topology", "cd_hd": "sample 2×1,024 + CD + HD"}
-TOOL = {"self_intersection": "PyMeshLab (first call, fresh process)", "topology": "PyMeshLab (first call, fresh process)",
-        "cd_hd": "trimesh + scipy"}
+WORK = {"self_intersection": "self-intersection", "self_intersection_exact": "self-intersection, exact mode",
+        "topology": "topology", "cd_hd": "sample 2×1,024 + CD + HD"}
+TOOL = {"self_intersection": "PyMeshLab (first call, fresh process)", "self_intersection_exact": "— (CGAL has no pinned Python package)",
+        "topology": "PyMeshLab (first call, fresh process)", "cd_hd": "trimesh + scipy"}
 
 
 def cell(s, prec=3):

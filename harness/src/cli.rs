@@ -577,7 +577,7 @@ pub struct BenchEvalArgs {
     /// Also write the per-mesh rows as JSON (schema in the module docs / README).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Internal: time the first call of one work (si, topo, cdhd) on --fresh-mesh in this process
+    /// Internal: time the first call of one work (si, si-exact, topo, cdhd) on --fresh-mesh in this process
     /// and print the milliseconds (what the fresh-process column runs).
     #[arg(long, value_name = "WORK", hide = true)]
     pub fresh_one: Option<String>,

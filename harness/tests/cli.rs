@@ -276,8 +276,9 @@ fn bench_eval_locates_the_python_script_at_run_time() {
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let rows = doc["rows"].as_array().unwrap();
     assert!(!rows.is_empty());
+    assert!(rows.iter().any(|r| r["work"] == "self_intersection_exact" && r["meshbench_fresh_ms"]["median"].is_number()), "exact mode is timed, warm and fresh");
     for r in rows {
-        assert!(["self_intersection", "topology", "cd_hd"].contains(&r["work"].as_str().unwrap()));
+        assert!(["self_intersection", "self_intersection_exact", "topology", "cd_hd"].contains(&r["work"].as_str().unwrap()));
         assert!(r["python_ms"].is_null() && r["ratio"].is_null(), "{r}");
         for k in ["min", "median", "max"] {
             assert!(r["meshbench_ms"][k].is_number(), "{r}");

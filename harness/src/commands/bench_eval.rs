@@ -2,8 +2,8 @@
 //!
 //! * per mesh (min / median / max of `--runs` warm runs in this process, and of `--fresh` fresh
 //!   processes timing their first call, meshes welded first as `eval` does; the Python tools get
-//!   the same welded meshes): self-intersection (meshlab mode, the per-face search `check` runs),
-//!   topology (weld + analysis),
+//!   the same welded meshes): self-intersection (meshlab mode, the per-face search `check` runs,
+//!   and exact mode, which has no Python reference in the pinned tools), topology (weld + analysis),
 //!   sampling + CD + HD of the mesh against its vertex-noise copy — on a ~5.8k-face corpus mesh
 //!   and on 50k–100k-face meshes made by midpoint subdivision in code;
 //! * the same three over the whole corpus on a 1-thread pool and on all cores (throughput);
@@ -18,7 +18,7 @@
 //!   of the working directory or a parent; skipped with a message saying which is missing.
 //! * `--json FILE`: `{"machine": {...}, "rows": [{"work", "mesh", "faces", "meshbench_ms":
 //!   {"min", "median", "max"}, "python_ms": {...} | null, "ratio"}]}` with `work` one of
-//!   `self_intersection`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
+//!   `self_intersection`, `self_intersection_exact`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
 //!   python median / meshbench median; each row also carries `meshbench_fresh_ms` (first call in
 //!   fresh processes, or null) and `ratio_like_for_like` (fresh vs fresh for PyMeshLab, whose
 //!   figure is a first call; warm vs warm for trimesh+scipy), the ratio the tables print.
@@ -63,9 +63,9 @@ fn times(runs: u32, mut f: impl FnMut()) -> Stats {
     Stats::of_ms(&t)
 }
 
-/// The self-intersection work `check` and `eval` run: per-face verdicts, meshlab mode.
-fn si_faces(m: &Mesh) -> usize {
-    intersecting_faces(m, SiMode::Meshlab, BroadPhase::default(), DEFAULT_MAX_PAIRS).faces
+/// The self-intersection work `check` and `eval` run: per-face verdicts in `mode`.
+fn si_faces(m: &Mesh, mode: SiMode) -> usize {
+    intersecting_faces(m, mode, BroadPhase::default(), DEFAULT_MAX_PAIRS).faces
 }
 
 /// Midpoint subdivision (each triangle into four, shared edge midpoints): same surface, 4× faces.
@@ -97,6 +97,7 @@ struct Case {
 struct PerMesh {
     si: Stats,
     si_faces: usize,
+    si_exact: Stats,
     topo: Stats,
     cdhd: Stats,
 }
@@ -104,14 +105,17 @@ struct PerMesh {
 fn time_case(c: &Case, runs: u32) -> PerMesh {
     let opts = CdHdOptions::default();
     let mut faces = 0;
-    let si = times(runs, || faces = std::hint::black_box(si_faces(&c.mesh)));
+    let si = times(runs, || faces = std::hint::black_box(si_faces(&c.mesh, SiMode::Meshlab)));
+    let si_exact = times(runs, || {
+        std::hint::black_box(si_faces(&c.mesh, SiMode::Exact));
+    });
     let topo = times(runs, || {
         std::hint::black_box(analyze(&c.mesh, &TopologyOptions::default()));
     });
     let cdhd = times(runs, || {
         std::hint::black_box(mesh_cd_hd(&c.mesh, &c.noisy, &opts, 7).ok());
     });
-    PerMesh { si, si_faces: faces, topo, cdhd }
+    PerMesh { si, si_faces: faces, si_exact, topo, cdhd }
 }
 
 /// The first call of one work in this (fresh) process, in ms (`--fresh-one`).
@@ -126,7 +130,10 @@ fn fresh_one(work: &str, mesh: &Path, pred: &Path) -> anyhow::Result<f64> {
     let t = Instant::now();
     match work {
         "si" => {
-            std::hint::black_box(si_faces(&m));
+            std::hint::black_box(si_faces(&m, SiMode::Meshlab));
+        }
+        "si-exact" => {
+            std::hint::black_box(si_faces(&m, SiMode::Exact));
         }
         "topo" => {
             std::hint::black_box(analyze(&m, &TopologyOptions::default()));
@@ -137,7 +144,7 @@ fn fresh_one(work: &str, mesh: &Path, pred: &Path) -> anyhow::Result<f64> {
             std::hint::black_box(mesh_cd_hd(&m, &n, &CdHdOptions::default(), 7).ok());
             return Ok(ms(t.elapsed()));
         }
-        other => anyhow::bail!("unknown --fresh-one work {other:?} (si, topo, cdhd)"),
+        other => anyhow::bail!("unknown --fresh-one work {other:?} (si, si-exact, topo, cdhd)"),
     }
     Ok(ms(t.elapsed()))
 }
@@ -294,6 +301,8 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
         };
         for (work, label, warm, fresh_key, py_key, tool) in [
             ("self_intersection", "self-intersection", r.si, "si", "si_runs_ms", "PyMeshLab"),
+            // CGAL, the reference of exact mode, has no Python package in the pinned tools.
+            ("self_intersection_exact", "self-intersection, exact mode", r.si_exact, "si-exact", "", "—"),
             ("topology", "topology", r.topo, "topo", "topo_runs_ms", "PyMeshLab"),
             ("cd_hd", "CD/HD", r.cdhd, "cdhd", "cdhd_runs_ms", "trimesh+scipy"),
         ] {
@@ -347,7 +356,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
             pool.install(|| {
                 let t = Instant::now();
                 meshes.par_iter().for_each(|m| {
-                    std::hint::black_box(si_faces(m));
+                    std::hint::black_box(si_faces(m, SiMode::Meshlab));
                 });
                 let si = t.elapsed();
                 let t = Instant::now();
