@@ -290,8 +290,7 @@ struct EvalPlan<'a> {
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
         crate::budgets::check_samples(e.samples as u64, 1).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
-        let pair = metrics::pair::PairOptions { samples: e.samples, si_mode: e.si_mode, weld: e.weld, ..Default::default() };
-        let opts = EvalOptions { pair, seed: e.seed, ..EvalOptions::default() };
+        let opts = e.options();
         let dir_inputs: Vec<MethodInput> = e
             .methods
             .iter()

@@ -12,10 +12,12 @@ use std::path::{Path, PathBuf};
 
 use mesh::perturb::Perturbation;
 use metrics::intersection::SiMode;
+use metrics::pair::PairOptions;
 use metrics::topology::WeldMode;
 use serde::Deserialize;
 use tokenizers::Options;
 
+use crate::eval::rows::EvalOptions;
 use crate::metric_registry::{metrics, Part};
 pub use crate::metric_registry::{Direction, Tolerance};
 use crate::spec::{CorpusSpec, Protocol, SpecError};
@@ -68,6 +70,14 @@ pub struct EvalSuite {
     pub weld: WeldMode,
     /// Evaluate only the first N meshes of the suite's corpus (corpus order).
     pub limit: Option<usize>,
+}
+
+impl EvalSuite {
+    /// The eval options of this part: its samples, seed, SI mode and weld, the rest default.
+    pub fn options(&self) -> EvalOptions {
+        let pair = PairOptions { samples: self.samples, si_mode: self.si_mode, weld: self.weld, ..Default::default() };
+        EvalOptions { pair, seed: self.seed, ..Default::default() }
+    }
 }
 
 /// What a suite runs: a Table 1 part, an eval part, or both (e.g. the CI suite).

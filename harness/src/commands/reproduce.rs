@@ -68,8 +68,7 @@ pub fn paper_tables(suite: &crate::suite::Suite, rows: &PartRows, run_dir: &Path
     }
     if let Some(e) = &suite.kind.eval {
         // The reproduce suites compare with the paper: its rows go beside ours.
-        let pair = metrics::pair::PairOptions { samples: e.samples, si_mode: e.si_mode, weld: e.weld, ..Default::default() };
-        let opts = crate::eval::rows::EvalOptions { pair, seed: e.seed, paper_rows: true, ..Default::default() };
+        let opts = crate::eval::rows::EvalOptions { paper_rows: true, ..e.options() };
         let summaries = crate::eval::summary::summarize(&rows.eval, opts.seed, None);
         let noise = crate::eval::summary::noise_floor(&rows.eval, opts.seed);
         let gt_source = format!("{} (suite {}; perturbation-demo predictions in {}/predictions)", suite.corpus.name, suite.name, run_dir.display());
