@@ -11,7 +11,7 @@
 
 use std::fmt;
 
-use crate::distance::{chamfer_hausdorff, PointIndex};
+use crate::distance::{chamfer_hausdorff, AxisOrder, PointIndex};
 
 /// A row-major 3×3 matrix acting on column vectors: `out[i] = Σ_j m[i][j] · p[j]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -243,7 +243,7 @@ pub fn search_indexed(gt: &[[f64; 3]], gt_index: &PointIndex, pred: &[[f64; 3]],
 pub fn turned_cd(a: &[[f64; 3]], a_index: &PointIndex, pred: &[[f64; 3]], pred_index: &PointIndex, m: &Mat3, abandon_at: f64) -> Option<f64> {
     let back = m.transpose();
     // Turned axis i is the prediction's axis order[i]: the summation order of its squares.
-    let order = m.0.map(|row| row.iter().position(|&v| v != 0.0).expect("a signed permutation"));
+    let order = AxisOrder::new(m.0.map(|row| row.iter().position(|&v| v != 0.0).expect("a signed permutation")));
     let (na, nb) = (a.len() as f64, pred.len() as f64);
     let (mut s_ab, mut s_ba) = (0.0f64, 0.0f64);
     for k in 0..a.len().max(pred.len()) {

@@ -117,6 +117,18 @@ const LEAF_SIZE: usize = 8;
 /// The six summation orders of [`PointIndex::nearest_d2_in_order`]; entry 0 is x, y, z.
 const AXIS_ORDERS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
 
+/// An order in which to add the three squared differences (axis `order[0]` first), resolved once
+/// so that queries dispatch on it directly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AxisOrder(usize);
+
+impl AxisOrder {
+    /// Panics unless `order` is a permutation of 0, 1, 2.
+    pub fn new(order: [usize; 3]) -> AxisOrder {
+        AxisOrder(AXIS_ORDERS.iter().position(|o| *o == order).expect("a permutation of 0, 1, 2"))
+    }
+}
+
 impl PointIndex {
     /// Builds the index. Errors on an empty set or non-finite coordinates.
     pub fn new(points: &[[f64; 3]]) -> Result<PointIndex, DistanceError> {
@@ -186,10 +198,10 @@ impl PointIndex {
     /// with its axes permuted (output axis `i` = input axis `order[i]`, any signs) would give
     /// for the correspondingly permuted query, since negation is exact and only the order of the
     /// three additions differs. The axis search of `crate::align` scores a permutation with it
-    /// without building a turned copy. `order` must be a permutation of 0, 1, 2.
-    pub fn nearest_d2_in_order(&self, q: &[f64; 3], order: [usize; 3]) -> f64 {
+    /// without building a turned copy.
+    pub fn nearest_d2_in_order(&self, q: &[f64; 3], order: AxisOrder) -> f64 {
         let mut best = f64::INFINITY;
-        match AXIS_ORDERS.iter().position(|o| *o == order).expect("a permutation of 0, 1, 2") {
+        match order.0 {
             0 => self.search::<0>(0, q, [0.0; 3], &mut best),
             1 => self.search::<1>(0, q, [0.0; 3], &mut best),
             2 => self.search::<2>(0, q, [0.0; 3], &mut best),
