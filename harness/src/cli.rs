@@ -285,6 +285,10 @@ pub struct Table1Args {
     /// Emit the u token after a shell centre only when it differs (Nautilus/BPT reference quirk off).
     #[arg(long)]
     pub fix_centre_u_quirk: bool,
+    /// Keep the run folder (record.json, rows.csv, rows.parquet, timing.json) in DIR, for
+    /// `compare`, `baseline save`, `history add` and `dashboard` [default: a scratch folder].
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
     #[command(flatten)]
     pub batch: BatchArgs,
 }

@@ -41,6 +41,21 @@ pub struct Table1Suite {
     pub protocols: Vec<Protocol>,
 }
 
+impl Table1Suite {
+    /// Tokenizers by registry name (every registered one when `names` is empty), each labelled
+    /// with its name and run with `options`. Unknown or repeated names are an error naming the
+    /// registered ones, as [`crate::table1::Config::new`] words it.
+    pub fn of_tokenizers(names: &[String], protocols: Vec<Protocol>, options: Options) -> Result<Table1Suite, String> {
+        let config = crate::table1::Config::new(names, protocols, options)?;
+        let variants = config
+            .tokenizers
+            .iter()
+            .map(|t| TokenizerVariant { label: t.name().to_string(), tokenizer: t.name().to_string(), options: config.options.clone() })
+            .collect();
+        Ok(Table1Suite { variants, protocols: config.protocols })
+    }
+}
+
 /// Where an eval method's predictions come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MethodSource {
@@ -137,6 +152,24 @@ impl Suite {
         match corpus {
             Some(c) => suite.with_corpus(c),
             None => Ok(suite),
+        }
+    }
+
+    /// The suite a command line describes (`meshbench table1`, `meshbench eval`): no file, every
+    /// metric of its parts, default tolerances. The commands run it through [`crate::run::run_suite`]
+    /// like any suite file, so their figures are the record's.
+    pub fn from_command(name: &str, corpus_arg: &str, corpus: CorpusSpec, kind: SuiteKind) -> Suite {
+        let metrics = kind.known_metrics().into_iter().map(String::from).collect();
+        Suite {
+            name: name.to_string(),
+            description: None,
+            file: None,
+            corpus_arg: corpus_arg.to_string(),
+            corpus,
+            limit: None,
+            kind,
+            metrics,
+            tolerances: BTreeMap::new(),
         }
     }
 

@@ -440,3 +440,38 @@ fn unknown_tokenizer_is_an_invalid_invocation() {
     let o = meshbench(&["table1", "--tokenizers", "amt,nope", "--out", "/nonexistent/never"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `table1` is a front end over the suite run: with `--record` its run folder is a record that
+/// `compare` reads, and the report's means are the record's figures, bit for bit.
+#[test]
+fn table1_record_is_the_run_behind_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, json, record) = (dir.path().join("t1"), dir.path().join("t1.json"), dir.path().join("run"));
+    let p = |p: &Path| p.to_str().unwrap().to_string();
+    let args = ["table1", "--tokenizers", "nautilus,amt", "--out", &p(&out), "--json", &p(&json), "--record", &p(&record)];
+    ok(&meshbench(&args), "table1 --record");
+    for f in ["record.json", "rows.csv", "rows.parquet", "timing.json"] {
+        assert!(record.join(f).is_file(), "{f} missing from the run folder");
+    }
+    let rec: Value = serde_json::from_str(&std::fs::read_to_string(record.join("record.json")).unwrap()).unwrap();
+    assert_eq!(rec["suite"]["kind"], "table1");
+    assert_eq!(rec["meshes_run"], 72);
+    let figure = |name: &str| -> f64 {
+        rec["figures"].as_array().unwrap().iter().find(|f| f["name"] == name).unwrap_or_else(|| panic!("no figure {name}"))["value"].as_f64().unwrap()
+    };
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = summary["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in rows {
+        let group = format!("{}/{}", r["tokenizer"].as_str().unwrap(), r["protocol"].as_str().unwrap());
+        for m in ["compression_ratio", "local_ratio"] {
+            assert_eq!(r[m].as_f64().unwrap().to_bits(), figure(&format!("{group}/{m}")).to_bits(), "{group}/{m}");
+        }
+    }
+    // Without --record the run folder is scratch; the report is the same.
+    let out2 = dir.path().join("t1b");
+    ok(&meshbench(&["table1", "--tokenizers", "nautilus,amt", "--out", &p(&out2)]), "table1");
+    assert_eq!(std::fs::read(out.join("rows.csv")).unwrap(), std::fs::read(out2.join("rows.csv")).unwrap());
+    let compare = meshbench(&["compare", &p(&record), &p(&record), "--strict"]);
+    ok(&compare, "compare RUN RUN --strict");
+}

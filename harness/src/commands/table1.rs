@@ -8,9 +8,10 @@ use tokenizers::Options;
 
 use crate::cli::{ProtocolsArg, Table1Args};
 use crate::provenance::{command_line, corpus_source, Provenance};
-use crate::spec::{resolve, CorpusSpec, Protocol};
+use crate::run::{run_suite, RunOptions};
+use crate::spec::{CorpusSpec, Protocol};
+use crate::suite::{Suite, SuiteKind, Table1Suite};
 use crate::table1::report::{json_summary, write_all};
-use crate::table1::{self, Config};
 
 /// The protocols a `--protocol` value selects, in report order.
 pub fn protocols_of(p: ProtocolsArg) -> Vec<Protocol> {
@@ -23,16 +24,25 @@ pub fn protocols_of(p: ProtocolsArg) -> Vec<Protocol> {
 
 pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     let spec = CorpusSpec::from_cli_arg(Some(&args.corpus))?;
-    let items = resolve(&spec)?;
     let options = Options { fix_centre_u_quirk: args.fix_centre_u_quirk };
-    let config = Config::new(&args.tokenizers, protocols_of(args.protocol), options).map_err(anyhow::Error::msg)?;
-    let batch = args.batch.options("table1");
-    let run = table1::run(&items, &config, &batch);
+    let part = Table1Suite::of_tokenizers(&args.tokenizers, protocols_of(args.protocol), options).map_err(anyhow::Error::msg)?;
+    let suite = Suite::from_command("table1", &args.corpus, spec.clone(), SuiteKind { table1: Some(part), eval: None });
+    // The figures are the run's (record.json beside rows.csv); the reports are drawn from the
+    // rows the record was made of. Without --record the run folder is scratch.
+    let scratch = match &args.record {
+        Some(_) => None,
+        None => Some(tempfile::Builder::new().prefix("meshbench-table1-").tempdir().context("creating a scratch run folder")?),
+    };
+    let record_dir = args.record.clone().unwrap_or_else(|| scratch.as_ref().expect("made above").path().join("run"));
+    let opts = RunOptions { shard: args.batch.shard, progress: !args.batch.no_progress, keep_rows: true };
+    let output = run_suite(&suite, &opts, &record_dir)?;
+    let corpus_meshes = output.record.corpus.meshes;
+    let run = output.rows.and_then(|r| r.table1.into_iter().next()).expect("a table1 part with one option set keeps one Table 1 run");
     let summaries = run.summaries();
 
     let mut source = corpus_source(&spec);
     if let Some(s) = args.batch.shard {
-        source.push_str(&format!(", shard {s} of its {} meshes", items.len()));
+        source.push_str(&format!(", shard {s} of its {corpus_meshes} meshes"));
     }
     let command = command_line();
     let prov = Provenance { corpus: &spec.name, corpus_source: &source, command: &command };
@@ -65,6 +75,9 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
         )?;
     }
     eprintln!("wrote {} files to {} (table1.md has the paper's figures beside these)", written.len(), args.out.display());
+    if let Some(dir) = &args.record {
+        eprintln!("run record in {} (compare, history add and dashboard read it)", dir.display());
+    }
     let failed: usize = summaries.iter().map(|s| s.failed).sum();
     Ok(crate::exit::exit_for_failures(failed))
 }
