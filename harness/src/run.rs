@@ -11,13 +11,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use mesh::Geometry;
-use metrics::sampling::seed_for;
 use tokenizers::Options;
 
 use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::eval::pairing::{stem_of, MethodInput, MethodPlan};
+use crate::eval::perturb::perturb_items;
 use crate::eval::rows::{evaluate_stem, EvalOptions, PairRow};
 use crate::metric_registry::{columns, Part};
 use crate::record::{
@@ -321,24 +320,12 @@ impl<'a> EvalPlan<'a> {
             match &m.source {
                 MethodSource::Dir { .. } => methods.push(self.dir_plans[&m.name].clone()),
                 MethodSource::Perturb { kind, seed } => {
-                    let kind = *kind;
-                    let written = batch::run(&items, batch, |item| {
-                        let stem = stem_of(&item.name);
-                        let mesh = match item.load()?.geometry {
-                            Geometry::Mesh(m) => m,
-                            Geometry::Points(_) => return Err("a point cloud cannot be perturbed".to_string()),
-                        };
-                        let (pm, _) = mesh::perturb::apply(&mesh, kind, seed_for(*seed, &stem)).map_err(|e| e.to_string())?;
-                        let rel = perturbed_path(&m.name, &stem);
-                        let path = out.join(&rel);
-                        std::fs::create_dir_all(path.parent().expect("has a parent")).map_err(|e| e.to_string())?;
-                        mesh::io::write_obj(&path, &pm).map_err(|e| format!("{}: {e}", path.display()))?;
-                        Ok(rel)
-                    });
+                    let ledger = perturb_items(&items, &[*kind], *seed, batch, |_, stem| out.join(perturbed_path(&m.name, stem)));
                     let mut preds = BTreeMap::new();
-                    for (o, stem) in written.into_iter().zip(&stems) {
+                    for (row, stem) in ledger.into_iter().zip(&stems) {
                         // A failed perturbation leaves no file: the pair reports "no prediction".
-                        if let Ok(rel) = o.result {
+                        if row.status == "ok" {
+                            let rel = perturbed_path(&m.name, stem);
                             preds.insert(
                                 stem.clone(),
                                 CorpusItem { name: rel.display().to_string(), source: ItemSource::File(out.join(&rel)), faces_hint: None },

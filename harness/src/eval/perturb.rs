@@ -5,7 +5,7 @@
 //! thread count); [`mesh::perturb::apply`] mixes in the kind. Every input appears in the ledger:
 //! once per kind, with `ok` or the error (unreadable file, point cloud, mesh too small).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use mesh::perturb::{apply, Injected, Perturbation};
 use mesh::Geometry;
@@ -29,6 +29,19 @@ pub struct LedgerRow {
 /// Writes the perturbed predictions of `items` under `out` and returns the ledger (corpus order,
 /// then [`Perturbation::ALL`] order). Stems with `/` (nested corpora) become sub-folders.
 pub fn perturb_corpus(items: &[CorpusItem], out: &Path, seed: u64, batch: &BatchOptions) -> Vec<LedgerRow> {
+    perturb_items(items, &Perturbation::ALL, seed, batch, |kind, stem| out.join(kind.name()).join(format!("{stem}.obj")))
+}
+
+/// The one place perturbed predictions are made and written (`meshbench perturb`, the eval demo,
+/// suites' perturbation methods): each item × kind of `kinds` to `path(kind, stem)`, seeded per
+/// stem; the ledger in item order, then `kinds` order.
+pub fn perturb_items(
+    items: &[CorpusItem],
+    kinds: &[Perturbation],
+    seed: u64,
+    batch: &BatchOptions,
+    path: impl Fn(Perturbation, &str) -> PathBuf + Sync,
+) -> Vec<LedgerRow> {
     let outcomes = batch::run(items, batch, |item| {
         let stem = stem_of(&item.name);
         let mesh = match item.load()?.geometry {
@@ -38,10 +51,10 @@ pub fn perturb_corpus(items: &[CorpusItem], out: &Path, seed: u64, batch: &Batch
         mesh.validate()?;
         let s = seed_for(seed, &stem);
         let mut rows = Vec::new();
-        for kind in Perturbation::ALL {
+        for &kind in kinds {
             let row = match apply(&mesh, kind, s) {
                 Ok((m, inj)) => {
-                    let path = out.join(kind.name()).join(format!("{stem}.obj"));
+                    let path = path(kind, &stem);
                     let written = path
                         .parent()
                         .map_or(Ok(()), std::fs::create_dir_all)
@@ -64,9 +77,9 @@ pub fn perturb_corpus(items: &[CorpusItem], out: &Path, seed: u64, batch: &Batch
             Ok(rows) => rows,
             Err(e) => {
                 let stem = stem_of(&o.name);
-                Perturbation::ALL
-                    .into_iter()
-                    .map(|kind| LedgerRow { stem: stem.clone(), kind, status: format!("error: {e}"), seed: seed_for(seed, &stem), injected: None })
+                kinds
+                    .iter()
+                    .map(|&kind| LedgerRow { stem: stem.clone(), kind, status: format!("error: {e}"), seed: seed_for(seed, &stem), injected: None })
                     .collect()
             }
         })
