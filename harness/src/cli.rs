@@ -680,6 +680,11 @@ pub struct EvalArgs {
     /// Never draw the progress bar (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
+    /// Keep the run folder (record.json, rows.csv, rows.parquet, timing.json) in DIR, for
+    /// `compare`, `baseline save`, `history add` and `dashboard` [default: a scratch folder].
+    /// Not with a --protocol preset.
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
     /// Score like a peer paper: nautilus (default: Tables 2/S1/S2 as always), bpt,
     /// meshanythingv2, meshrcnn, treemeshgpt (unverified), freemesh, pivotmesh (per-pair CD; the
     /// set metrics are eval-set), or all (every preset and the side-by-side protocols.md). A

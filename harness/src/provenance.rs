@@ -20,6 +20,7 @@ pub fn corpus_source(spec: &CorpusSpec) -> String {
         (SpecSource::Builtin, None) => "builtin procedural corpus".into(),
         (SpecSource::Dir { root, .. }, None) => format!("directory {}", root.display()),
         (SpecSource::Manifest { manifest, .. }, None) => format!("manifest {}", manifest.display()),
+        (SpecSource::Listed(items), None) => format!("{} files named by the command", items.len()),
     }
 }
 

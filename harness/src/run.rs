@@ -11,20 +11,21 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use metrics::pair::PairOptions;
 use tokenizers::Options;
 
 use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};
-use crate::eval::pairing::{stem_of, MethodInput, MethodPlan};
+use crate::eval::pairing::{stem_of, GtGroup, MethodInput, MethodPlan, Plan};
 use crate::eval::perturb::perturb_items;
-use crate::eval::rows::{evaluate_stem, EvalOptions, PairRow};
+use crate::eval::rows::{evaluate_group, evaluate_stem, EvalOptions, PairRow};
 use crate::metric_registry::{columns, Part};
 use crate::record::{
     content_hash, git_revision, sha256_file, suite_groups, write_record, Accumulator, CorpusInfo, Layout, MeshRow, Record,
     RecordError, RowSink, RowsInfo, SuiteInfo, RECORD_FORMAT,
 };
 use crate::spec::resolve;
-use crate::suite::{EvalSuite, MethodSource, Suite, Table1Suite};
+use crate::suite::{EvalMethod, EvalSuite, MethodSource, Suite, Table1Suite};
 use crate::table1::{self, Config};
 
 /// Meshes per chunk.
@@ -41,17 +42,31 @@ pub fn options_json(suite: &Suite) -> serde_json::Value {
         })
     });
     let eval = suite.kind.eval.as_ref().map(|e| {
-        serde_json::json!({
+        let o = &e.options;
+        let mut block = serde_json::json!({
             "limit": e.limit,
-            "samples": e.samples,
-            "seed": e.seed,
-            "si_mode": format!("{:?}", e.si_mode).to_lowercase(),
-            "weld": e.weld.name(),
+            "samples": o.pair.samples,
+            "seed": o.seed,
+            "si_mode": format!("{:?}", o.pair.si_mode).to_lowercase(),
+            "weld": o.pair.weld.name(),
             "methods": e.methods.iter().map(|m| match &m.source {
                 MethodSource::Dir { dir, tokenizer } => serde_json::json!({"name": m.name, "dir": dir.display().to_string(), "tokenizer": tokenizer}),
                 MethodSource::Perturb { kind, seed } => serde_json::json!({"name": m.name, "perturb": kind.name(), "seed": seed}),
+                MethodSource::Listed { tokenizer } => serde_json::json!({"name": m.name, "listed": true, "tokenizer": tokenizer}),
             }).collect::<Vec<_>>(),
-        })
+        });
+        // The other pair options (frame, alignment, repeats, thresholds) only when they differ
+        // from the default: records of suite files, which cannot set them, keep one form.
+        let (set, default) = (serde_json::to_value(o.pair).expect("serialisable"), serde_json::to_value(PairOptions::default()).expect("serialisable"));
+        for (key, value) in set.as_object().expect("a struct").iter() {
+            if !block.as_object().expect("an object").contains_key(key) && default.get(key) != Some(value) {
+                block[key] = value.clone();
+            }
+        }
+        if let Some(k) = &o.load.npz_key {
+            block["npz_key"] = serde_json::json!(k);
+        }
+        block
     });
     serde_json::json!({ "limit": suite.limit, "metrics": suite.metrics, "table1": table1, "eval": eval })
 }
@@ -87,6 +102,26 @@ pub struct RunOutput {
     pub wall_seconds: f64,
     /// With [`RunOptions::keep_rows`].
     pub rows: Option<PartRows>,
+}
+
+/// The run folder a front end writes: `record` when given, else `run/` in a scratch folder that
+/// lives as long as the returned guard.
+pub fn run_folder(record: Option<&Path>, prefix: &str) -> Result<(PathBuf, Option<tempfile::TempDir>), RecordError> {
+    match record {
+        Some(dir) => Ok((dir.to_path_buf(), None)),
+        None => {
+            let scratch = tempfile::Builder::new().prefix(prefix).tempdir().map_err(|e| RecordError::Other(format!("creating a scratch run folder: {e}")))?;
+            Ok((scratch.path().join("run"), Some(scratch)))
+        }
+    }
+}
+
+/// Pairs a command made itself (`meshbench eval`) as a suite to run: its corpus is the plan's
+/// ground truths, `methods` say where the predictions came from (for the record's options).
+pub fn plan_suite(corpus_name: &str, corpus_arg: &str, methods: Vec<EvalMethod>, plan: Plan, options: EvalOptions) -> Suite {
+    let corpus = crate::spec::CorpusSpec::listed(corpus_name, plan.groups.iter().map(|g| g.gt.clone()).collect());
+    let part = EvalSuite { methods, options, limit: None, plan: Some(plan) };
+    Suite::from_command("eval", corpus_arg, corpus, crate::suite::SuiteKind { table1: None, eval: Some(part) })
 }
 
 /// The suite's corpus items (after `limit`, before sharding).
@@ -127,8 +162,10 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
     let start = std::time::Instant::now();
     let items = suite_items(suite)?;
     let corpus_hash = content_hash(&items)?;
+    // A command's plan has kept its shard already (by stem, as `eval` shards).
+    let planned = suite.kind.eval.as_ref().is_some_and(|e| e.plan.is_some());
     let selected: Vec<(usize, CorpusItem)> =
-        items.iter().cloned().enumerate().filter(|(_, it)| shard.is_none_or(|s| s.contains(&it.name))).collect();
+        items.iter().cloned().enumerate().filter(|(_, it)| planned || shard.is_none_or(|s| s.contains(&it.name))).collect();
     let layout = Layout::of(&suite.kind);
     let groups = suite_groups(suite);
     let mut acc = Accumulator::new(&groups, &layout).map_err(RecordError::Other)?;
@@ -162,10 +199,9 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
             let sub: Vec<(usize, CorpusItem)> = chunk.iter().filter(|(i, _)| e.suite.limit.is_none_or(|l| *i < l)).cloned().collect();
             let (rows, pairs) = e.chunk(&sub, out, &layout, &batch)?;
             if kept.is_some() {
-                for mesh_pairs in pairs {
-                    for (m, r) in mesh_pairs.into_iter().enumerate() {
-                        kept_eval[m].push(r);
-                    }
+                for r in pairs.into_iter().flatten() {
+                    let m = e.suite.methods.iter().position(|m| m.name == r.method).expect("rows name the part's methods");
+                    kept_eval[m].push(r);
                 }
             }
             let mut it = rows.into_iter();
@@ -288,14 +324,14 @@ struct EvalPlan<'a> {
 
 impl<'a> EvalPlan<'a> {
     fn new(e: &'a EvalSuite, suite: &Suite) -> Result<EvalPlan<'a>, RecordError> {
-        crate::budgets::check_samples(e.samples as u64, 1).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
+        crate::budgets::check_samples(e.options.pair.samples as u64, e.options.pair.repeats as u64).map_err(|m| RecordError::Other(format!("suite {}: [eval] {m}", suite.name)))?;
         let opts = e.options();
         let dir_inputs: Vec<MethodInput> = e
             .methods
             .iter()
             .filter_map(|m| match &m.source {
                 MethodSource::Dir { dir, tokenizer } => Some(MethodInput { name: m.name.clone(), dir: dir.clone(), tokenizer: tokenizer.clone() }),
-                MethodSource::Perturb { .. } => None,
+                MethodSource::Perturb { .. } | MethodSource::Listed { .. } => None,
             })
             .collect();
         let mut dir_plans = BTreeMap::new();
@@ -313,12 +349,16 @@ impl<'a> EvalPlan<'a> {
     #[allow(clippy::type_complexity)]
     fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<(Vec<Vec<MeshRow>>, Vec<Vec<PairRow>>), RecordError> {
         let e = self.suite;
+        if let Some(plan) = &e.plan {
+            return Ok(self.plan_chunk(plan, chunk, layout, batch));
+        }
         let items: Vec<CorpusItem> = chunk.iter().map(|(_, it)| it.clone()).collect();
         let stems: Vec<String> = items.iter().map(|it| stem_of(&it.name)).collect();
         let mut methods: Vec<MethodPlan> = Vec::new();
         for m in &e.methods {
             match &m.source {
                 MethodSource::Dir { .. } => methods.push(self.dir_plans[&m.name].clone()),
+                MethodSource::Listed { .. } => unreachable!("listed methods come with a plan"),
                 MethodSource::Perturb { kind, seed } => {
                     let ledger = perturb_items(&items, &[*kind], *seed, batch, |_, stem| out.join(perturbed_path(&m.name, stem)));
                     let mut preds = BTreeMap::new();
@@ -340,7 +380,6 @@ impl<'a> EvalPlan<'a> {
             }
         }
         let scored = batch::run(&items, batch, |item| Ok(evaluate_stem(&stem_of(&item.name), item, &methods, &self.opts)));
-        let eval_columns = columns(Part::Eval);
         Ok(chunk
             .iter()
             .zip(scored)
@@ -361,19 +400,51 @@ impl<'a> EvalPlan<'a> {
                             MethodSource::Perturb { .. } if !r.pred_file.is_empty() => perturbed_path(&m.name, &stem_of(&item.name)).display().to_string(),
                             _ => r.pred_file.clone(),
                         };
-                        let status = r.status.replace(&format!("{}/", out.display()), "");
-                        let row = layout.row(
-                            *index,
-                            &item.name,
-                            &m.name,
-                            status.clone(),
-                            &[("gt_file", item.source_display()), ("pred_file", pred_file.clone())],
-                            &eval_columns.iter().map(|c| (c.name, c.of_pair(&r))).collect::<Vec<_>>(),
-                        );
-                        (row, PairRow { pred_file, status, ..r })
+                        let r = PairRow { pred_file, status: r.status.replace(&format!("{}/", out.display()), ""), ..r };
+                        (mesh_row(layout, *index, item, &r), r)
                     })
                     .unzip()
             })
             .unzip())
     }
+
+    /// A command's plan: group `index` of the plan is chunk item `index` (the suite's corpus is
+    /// the plan's ground truths); its rows in pair order, scored by the same code as a suite's.
+    #[allow(clippy::type_complexity)]
+    fn plan_chunk(&self, plan: &Plan, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> (Vec<Vec<MeshRow>>, Vec<Vec<PairRow>>) {
+        use rayon::prelude::*;
+        let groups: Vec<&GtGroup> = chunk.iter().map(|(i, _)| &plan.groups[*i]).collect();
+        let bar = batch::progress_bar(groups.len(), batch);
+        // evaluate_group never fails: a broken file or a panic is its row's error.
+        let scored: Vec<Vec<PairRow>> = groups
+            .par_iter()
+            .map(|g| {
+                let rows = evaluate_group(g, &plan.methods, &self.opts);
+                bar.inc(1);
+                rows
+            })
+            .collect();
+        bar.finish_and_clear();
+        chunk
+            .iter()
+            .zip(groups)
+            .zip(scored)
+            .map(|(((index, item), group), rows)| {
+                rows.into_iter()
+                    .map(|r| {
+                        // A pair list may score several predictions of a method against one ground
+                        // truth: each row is keyed by its pair's name then, so compare matches them.
+                        let mesh = if r.stem == group.key { item.clone() } else { CorpusItem { name: format!("{}#{}", item.name, r.stem), ..item.clone() } };
+                        (mesh_row(layout, *index, &mesh, &r), r)
+                    })
+                    .unzip()
+            })
+            .unzip()
+    }
+}
+
+/// The record row of one pair row.
+fn mesh_row(layout: &Layout, index: usize, item: &CorpusItem, r: &PairRow) -> MeshRow {
+    let values: Vec<(&str, Option<f64>)> = columns(Part::Eval).iter().map(|c| (c.name, c.of_pair(r))).collect();
+    layout.row(index, &item.name, &r.method, r.status.clone(), &[("gt_file", item.source_display()), ("pred_file", r.pred_file.clone())], &values)
 }

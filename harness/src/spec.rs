@@ -58,6 +58,9 @@ pub enum SpecSource {
     Manifest { manifest: PathBuf, files_dir: PathBuf, subset_column: Option<String> },
     /// The procedural corpus of `mesh::builtin`.
     Builtin,
+    /// Items a command names itself: the ground truths of an `eval` pairing (a pair list, a
+    /// single file, the paired part of a folder), so that its run has a corpus like any suite's.
+    Listed(Vec<CorpusItem>),
 }
 
 /// Item filters; `None` = no bound.
@@ -187,6 +190,19 @@ pub const DEFAULT_GLOB: &str = "**/*";
 
 impl CorpusSpec {
     /// The builtin procedural corpus, what every corpus command uses when none is given.
+    /// A corpus of items a command names itself ([`SpecSource::Listed`]).
+    pub fn listed(name: &str, items: Vec<CorpusItem>) -> CorpusSpec {
+        CorpusSpec {
+            name: name.to_string(),
+            description: None,
+            source: SpecSource::Listed(items),
+            filter: Filter::default(),
+            preprocess: Preprocess::default(),
+            missing_hint: None,
+            origin: None,
+        }
+    }
+
     pub fn builtin() -> CorpusSpec {
         CorpusSpec {
             name: "builtin".into(),
@@ -372,6 +388,8 @@ pub fn resolve(spec: &CorpusSpec) -> Result<Vec<CorpusItem>, SpecError> {
         SpecSource::Manifest { manifest, files_dir, subset_column } => {
             resolve_manifest(manifest, files_dir, subset_column.as_deref(), spec)?
         }
+        // A command's own list may be empty (every prediction unpaired): that is its report.
+        SpecSource::Listed(items) => return Ok(items.clone()),
     };
     if items.is_empty() {
         let message = if before == 0 {

@@ -17,6 +17,7 @@ use metrics::topology::WeldMode;
 use serde::Deserialize;
 use tokenizers::Options;
 
+use crate::eval::pairing::Plan;
 use crate::eval::rows::EvalOptions;
 use crate::metric_registry::{metrics, Part};
 pub use crate::metric_registry::{Direction, Tolerance};
@@ -65,6 +66,9 @@ pub enum MethodSource {
     /// The perturbation demo: each ground truth with a known defect injected
     /// ([`mesh::perturb::apply`], seeded per stem), written as OBJ files under the run folder.
     Perturb { kind: Perturbation, seed: u64 },
+    /// Files a command paired itself ([`EvalSuite::plan`]): a pair list's, or predictions made
+    /// before the run (the `eval` demo).
+    Listed { tokenizer: Option<String> },
 }
 
 /// One eval method.
@@ -78,20 +82,21 @@ pub struct EvalMethod {
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvalSuite {
     pub methods: Vec<EvalMethod>,
-    pub samples: usize,
-    pub seed: u64,
-    pub si_mode: SiMode,
-    /// Preparation before the defect checks (`weld = "exact" | "none" | "pymeshlab-compat"`).
-    pub weld: WeldMode,
+    /// Samples, seed, SI mode and weld from a suite file (`weld = "exact" | "none" |
+    /// "pymeshlab-compat"`), the rest default; every option from `meshbench eval`'s command line.
+    pub options: EvalOptions,
     /// Evaluate only the first N meshes of the suite's corpus (corpus order).
     pub limit: Option<usize>,
+    /// Set by `meshbench eval`: the pairs it made itself (by stem with its own rules, or from a
+    /// pair list), one group per ground truth of the suite's corpus, in its order. The methods
+    /// then only name the plan's methods; without it the part pairs the corpus with the methods.
+    pub plan: Option<Plan>,
 }
 
 impl EvalSuite {
-    /// The eval options of this part: its samples, seed, SI mode and weld, the rest default.
+    /// The eval options of this part.
     pub fn options(&self) -> EvalOptions {
-        let pair = PairOptions { samples: self.samples, si_mode: self.si_mode, weld: self.weld, ..Default::default() };
-        EvalOptions { pair, seed: self.seed, ..Default::default() }
+        self.options.clone()
     }
 }
 
@@ -383,7 +388,8 @@ impl Suite {
                     Some(w) => w.parse::<WeldMode>().map_err(|e| invalid(format!("weld: {e}")))?,
                     None => WeldMode::Exact,
                 };
-                Some(EvalSuite { methods, samples, seed: e.seed.unwrap_or(0), si_mode, weld, limit: e.limit })
+                let pair = PairOptions { samples, si_mode, weld, ..Default::default() };
+                Some(EvalSuite { methods, options: EvalOptions { pair, seed: e.seed.unwrap_or(0), ..Default::default() }, limit: e.limit, plan: None })
             }
         };
         if table1.is_none() && eval.is_none() {

@@ -297,3 +297,52 @@ fn user_study_column() {
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("us.csv:2"), "{}", stderr(&o));
 }
+
+/// `eval` is a front end over the suite run: with `--record` its run folder is a record whose
+/// figures are the report's means bit for bit, for stem pairing and for a pair list (where one
+/// ground truth has several predictions of a method).
+#[test]
+fn eval_record_is_the_run_behind_its_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rec, json) = (tmp.path().join("run"), tmp.path().join("eval.json"));
+    let (o, pert) = perturb_and_eval(tmp.path(), &["--record", s(&rec), "--json", s(&json)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let figures_match = |rec: &Path, json: &Path, methods: usize| {
+        let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(rec.join("record.json")).unwrap()).unwrap();
+        assert_eq!(record["suite"]["kind"], "eval");
+        let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+        let ms = doc["methods"].as_array().unwrap();
+        assert_eq!(ms.len(), methods);
+        for m in ms {
+            let name = m["name"].as_str().unwrap();
+            for (metric, key) in [("cd", "cd_mean"), ("hd", "hd_mean"), ("hole_rate", "holes_rate")] {
+                let fig = record["figures"].as_array().unwrap().iter().find(|f| f["name"] == format!("{name}/{metric}").as_str());
+                let fig = fig.unwrap_or_else(|| panic!("no figure {name}/{metric}"));
+                assert_eq!(fig["value"].as_f64().map(f64::to_bits), m[key].as_f64().map(f64::to_bits), "{name}/{metric}");
+            }
+        }
+        assert!(rec.join("rows.csv").is_file() && rec.join("rows.parquet").is_file());
+    };
+    figures_match(&rec, &json, KINDS.len());
+    let o = meshbench(&["compare", s(&rec), s(&rec), "--strict"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+
+    // A pair list: two predictions of method a against one ground truth.
+    let gt = pert.join("identical");
+    let first = std::fs::read_dir(&gt).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "obj")).unwrap();
+    std::fs::copy(&first, tmp.path().join("gt.obj")).unwrap();
+    std::fs::write(tmp.path().join("pairs.csv"), "method,pred,gt,transform,stem\na,gt.obj,gt.obj,,same\na,gt.obj,gt.obj,x-zy,turned\n").unwrap();
+    let (rec2, json2) = (tmp.path().join("run2"), tmp.path().join("pairs.json"));
+    let o = meshbench(&["eval", "--pairs", s(&tmp.path().join("pairs.csv")), "--out", s(&tmp.path().join("r2")), "--record", s(&rec2), "--json", s(&json2)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    figures_match(&rec2, &json2, 1);
+    let rows = read_csv(&rec2.join("rows.csv"));
+    assert_eq!(rows.len(), 2, "one record row per pair");
+    assert_ne!(rows[0]["mesh"], rows[1]["mesh"], "each pair's record row has its own key");
+    let o = meshbench(&["compare", s(&rec2), s(&rec2), "--strict"]);
+    assert!(code(&o) == 0 && String::from_utf8_lossy(&o.stdout).contains("No per-mesh figure changed"), "{}", String::from_utf8_lossy(&o.stdout));
+    // --record does not apply to the presets, which have their own reports.
+    let o = meshbench(&["eval", "--pairs", s(&tmp.path().join("pairs.csv")), "--protocol", "bpt", "--out", s(&tmp.path().join("r3")), "--record", s(&tmp.path().join("run3"))]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("--record"), "{}", stderr(&o));
+}

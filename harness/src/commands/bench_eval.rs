@@ -36,7 +36,7 @@ use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_
 use metrics::topology::{analyze, TopologyOptions};
 use rayon::prelude::*;
 
-use crate::cli::{BenchEvalArgs};
+use crate::cli::BenchEvalArgs;
 use crate::timing::{machine, Stats};
 use crate::batch::BatchOptions;
 use crate::eval::pairing::{plan, MethodInput, Source};
@@ -45,6 +45,8 @@ use crate::eval::report::{write_all, EvalOutput};
 use crate::eval::rows::EvalOptions;
 use crate::eval::summary::{noise_floor, summarize};
 use crate::spec::{resolve, CorpusSpec};
+use crate::run::{plan_suite, run_suite, RunOptions};
+use crate::suite::{EvalMethod, MethodSource};
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -405,8 +407,13 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     let mut last = None;
     for _ in 0..args.passes {
         let t = Instant::now();
+        // What `meshbench eval --gt --pred` does: pair, run the pairs as a suite (record, rows),
+        // summarise and write every report.
         let p = plan(&Source::Corpus(gt_spec.clone()), &methods, None).map_err(anyhow::Error::msg)?;
-        let rows = crate::eval::run(&p, &opts);
+        let described = methods.iter().map(|m| EvalMethod { name: m.name.clone(), source: MethodSource::Dir { dir: m.dir.clone(), tokenizer: None } }).collect();
+        let suite = plan_suite("bench", "bench", described, p.clone(), opts.clone());
+        let run = run_suite(&suite, &RunOptions { keep_rows: true, ..Default::default() }, &tmp.join("run"))?;
+        let rows = run.rows.map(|r| r.eval).unwrap_or_default();
         let summaries = summarize(&rows, 0, None);
         let noise = noise_floor(&rows, 0);
         let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &p.unpaired, opts: &opts, gt_source: "bench", command: "bench" };

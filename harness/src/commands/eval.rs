@@ -4,6 +4,10 @@
 //! With neither `--gt` nor `--pred` it runs the embedded demo: the builtin corpus against its own
 //! perturbations (`meshbench perturb`, one method per perturbation kind), generated into a
 //! temporary folder that is removed afterwards.
+//!
+//! The pairs are scored as a suite run ([`crate::run::run_suite`] of the suite the command line
+//! describes, the plan attached), so `--record` gives the record `meshbench run` would; the
+//! `--protocol` presets are the peers' pipelines and keep their own reports.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,7 +27,9 @@ use crate::eval::report::{json_doc, write_all, EvalOutput};
 use crate::eval::rows::EvalOptions;
 use metrics::pair::{AlignMode, NormFrame, PairOptions, SCALE_RATIO_RANGE};
 use crate::eval::summary::{noise_floor, read_user_study, summarize};
+use crate::run::{plan_suite, run_folder, run_suite, RunOptions};
 use crate::spec::{resolve, CorpusSpec};
+use crate::suite::{EvalMethod, MethodSource};
 
 
 
@@ -71,6 +77,7 @@ fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
                 (args.align != AlignMode::None, "--align"),
                 (args.user_study.is_some(), "--user-study"),
                 (args.paper_rows.is_some(), "--paper-rows"),
+                (args.record.is_some(), "--record"),
                 (args.tau != 0.05, "--tau"),
                 (args.missing_threshold != 0.02, "--missing-threshold"),
                 (args.si_mode != metrics::intersection::SiMode::default(), "--si-mode"),
@@ -139,7 +146,9 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
     let mut temp: Option<PathBuf> = None;
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from(if demo { "reports/eval-builtin" } else { "reports/eval" }));
     let result = (|| -> anyhow::Result<ExitCode> {
-        let (plan, gt_source) = if demo {
+        // Each branch: the plan, how reports name the ground truth, the corpus name and argument
+        // its record carries, and the methods as the record's options describe them.
+        let (plan, gt_source, corpus_name, corpus_arg, described) = if demo {
             let gt = CorpusSpec::builtin();
             let dir = std::env::temp_dir().join(format!("meshbench-eval-demo-{}", std::process::id()));
             std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -151,26 +160,42 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             }
             let methods: Vec<MethodInput> =
                 Perturbation::ALL.iter().map(|k| MethodInput { name: k.name().into(), dir: dir.join(k.name()), tokenizer: None }).collect();
+            let described = Perturbation::ALL.iter().map(|k| EvalMethod { name: k.name().into(), source: MethodSource::Perturb { kind: *k, seed: args.seed } }).collect();
             let plan = plan(&Source::Corpus(gt), &methods, args.shard).map_err(anyhow::Error::msg)?;
-            (plan, "builtin corpus (demo: predictions = its meshbench perturb outputs)".to_string())
+            (plan, "builtin corpus (demo: predictions = its meshbench perturb outputs)".to_string(), "builtin".to_string(), "builtin".to_string(), described)
         } else if let Some(pairs) = &args.pairs {
-            (read_pairs(pairs, args.tokenizer.as_deref()).map_err(anyhow::Error::msg)?, format!("pair list {}", pairs.display()))
+            let plan = read_pairs(pairs, args.tokenizer.as_deref()).map_err(anyhow::Error::msg)?;
+            let described = plan.methods.iter().map(|m| EvalMethod { name: m.name.clone(), source: MethodSource::Listed { tokenizer: m.tokenizer.clone() } }).collect();
+            let name = pairs.file_name().map_or_else(|| "pairs".to_string(), |n| n.to_string_lossy().into_owned());
+            (plan, format!("pair list {}", pairs.display()), name, pairs.display().to_string(), described)
         } else {
-            let gt = Source::from_cli_arg(args.gt.as_deref().expect("checked above")).map_err(anyhow::Error::msg)?;
+            let gt_arg = args.gt.as_deref().expect("checked above");
+            let gt = Source::from_cli_arg(gt_arg).map_err(anyhow::Error::msg)?;
             let methods = args
                 .preds
                 .iter()
                 .map(|p| MethodInput::parse(p, args.tokenizer.as_deref()))
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(anyhow::Error::msg)?;
+            let described = methods.iter().map(|m| EvalMethod { name: m.name.clone(), source: MethodSource::Dir { dir: m.dir.clone(), tokenizer: m.tokenizer.clone() } }).collect();
+            let name = match &gt {
+                Source::Corpus(spec) => spec.name.clone(),
+                Source::File(p) => p.file_name().map_or_else(|| gt_arg.to_string(), |n| n.to_string_lossy().into_owned()),
+            };
             let source = gt.display();
-            (plan(&gt, &methods, args.shard).map_err(anyhow::Error::msg)?, source)
+            (plan(&gt, &methods, args.shard).map_err(anyhow::Error::msg)?, source, name, gt_arg.to_string(), described)
         };
         if let ProtocolChoice::Presets(protocols) = &args.protocol {
             return run_presets(args, protocols, &plan, &gt_source, temp.as_deref(), &out_dir);
         }
         let user_study = args.user_study.as_deref().map(read_user_study).transpose().map_err(anyhow::Error::msg)?;
-        let mut rows = crate::eval::run_with_progress(&plan, &opts, !args.no_progress);
+        // The pairs are scored as a suite run of the plan (one pipeline with `meshbench run`): its
+        // record's rows are the rows the reports below are drawn from. Without --record the run
+        // folder is scratch.
+        let suite = plan_suite(&corpus_name, &corpus_arg, described, plan.clone(), opts.clone());
+        let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-eval-")?;
+        let run = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: true }, &record_dir)?;
+        let mut rows = run.rows.map(|r| r.eval).unwrap_or_default();
         let mut unpaired = plan.unpaired.clone();
         if let Some(dir) = &temp {
             // The temporary folder's name changes per run; reports must not.
@@ -207,6 +232,9 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         }
         for r in rows.iter().filter(|r| !r.is_ok()) {
             eprintln!("{} {}: {}", r.method, r.stem, r.status);
+        }
+        if let Some(dir) = &args.record {
+            eprintln!("run record in {} (compare, history add and dashboard read it)", dir.display());
         }
         let axis = rows.iter().filter(|r| r.axis_mismatch == Some(true)).count();
         if axis > 0 {

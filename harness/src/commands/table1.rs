@@ -1,4 +1,5 @@
-//! `meshbench table1`.
+//! `meshbench table1`: the command line as a suite, run by [`crate::run::run_suite`]; the reports
+//! are drawn from the run's rows (`--record` keeps its folder).
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -8,7 +9,7 @@ use tokenizers::Options;
 
 use crate::cli::{ProtocolsArg, Table1Args};
 use crate::provenance::{command_line, corpus_source, Provenance};
-use crate::run::{run_suite, RunOptions};
+use crate::run::{run_folder, run_suite, RunOptions};
 use crate::spec::{CorpusSpec, Protocol};
 use crate::suite::{Suite, SuiteKind, Table1Suite};
 use crate::table1::report::{json_summary, write_all};
@@ -29,11 +30,7 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     let suite = Suite::from_command("table1", &args.corpus, spec.clone(), SuiteKind { table1: Some(part), eval: None });
     // The figures are the run's (record.json beside rows.csv); the reports are drawn from the
     // rows the record was made of. Without --record the run folder is scratch.
-    let scratch = match &args.record {
-        Some(_) => None,
-        None => Some(tempfile::Builder::new().prefix("meshbench-table1-").tempdir().context("creating a scratch run folder")?),
-    };
-    let record_dir = args.record.clone().unwrap_or_else(|| scratch.as_ref().expect("made above").path().join("run"));
+    let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-table1-")?;
     let opts = RunOptions { shard: args.batch.shard, progress: !args.batch.no_progress, keep_rows: true };
     let output = run_suite(&suite, &opts, &record_dir)?;
     let corpus_meshes = output.record.corpus.meshes;

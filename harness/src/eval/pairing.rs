@@ -70,7 +70,7 @@ pub struct Method {
 }
 
 /// One prediction to score against its group's ground truth.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PairSpec {
     /// Index into [`Plan::methods`].
     pub method: usize,
@@ -82,7 +82,7 @@ pub struct PairSpec {
 }
 
 /// One ground truth (loaded once) and every prediction scored against it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GtGroup {
     /// What the pair seed is derived from (`seed_for(seed, key)`): the ground truth's stem, so
     /// every prediction of this ground truth is scored against the same ground-truth samples.
@@ -92,7 +92,7 @@ pub struct GtGroup {
 }
 
 /// What `eval` will compute.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Plan {
     pub methods: Vec<Method>,
     /// Ground truths in corpus (or pair-list) order.
