@@ -11,12 +11,14 @@
 //! * [`info`] — what `mesh info` reports.
 //! * [`eval`] — evaluation of model outputs (Tables 2, S1, S2) and known-defect perturbations.
 //! * [`metric_registry`] — every per-row column and summary figure, declared once.
+//! * [`aggregate`] — the one way a figure's mean is taken (record, Table 1 and eval summaries).
 //! * [`suite`], [`run`], [`record`] — suites, running one, run records (record.json + rows).
 //! * [`compare`], [`merge`], [`dashboard`] — baselines vs runs, shard merging, the HTML dashboard.
 //! * [`jitter`] — synthetic large corpora for scale measurements.
 //! * [`walk`] — listing a directory corpus (symlinks with loop detection, special files kept).
 //! * [`table1`] — Table 1: per-mesh tokenization measurements, summaries, reports, token dumps.
 
+pub mod aggregate;
 pub mod batch;
 pub mod budgets;
 pub mod cli;

@@ -25,6 +25,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::aggregate::Mean;
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::report::{Kind, Table, Value};
 use crate::metric_registry::{columns, metric_def, metrics, Aggregation, Direction, Part, Tolerance};
@@ -274,8 +275,8 @@ pub struct Accumulator {
     groups: Vec<String>,
     /// Per group: (metric, aggregation, column, direction, tolerance).
     metrics: Vec<Vec<MetricSlot>>,
-    /// `[group][metric] = (sum, n)`.
-    sums: Vec<Vec<(f64, usize)>>,
+    /// `[group][metric]`: a mean, or a count as the sum of 0/1.
+    sums: Vec<Vec<Mean>>,
     /// The `over_limit` column, which the `over_limit` count reads.
     over_limit_col: Option<usize>,
 }
@@ -305,7 +306,7 @@ impl Accumulator {
                 .collect::<Result<Vec<_>, String>>()?;
             metrics.push(per);
         }
-        let sums = metrics.iter().map(|m| vec![(0.0, 0usize); m.len()]).collect();
+        let sums = metrics.iter().map(|m| vec![Mean::default(); m.len()]).collect();
         let over_limit_col = layout.numeric.iter().position(|n| n == "over_limit");
         Ok(Accumulator { groups: groups.iter().map(|g| g.0.clone()).collect(), metrics, sums, over_limit_col })
     }
@@ -320,8 +321,7 @@ impl Accumulator {
             let counted = match aggregation {
                 Aggregation::Mean(_) => {
                     if let (true, Some(v)) = (ok, col.and_then(|c| row.values[c])) {
-                        slot.0 += v;
-                        slot.1 += 1;
+                        slot.add(v);
                     }
                     continue;
                 }
@@ -329,8 +329,7 @@ impl Accumulator {
                 Aggregation::OverLimit => over_limit,
                 Aggregation::Failed => !ok && !rejected,
             };
-            slot.0 += if counted { 1.0 } else { 0.0 };
-            slot.1 += 1;
+            slot.add(if counted { 1.0 } else { 0.0 });
         }
         Ok(())
     }
@@ -339,17 +338,17 @@ impl Accumulator {
         let mut out = Vec::new();
         for (g, group) in self.groups.iter().enumerate() {
             for (m, (metric, aggregation, _, direction, tolerance)) in self.metrics[g].iter().enumerate() {
-                let (sum, n) = self.sums[g][m];
+                let slot = self.sums[g][m];
                 let value = match aggregation {
-                    Aggregation::Mean(_) => (n > 0).then(|| sum / n as f64),
-                    _ => Some(sum),
+                    Aggregation::Mean(_) => slot.value(),
+                    _ => Some(slot.sum()),
                 };
                 out.push(Figure {
                     name: format!("{group}/{metric}"),
                     group: group.clone(),
                     metric: metric.clone(),
                     value,
-                    n,
+                    n: slot.count(),
                     direction: *direction,
                     tolerance: *tolerance,
                 });

@@ -63,9 +63,9 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     sorted[i] + (sorted[j] - sorted[i]) * (pos - i as f64)
 }
 
-/// Mean of `values`, `None` when empty.
+/// The mean of `values` ([`crate::aggregate::mean`]).
 pub fn mean(values: &[f64]) -> Option<f64> {
-    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    crate::aggregate::mean(values.iter().copied())
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 use metrics::sequence::{budget_summary, BudgetSummary};
 
 use super::{Row, BUDGETS};
+use crate::aggregate::mean;
 use crate::spec::Protocol;
 
 /// Largest token distance the locality histogram resolves exactly; larger ones share one bin.
@@ -118,15 +119,6 @@ pub struct Summary {
     pub locality_none_fraction: f64,
 }
 
-fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for v in values {
-        sum += v;
-        n += 1;
-    }
-    (n > 0).then(|| sum / n as f64)
-}
-
 /// Summarises the rows of one combo (corpus order) and its folded locality histogram.
 pub fn summarise<'a>(
     tokenizer: &str,
@@ -209,9 +201,4 @@ mod tests {
         assert_eq!(LocalityHistogram::default().quantile(0.5), None);
     }
 
-    #[test]
-    fn means_are_over_ok_rows() {
-        assert_eq!(mean([1.0, 2.0, 6.0].into_iter()), Some(3.0));
-        assert_eq!(mean(std::iter::empty()), None);
-    }
 }
