@@ -98,13 +98,18 @@ fn check_points(p: &[[f64; 3]]) -> Result<(), DistanceError> {
 /// result equals a brute-force search bit for bit. It replaced kiddo 6's `ImmutableKdTree`, which
 /// gives the same distances (checked in the tests) but spent ~1 µs per query here.
 pub struct PointIndex {
-    points: Vec<[f64; 3]>,
+    /// The points leaf by leaf as structure of arrays, `LEAF_SIZE` slots per leaf; unused slots
+    /// hold +∞ (never nearer than a point), so a leaf is one fixed-width, branch-free pass.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    zs: Vec<f64>,
     nodes: Vec<KdNode>,
 }
 
 #[derive(Clone, Copy)]
 struct KdNode {
-    /// Leaf: `start..end` into `points`. Inner: `axis`, `split`, children `left` / `left + 1`.
+    /// Leaf: its slots start at `start` in `xs`/`ys`/`zs` (`end` is unused). Inner: `axis`,
+    /// `split`, children `left` / `left + 1`.
     start: u32,
     end: u32,
     axis: u8,
@@ -112,7 +117,9 @@ struct KdNode {
     left: u32,
 }
 
-const LEAF_SIZE: usize = 8;
+/// Points per leaf: a power of two (the leaf's minimum is taken by halving).
+const LEAF_SIZE: usize = 32;
+const _: () = assert!(LEAF_SIZE.is_power_of_two());
 
 /// The six summation orders of [`PointIndex::nearest_d2_in_order`]; entry 0 is x, y, z.
 const AXIS_ORDERS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
@@ -183,7 +190,17 @@ impl PointIndex {
             todo.push(left as usize);
             todo.push(left as usize + 1);
         }
-        Ok(PointIndex { points: pts, nodes })
+        let leaves = nodes.iter().filter(|n| n.left == 0).count();
+        let (mut xs, mut ys, mut zs) = (vec![f64::INFINITY; leaves * LEAF_SIZE], vec![f64::INFINITY; leaves * LEAF_SIZE], vec![f64::INFINITY; leaves * LEAF_SIZE]);
+        let mut slot = 0;
+        for n in nodes.iter_mut().filter(|n| n.left == 0) {
+            for (k, p) in pts[n.start as usize..n.end as usize].iter().enumerate() {
+                (xs[slot + k], ys[slot + k], zs[slot + k]) = (p[0], p[1], p[2]);
+            }
+            n.start = slot as u32;
+            slot += LEAF_SIZE;
+        }
+        Ok(PointIndex { xs, ys, zs, nodes })
     }
 
     /// Squared Euclidean distance from `q` to the nearest indexed point.
@@ -222,12 +239,27 @@ impl PointIndex {
         let [a, b, c] = AXIS_ORDERS[O];
         let n = &self.nodes[id];
         if n.left == 0 {
-            for p in &self.points[n.start as usize..n.end as usize] {
-                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                let d2 = d[a] * d[a] + d[b] * d[b] + d[c] * d[c];
-                if d2 < *best {
-                    *best = d2;
+            // All slots at once (the compiler vectorises the fixed-width loop), then their minimum:
+            // the minimum of the same squared distances, so the same bits as a point-by-point
+            // scan (no NaN can occur, and every d² is ≥ +0).
+            let s = n.start as usize;
+            let (xs, ys, zs) = (&self.xs[s..s + LEAF_SIZE], &self.ys[s..s + LEAF_SIZE], &self.zs[s..s + LEAF_SIZE]);
+            let mut d2 = [0.0f64; LEAF_SIZE];
+            for i in 0..LEAF_SIZE {
+                let d = [q[0] - xs[i], q[1] - ys[i], q[2] - zs[i]];
+                d2[i] = d[a] * d[a] + d[b] * d[b] + d[c] * d[c];
+            }
+            let mut w = LEAF_SIZE;
+            while w > 1 {
+                w /= 2;
+                for i in 0..w {
+                    if d2[i + w] < d2[i] {
+                        d2[i] = d2[i + w];
+                    }
                 }
+            }
+            if d2[0] < *best {
+                *best = d2[0];
             }
             return;
         }
