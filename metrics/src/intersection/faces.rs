@@ -209,9 +209,10 @@ pub fn intersecting_faces(
             .collect(),
         SiMode::Exact => Vec::new(),
     };
+    let filter = mode == SiMode::Exact && exact::filter_applies(pos);
     let test = |v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]| match mode {
         SiMode::Meshlab => meshlab::test_face_face_planes(pos, f0, f1, &planes[v], &planes[w]),
-        SiMode::Exact => exact::faces_intersect(pos, f0, f1),
+        SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
     };
     // A closure, not a fn pointer chosen by `match`: the box test must inline into the broad phase.
     let strict = mode == SiMode::Meshlab;
