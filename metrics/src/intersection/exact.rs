@@ -110,6 +110,12 @@ fn robust_o2(i: usize, j: usize, a: P, b: P, c: P) -> i8 {
 // difference of two f64 values ≥ 2^−504 (multiples of 2^−556), lies in [2^−556, 2^403]; the
 // products n̂_k ŵ_k and m̂_k |ŵ_k| in [2^−808, 2^605]; 9ε R̂ ≥ 2^−810 when R̂ ≠ 0. All are normal
 // (≥ 2^−1022) and far from overflow. Outside that range the filter is not used at all.
+//
+// Exact zeros. When the bound cannot decide, one more exact shortcut precedes `robust`: four
+// points with the same coordinate on one axis lie in one plane (orient3d = 0), three points
+// with the same coordinate i or j lie on one line of the projection (orient2d = 0) — equality
+// tests, no rounding. Flat axis-aligned parts (CAD-like meshes, their subdivisions) are full
+// of such exactly coplanar configurations, which `robust` can only settle in its slowest stage.
 
 /// 9ε: the orient3d filter's threshold per unit of the permanent (derivation above).
 const O3_BOUND: f64 = 9.0 * f64::EPSILON / 2.0;
@@ -167,6 +173,13 @@ impl Plane {
             -1
         } else if -s > bound {
             1
+        } else if (0..3).any(|k| {
+            let x = self.t[0][k];
+            self.t[1][k] == x && self.t[2][k] == x && d[k] == x
+        }) {
+            // all four in one axis-aligned plane: coplanar, exactly (flat axis-aligned parts,
+            // common in CAD-like meshes, would otherwise take robust's slowest path)
+            0
         } else {
             robust_o3(self.t[0], self.t[1], self.t[2], d)
         }
@@ -223,6 +236,9 @@ impl Orient for Filtered {
             1
         } else if -s > bound {
             -1
+        } else if (a[i] == b[i] && a[i] == c[i]) || (a[j] == b[j] && a[j] == c[j]) {
+            // on one axis-parallel line: collinear, exactly
+            0
         } else {
             robust_o2(i, j, a, b, c)
         }
@@ -539,6 +555,25 @@ mod tests {
             let det = p.n[0] * w[0] + p.n[1] * w[1] + p.n[2] * w[2];
             let perm = p.m[0] * w[0].abs() + p.m[1] * w[1].abs() + p.m[2] * w[2].abs();
             undecided += (det.abs() <= O3_BOUND * perm) as usize;
+        }
+        // four points in one axis-aligned plane (the filter's exact shortcut), some of them
+        // also on one axis-parallel line
+        for k in 0..20_000 {
+            let axis = k % 3;
+            let x = r.point(10.0)[0];
+            let mut q = [r.point(1.0), r.point(1.0), r.point(1.0), r.point(1.0)];
+            for p in &mut q {
+                p[axis] = x;
+            }
+            if k % 2 == 1 {
+                let y = q[0][(axis + 1) % 3];
+                q[1][(axis + 1) % 3] = y;
+                q[2][(axis + 1) % 3] = y;
+            }
+            let (f, e) = both(q[0], q[1], q[2], q[3]);
+            assert_eq!(f, e, "{q:?}");
+            assert_eq!(e.0, 0);
+            zeros[1] += e.1.contains(&0) as usize;
         }
         // the adversarial cases do reach robust, and exact zeros do occur
         assert!(undecided > 10_000, "{undecided}");
