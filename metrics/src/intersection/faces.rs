@@ -23,12 +23,6 @@
 //!   boxes are all settled.
 //! * A **candidate-pair budget** bounds the narrow-phase tests per mesh; past it the search stops
 //!   and says so, with the faces found so far (a lower bound).
-//! * **Threads inside one mesh**: from [`CHUNKED_MIN_BOXES`] boxes on (sweep broad phase) the
-//!   sweep's rows are cut into a fixed number of chunks (by box count only) searched in parallel,
-//!   each from the initial verdicts; their hits are merged in chunk order with one test counter,
-//!   as if the chunks had run one after the other, so the budget cut falls where that sequential
-//!   run would put it. Same faces as the one-sweep search; more tests (a chunk does not see the
-//!   others' settlements), the same for any number of threads.
 
 use mesh::Mesh;
 
@@ -59,66 +53,23 @@ struct Variant {
     end: u32,
     min: u32,
     max: u32,
+    /// Members with an index below this are hit.
+    below: u32,
+    /// Members with an index above this are hit.
+    above: u32,
     /// Every member is hit (group-internal rule).
     all: bool,
 }
 
 impl Variant {
-    /// Every member is hit, given that members below `below` and above `above` are.
-    fn fully_hit(&self, order: &[u32], below: u32, above: u32) -> bool {
-        if self.all || below > self.max || above < self.min || below > above {
+    fn fully_hit(&self, order: &[u32]) -> bool {
+        if self.all || self.below > self.max || self.above < self.min || self.below > self.above {
             return true;
         }
         // any member m with below <= m <= above left open?
         let members = &order[self.first as usize..self.end as usize];
-        let k = members.partition_point(|&m| m < below);
-        !(k < members.len() && members[k] <= above)
-    }
-}
-
-/// Boxes (face groups) from which [`intersecting_faces`] cuts the sweep into chunks run on
-/// threads ([`super::sweep::for_each_open_pair_chunked`]); below it the search is one sequential
-/// sweep. Above it the result is the same face set, but the tests run (and so where a budget
-/// cut falls) are those of the chunked search: each chunk knows only its own hits when it
-/// skips settled pairs. The chunks depend on the number of boxes only, never on the number of
-/// threads, so neither does anything in the result.
-pub const CHUNKED_MIN_BOXES: usize = 32_768;
-
-/// Boxes per chunk of the chunked search (the chunk count is `boxes / CHUNK_BOXES`, rounded up).
-const CHUNK_BOXES: usize = 8_192;
-
-/// What the search has learnt: per variant, members below `below` and above `above` are hit,
-/// `full` caches [`Variant::fully_hit`]; tests run, budget state, and (chunked search) the
-/// hits `(test index, v, w)` in order.
-#[derive(Clone)]
-struct State {
-    below: Vec<u32>,
-    above: Vec<u32>,
-    full: Vec<bool>,
-    tests: u64,
-    exceeded: bool,
-    hits: Option<Vec<(u64, u32, u32)>>,
-}
-
-impl State {
-    fn new(variants: &[Variant], record: bool) -> State {
-        State {
-            below: vec![0; variants.len()],
-            above: vec![u32::MAX; variants.len()],
-            full: variants.iter().map(|v| v.all).collect(),
-            tests: 0,
-            exceeded: false,
-            hits: record.then(Vec::new),
-        }
-    }
-
-    /// Records that a test of `v` (lower-indexed member) against `w` hit.
-    fn hit(&mut self, variants: &[Variant], order: &[u32], v: usize, w: usize) {
-        let (min_v, max_w) = (variants[v].min, variants[w].max);
-        self.below[v] = self.below[v].max(max_w);
-        self.above[w] = self.above[w].min(min_v);
-        self.full[v] = variants[v].fully_hit(order, self.below[v], self.above[v]);
-        self.full[w] = variants[w].fully_hit(order, self.below[w], self.above[w]);
+        let k = members.partition_point(|&m| m < self.below);
+        !(k < members.len() && members[k] <= self.above)
     }
 }
 
@@ -210,6 +161,8 @@ pub fn intersecting_faces(
             end: j as u32,
             min: order[i],
             max: order[j - 1],
+            below: 0,
+            above: u32::MAX,
             all: false,
         });
         i = j;
@@ -249,15 +202,11 @@ pub fn intersecting_faces(
         .map(|&g| variants[group_start[g as usize] as usize].all)
         .collect();
 
-    let chunked = broad == BroadPhase::Sweep && boxes.len() >= CHUNKED_MIN_BOXES;
-    let plane = |v: &Variant| meshlab::Planes::of(v.tri.map(|k| pos[k as usize]));
     let planes: Vec<meshlab::Planes> = match mode {
-        // one pure function per variant: the same vector on any number of threads
-        SiMode::Meshlab if chunked => {
-            use rayon::prelude::*;
-            variants.par_iter().map(plane).collect()
-        }
-        SiMode::Meshlab => variants.iter().map(plane).collect(),
+        SiMode::Meshlab => variants
+            .iter()
+            .map(|v| meshlab::Planes::of(v.tri.map(|k| pos[k as usize])))
+            .collect(),
         SiMode::Exact => Vec::new(),
     };
     let filter = mode == SiMode::Exact && exact::filter_applies(pos);
@@ -274,8 +223,11 @@ pub fn intersecting_faces(
             a.overlaps_inclusive(b)
         }
     };
-    // One candidate pair of boxes (face groups): the tests between their variants.
-    let visit = |st: &mut State, bi: u32, bj: u32| -> Step {
+    let mut tests = 0u64;
+    let mut exceeded = false;
+    // Cached `fully_hit` per variant, refreshed only when a test hits.
+    let mut full: Vec<bool> = variants.iter().map(|v| v.all).collect();
+    broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
         let (ga, gb) = (
             group_of_box[bi as usize] as usize,
             group_of_box[bj as usize] as usize,
@@ -291,76 +243,41 @@ pub fn intersecting_faces(
                     if variants[v].min >= variants[w].max {
                         continue;
                     }
-                    if st.full[v] && st.full[w] {
+                    if full[v] && full[w] {
                         continue;
                     }
-                    if st.tests >= max_pairs {
-                        st.exceeded = true;
+                    if tests >= max_pairs {
+                        exceeded = true;
                         return Step {
                             stop: true,
                             ..Step::CONTINUE
                         };
                     }
-                    st.tests += 1;
+                    tests += 1;
                     if test(v, w, variants[v].tri, variants[w].tri) {
-                        if let Some(h) = &mut st.hits {
-                            h.push((st.tests - 1, v as u32, w as u32));
-                        }
-                        st.hit(&variants, &order, v, w);
+                        let (min_v, max_w) = (variants[v].min, variants[w].max);
+                        variants[v].below = variants[v].below.max(max_w);
+                        variants[w].above = variants[w].above.min(min_v);
+                        full[v] = variants[v].fully_hit(&order);
+                        full[w] = variants[w].fully_hit(&order);
                     }
                 }
             }
         }
-        let settled = |r: std::ops::Range<usize>| st.full[r].iter().all(|&f| f);
+        let settled = |r: std::ops::Range<usize>| full[r].iter().all(|&f| f);
         Step {
             settled_first: settled(va),
             settled_second: settled(vb),
             stop: false,
         }
-    };
-    let st = if chunked {
-        let chunks = boxes.len().div_ceil(CHUNK_BOXES);
-        let states = super::sweep::for_each_open_pair_chunked(
-            &boxes,
-            overlaps,
-            &settled,
-            chunks,
-            || State::new(&variants, true),
-            visit,
-        );
-        // Chunk after chunk with one test counter, as if run in order: chunk c, had it been
-        // given only the budget left, would have run the same tests up to the one past it.
-        let mut st = State::new(&variants, false);
-        for c in states {
-            let left = max_pairs - st.tests;
-            let cut = c.tests > left || (c.tests == left && c.exceeded);
-            for &(k, v, w) in c.hits.as_deref().unwrap_or_default() {
-                if cut && k >= left {
-                    break;
-                }
-                st.hit(&variants, &order, v as usize, w as usize);
-            }
-            if cut {
-                st.tests = max_pairs;
-                st.exceeded = true;
-                break;
-            }
-            st.tests += c.tests;
-        }
-        st
-    } else {
-        let mut st = State::new(&variants, false);
-        broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| visit(&mut st, bi, bj));
-        st
-    };
+    });
 
     let mut hit = vec![false; nf];
-    for (v, var) in variants.iter().enumerate() {
-        for &f in &order[var.first as usize..var.end as usize] {
-            hit[f as usize] = var.all || f < st.below[v] || f > st.above[v];
+    for v in &variants {
+        for &f in &order[v.first as usize..v.end as usize] {
+            hit[f as usize] = v.all || f < v.below || f > v.above;
         }
     }
-    let (tests, exceeded) = (st.tests, st.exceeded);
     FaceHits {
         faces: hit.iter().filter(|&&h| h).count(),
         hit,

@@ -30,7 +30,7 @@ mod search;
 pub mod sweep;
 
 
-pub use faces::{intersecting_faces, FaceHits, CHUNKED_MIN_BOXES, DEFAULT_MAX_PAIRS};
+pub use faces::{intersecting_faces, FaceHits, DEFAULT_MAX_PAIRS};
 pub use search::{self_intersections, self_intersections_limited, self_intersections_with};
 use serde::{Deserialize, Serialize};
 

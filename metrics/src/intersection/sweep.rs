@@ -161,161 +161,73 @@ pub fn for_each_open_pair(
     settled: &[bool],
     mut visit: impl FnMut(u32, u32) -> Step,
 ) {
-    let Some(mut p) = Prepared::new(boxes, settled, false) else {
+    let n = boxes.len();
+    let mut done: Vec<bool> = if settled.is_empty() {
+        vec![false; n]
+    } else {
+        settled.to_vec()
+    };
+    if n < 2 || done.iter().all(|&d| d) {
         return;
-    };
-    let (mut done, mut nxt) = (std::mem::take(&mut p.done), std::mem::take(&mut p.nxt));
-    let mut buf = vec![0u32; boxes.len() + PAD];
-    p.scan(boxes, 0..p.e.rank.len(), &overlaps, &mut done, &mut nxt, &mut buf, &mut visit);
-}
-
-/// [`for_each_open_pair`] cut into `chunks` consecutive ranges of the sweep's rows (entries), run
-/// in parallel (rayon), each from the initial settled state with its own visitor state made by
-/// `init`: chunk `c` calls `visit(&mut state_c, i, j)` for the pairs its rows report, in the
-/// order [`for_each_open_pair`] would, but knowing only the settlements of its own visits; a
-/// `stop` ends that chunk only. Returns the states in chunk order. The chunks depend on
-/// `chunks` alone, never on the number of threads, so neither do the visits of a chunk.
-/// Without settlements (every visit returns no settled flag) the chunks' visits, concatenated
-/// in chunk order, are exactly those of [`for_each_open_pair`].
-pub fn for_each_open_pair_chunked<S: Send>(
-    boxes: &[Box3],
-    overlaps: impl Fn(&Box3, &Box3) -> bool + Sync,
-    settled: &[bool],
-    chunks: usize,
-    init: impl Fn() -> S + Sync,
-    visit: impl Fn(&mut S, u32, u32) -> Step + Sync,
-) -> Vec<S> {
-    use rayon::prelude::*;
-    let chunks = chunks.max(1);
-    let Some(p) = Prepared::new(boxes, settled, true) else {
-        return (0..chunks).map(|_| init()).collect();
-    };
-    let ne = p.e.rank.len();
-    (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let rows = c * ne / chunks..(c + 1) * ne / chunks;
-            let (mut done, mut nxt) = (p.done.clone(), p.nxt.clone());
-            let mut buf = vec![0u32; boxes.len() + PAD];
-            let mut state = init();
-            p.scan(boxes, rows, &overlaps, &mut done, &mut nxt, &mut buf, &mut |i, j| visit(&mut state, i, j));
-            state
-        })
-        .collect()
-}
-
-/// The sweep's structures, built once: order, strips, entries, and the initial settled state.
-struct Prepared {
-    axis: usize,
-    a1: usize,
-    a2: usize,
-    strips: Strips,
-    /// `id[rank]` is the box of that sweep rank.
-    id: Vec<u32>,
-    /// Strip s holds entries `strip_start[s]..strip_start[s] + strip_len[s]`, in sweep order,
-    /// then PAD sentinels (key +inf) that end every block scan inside the strip.
-    strip_start: Vec<u32>,
-    strip_len: Vec<u32>,
-    e: Entries,
-    /// Initial `done` (settled boxes).
-    done: Vec<bool>,
-    /// Initial links: `nxt[p] == p`: entry p open (or a sentinel, or p == ne); else a link
-    /// toward the next open entry.
-    nxt: Vec<u32>,
-}
-
-impl Prepared {
-    /// `None` when there is nothing to visit (fewer than two boxes, or all settled). `parallel`:
-    /// sort on rayon threads (same result).
-    fn new(boxes: &[Box3], settled: &[bool], parallel: bool) -> Option<Prepared> {
-        let n = boxes.len();
-        let done: Vec<bool> = if settled.is_empty() {
-            vec![false; n]
-        } else {
-            settled.to_vec()
-        };
-        if n < 2 || done.iter().all(|&d| d) {
-            return None;
-        }
-        let (axis, a1) = sweep_axes(boxes);
-        let a2 = 3 - axis - a1;
-        let strips = Strips::choose(boxes, a1);
-        // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
-        // `rank` numbers boxes in that order; `id[rank]` is the box.
-        let mut keys: Vec<u64> = boxes
-            .iter()
-            .enumerate()
-            .map(|(i, b)| (ordered_bits(f32_down(b.min[axis])) as u64) << 32 | i as u64)
-            .collect();
-        if parallel {
-            // the keys are distinct (they hold the index): the same order on any thread count
-            use rayon::slice::ParallelSliceMut;
-            keys.par_sort_unstable();
-        } else {
-            keys.sort_unstable();
-        }
-        let id: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
-        drop(keys);
-        let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
-        let sc = strips.count as usize;
-        let mut strip_len = vec![0u32; sc];
-        for &i in &id {
-            let (s0, s1) = range(&boxes[i as usize]);
-            for l in &mut strip_len[s0..=s1] {
-                *l += 1;
-            }
-        }
-        let mut strip_start = vec![0u32; sc + 1];
-        for s in 0..sc {
-            strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
-        }
-        let ne = strip_start[sc] as usize;
-        let mut e = Entries::new(ne);
-        let mut fill = strip_start.clone();
-        for (r, &i) in id.iter().enumerate() {
-            let b = &boxes[i as usize];
-            let (s0, s1) = range(b);
-            let key = f32_down(b.min[axis]);
-            let lanes = entry_lanes(b, a1, a2);
-            for s in s0..=s1 {
-                let p = fill[s] as usize;
-                fill[s] += 1;
-                e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-                e.lo0[p] = key;
-                for k in 0..4 {
-                    e.lanes[k][p] = lanes[k];
-                }
-            }
-        }
-        drop(fill);
-        let mut nxt: Vec<u32> = (0..=ne as u32).collect();
-        for p in 0..ne {
-            if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
-                nxt[p] = p as u32 + 1;
-            }
-        }
-        Some(Prepared { axis, a1, a2, strips, id, strip_start, strip_len, e, done, nxt })
     }
-
-    /// The strips box `b` is entered in.
-    #[inline]
-    fn range(&self, b: &Box3) -> (usize, usize) {
-        (self.strips.of(b.min[self.a1]) as usize, self.strips.of(b.max[self.a1]) as usize)
+    let (axis, a1) = sweep_axes(boxes);
+    let a2 = 3 - axis - a1;
+    let strips = Strips::choose(boxes, a1);
+    // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
+    // `rank` numbers boxes in that order; `id[rank]` is the box.
+    let mut keys: Vec<u64> = boxes
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (ordered_bits(f32_down(b.min[axis])) as u64) << 32 | i as u64)
+        .collect();
+    keys.sort_unstable();
+    let id: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+    drop(keys);
+    let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
+    // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
+    // PAD sentinels (key +inf) that end every block scan inside the strip.
+    let sc = strips.count as usize;
+    let mut strip_len = vec![0u32; sc];
+    for &i in &id {
+        let (s0, s1) = range(&boxes[i as usize]);
+        for l in &mut strip_len[s0..=s1] {
+            *l += 1;
+        }
     }
-
-    /// Visits one pair of ranks whose boxes passed `overlaps` (unless both are settled) and
-    /// applies the settlements it reports; false = stop.
-    #[inline(always)]
-    fn pair(
-        &self,
-        boxes: &[Box3],
-        ri: u32,
-        rj: u32,
-        done: &mut [bool],
-        nxt: &mut [u32],
-        visit: &mut impl FnMut(u32, u32) -> Step,
-    ) -> bool {
-        let (id, e) = (&self.id, &self.e);
+    let mut strip_start = vec![0u32; sc + 1];
+    for s in 0..sc {
+        strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
+    }
+    let ne = strip_start[sc] as usize;
+    let mut e = Entries::new(ne);
+    let mut fill = strip_start.clone();
+    for (r, &i) in id.iter().enumerate() {
+        let b = &boxes[i as usize];
+        let (s0, s1) = range(b);
+        let key = f32_down(b.min[axis]);
+        let lanes = entry_lanes(b, a1, a2);
+        for s in s0..=s1 {
+            let p = fill[s] as usize;
+            fill[s] += 1;
+            e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+            e.lo0[p] = key;
+            for k in 0..4 {
+                e.lanes[k][p] = lanes[k];
+            }
+        }
+    }
+    drop(fill);
+    // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
+    // entry.
+    let mut nxt: Vec<u32> = (0..=ne as u32).collect();
+    for p in 0..ne {
+        if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
+            nxt[p] = p as u32 + 1;
+        }
+    }
+    let mut buf = vec![0u32; n + PAD];
+    // Visits one pair of ranks whose boxes passed `overlaps`; false = stop.
+    let mut pair = |ri: u32, rj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>, e: &Entries| -> bool {
         let (bi, bj) = (id[ri as usize], id[rj as usize]);
         let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
         if done[a as usize] && done[b as usize] {
@@ -326,89 +238,72 @@ impl Prepared {
             if flag && !done[x as usize] {
                 done[x as usize] = true;
                 // its entries: one per strip of its range, found by rank (strips are in rank order)
-                let (s0, s1) = self.range(&boxes[x as usize]);
+                let (s0, s1) = range(&boxes[x as usize]);
                 for s in s0..=s1 {
-                    let (first, len) = (self.strip_start[s] as usize, self.strip_len[s] as usize);
+                    let (first, len) = (strip_start[s] as usize, strip_len[s] as usize);
                     let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
                     nxt[p] = p as u32 + 1;
                 }
             }
         }
         !st.stop
-    }
-
-    /// Scans the rows (entries) of `rows` against the entries after them in their strip; false
-    /// when a visit said stop.
-    #[allow(clippy::too_many_arguments)]
-    fn scan(
-        &self,
-        boxes: &[Box3],
-        rows: std::ops::Range<usize>,
-        overlaps: &impl Fn(&Box3, &Box3) -> bool,
-        done: &mut [bool],
-        nxt: &mut [u32],
-        buf: &mut [u32],
-        visit: &mut impl FnMut(u32, u32) -> Step,
-    ) -> bool {
-        let (id, e, axis) = (&self.id, &self.e, self.axis);
-        for s in 0..self.strips.count as usize {
-            let first = self.strip_start[s] as usize;
-            let last = first + self.strip_len[s] as usize;
-            for i in first.max(rows.start)..last.min(rows.end) {
-                let ri = e.rank[i] & !STARTS;
-                let row = &boxes[id[ri as usize] as usize];
-                let h = -f32_down(-row.max[axis]);
-                let q = entry_lanes(row, self.a1, self.a2);
-                let rq = [-q[2], -q[3], -q[0], -q[1]];
-                // a pair is reported in the strip where the later-starting box starts
-                let own = e.rank[i] & STARTS != 0;
-                if done[id[ri as usize] as usize] {
-                    // only open partners can matter
-                    let mut j = next_open(nxt, i as u32 + 1) as usize;
-                    while j < last && e.lo0[j] <= h {
-                        let rj = e.rank[j] & !STARTS;
-                        let q = [e.lanes[0][j], e.lanes[1][j], e.lanes[2][j], e.lanes[3][j]];
-                        if (own || e.rank[j] & STARTS != 0)
-                            && quad_le(&q, &rq)
-                            && overlaps(row, &boxes[id[rj as usize] as usize])
-                            && !self.pair(boxes, ri, rj, done, nxt, visit)
-                        {
-                            return false;
-                        }
-                        j = next_open(nxt, j as u32 + 1) as usize;
+    };
+    for s in 0..sc {
+        let first = strip_start[s] as usize;
+        let last = first + strip_len[s] as usize;
+        for i in first..last {
+            let ri = e.rank[i] & !STARTS;
+            let row = &boxes[id[ri as usize] as usize];
+            let h = -f32_down(-row.max[axis]);
+            let q = entry_lanes(row, a1, a2);
+            let rq = [-q[2], -q[3], -q[0], -q[1]];
+            // a pair is reported in the strip where the later-starting box starts
+            let own = e.rank[i] & STARTS != 0;
+            if done[id[ri as usize] as usize] {
+                // only open partners can matter
+                let mut j = next_open(&mut nxt, i as u32 + 1) as usize;
+                while j < last && e.lo0[j] <= h {
+                    let rj = e.rank[j] & !STARTS;
+                    let q = [e.lanes[0][j], e.lanes[1][j], e.lanes[2][j], e.lanes[3][j]];
+                    if (own || e.rank[j] & STARTS != 0)
+                        && quad_le(&q, &rq)
+                        && overlaps(row, &boxes[id[rj as usize] as usize])
+                        && !pair(ri, rj, &mut done, &mut nxt, &e)
+                    {
+                        return;
                     }
-                    continue;
+                    j = next_open(&mut nxt, j as u32 + 1) as usize;
                 }
-                // Branch-free compactions (survivors are few and unpredictable): the blocks'
-                // survivors into `buf`, then in place those that pass the exact test.
-                let mut cnt = 0;
-                let mut j = i + 1;
-                loop {
-                    let (pass, end) = block(e, j, h, &rq, own);
-                    let m = pass & !end;
-                    for k in 0..PAD {
-                        buf[cnt] = e.rank[j + k] & !STARTS;
-                        cnt += (m >> k) as usize & 1;
-                    }
-                    if end != 0 {
-                        break;
-                    }
-                    j += PAD;
+                continue;
+            }
+            // Branch-free compactions (survivors are few and unpredictable): the blocks' survivors
+            // into `buf`, then in place those that pass the exact test.
+            let mut cnt = 0;
+            let mut j = i + 1;
+            loop {
+                let (pass, end) = block(&e, j, h, &rq, own);
+                let m = pass & !end;
+                for k in 0..PAD {
+                    buf[cnt] = e.rank[j + k] & !STARTS;
+                    cnt += (m >> k) as usize & 1;
                 }
-                let mut kept = 0;
-                for k in 0..cnt {
-                    let rj = buf[k];
-                    buf[kept] = rj;
-                    kept += overlaps(row, &boxes[id[rj as usize] as usize]) as usize;
+                if end != 0 {
+                    break;
                 }
-                for k in 0..kept {
-                    if !self.pair(boxes, ri, buf[k], done, nxt, visit) {
-                        return false;
-                    }
+                j += PAD;
+            }
+            let mut kept = 0;
+            for k in 0..cnt {
+                let rj = buf[k];
+                buf[kept] = rj;
+                kept += overlaps(row, &boxes[id[rj as usize] as usize]) as usize;
+            }
+            for &rj in &buf[..kept] {
+                if !pair(ri, rj, &mut done, &mut nxt, &e) {
+                    return;
                 }
             }
         }
-        true
     }
 }
 
