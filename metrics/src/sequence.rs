@@ -244,9 +244,35 @@ pub fn local_ratio_variants(enc: &Encoding, window: u32) -> Option<LocalRatioVar
 /// `None` as for [`local_ratio`].
 pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
     let verts = &enc.mesh.vertices;
+    let canon = lowest_id_per_grid_point(verts);
+    let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
+    if starts_increase(&occ) {
+        return streaming_tok_occ(&occ, &Ring::new(&enc.mesh.faces, verts.len()), window);
+    }
+    local_ratio_of(&occ, &enc.mesh.faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
+}
+
+/// Per vertex, the lowest vertex id at its grid point.
+fn lowest_id_per_grid_point(verts: &[[u32; 3]]) -> Vec<u32> {
+    let mut canon = vec![0u32; verts.len()];
+    // Grid point and id packed into one u64 (10 bits per coordinate, the 512-level grids) sort
+    // several times faster than tuples, in the same order; wider grids take the tuple sort.
+    if verts.len() <= u32::MAX as usize && verts.iter().flatten().all(|&c| c < 1 << 10) {
+        let pack = |[x, y, z]: [u32; 3]| (x as u64) << 20 | (y as u64) << 10 | z as u64;
+        let mut keys: Vec<u64> = verts.iter().enumerate().map(|(i, &v)| pack(v) << 32 | i as u64).collect();
+        keys.sort_unstable();
+        let mut first = (u64::MAX, 0u32);
+        for k in keys {
+            let (point, i) = (k >> 32, k as u32);
+            if point != first.0 {
+                first = (point, i);
+            }
+            canon[i as usize] = first.1;
+        }
+        return canon;
+    }
     let mut order: Vec<u32> = (0..verts.len() as u32).collect();
     order.sort_unstable_by_key(|&i| (verts[i as usize], i));
-    let mut canon = vec![0u32; verts.len()];
     let mut first = 0u32;
     for (k, &i) in order.iter().enumerate() {
         if k == 0 || verts[i as usize] != verts[order[k - 1] as usize] {
@@ -254,8 +280,29 @@ pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
         }
         canon[i as usize] = first;
     }
-    let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
-    local_ratio_of(&occ, &enc.mesh.faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
+    canon
+}
+
+/// `tok_occ` ([`local_ratio_of`] with the default options and `window`) when occurrence starts
+/// strictly increase: as [`streaming_locality`], the latest earlier occurrence of a neighbour is
+/// the last one seen. Same hits, same additions in the same order.
+fn streaming_tok_occ(occ: &[Occurrence], ring: &Ring, window: u32) -> Option<f64> {
+    let mut last = vec![NONE; ring.offsets.len() - 1];
+    let (mut sum, mut count) = (0.0f64, 0usize);
+    for o in occ {
+        let nbrs = ring.of(o.vertex);
+        let p = o.start;
+        let lo = p.saturating_sub(window);
+        last[o.vertex as usize] = p;
+        if nbrs.is_empty() {
+            continue;
+        }
+        // `last` of a neighbour is never `p` itself (a vertex is not its own neighbour).
+        let hits = nbrs.iter().filter(|&&nb| last[nb as usize] != NONE && last[nb as usize] >= lo).count();
+        sum += hits as f64 / nbrs.len() as f64;
+        count += 1;
+    }
+    (count > 0).then(|| sum / count as f64)
 }
 
 /// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals
@@ -340,8 +387,8 @@ pub struct SequenceLocality {
 pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
     let occ = &enc.occurrences;
     let n = enc.mesh.vertices.len();
-    let ring = one_ring_csr(&enc.mesh.faces, n);
-    if occ.windows(2).all(|w| w[0].start < w[1].start) {
+    let ring = Ring::new(&enc.mesh.faces, n);
+    if starts_increase(occ) {
         return streaming_locality(occ, &ring, n, window);
     }
     // Occurrence positions per vertex, CSR: token starts and vertex slots, each ascending.
@@ -368,8 +415,7 @@ pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
             seg.sort_unstable();
         }
     }
-    let mut found_tok = vec![false; ring.list.len()];
-    let mut found_vtx = vec![false; ring.list.len()];
+    let mut found = vec![0u8; ring.list.len()];
     let mut seen_first = vec![false; n];
     let mut seen_any = vec![false; n];
     // [tok_occ, tok_first, vtx_occ, vtx_first] sums and counts
@@ -383,7 +429,7 @@ pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
         let s = k as u32;
         let lo_p = p.saturating_sub(window);
         let lo_s = s.saturating_sub(window);
-        let base = ring.offsets[v as usize];
+        let base = ring.offsets[v as usize] as usize;
         let (mut hits_tok, mut hits_vtx) = (0usize, 0usize);
         let mut nearest: Option<u32> = None;
         for (i, &nb) in nbrs.iter().enumerate() {
@@ -396,14 +442,14 @@ pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
                 nearest = Some(nearest.map_or(d, |m: u32| m.min(d)));
                 if q >= lo_p {
                     hits_tok += 1;
-                    found_tok[base + i] = true;
+                    found[base + i] |= FOUND_TOK;
                 }
             }
             let ss = &slot_pos[r];
             let j = ss.partition_point(|&q| q < s);
             if j > 0 && ss[j - 1] >= lo_s {
                 hits_vtx += 1;
-                found_vtx[base + i] = true;
+                found[base + i] |= FOUND_VTX;
             }
         }
         profile.push(nearest);
@@ -425,54 +471,62 @@ pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
         }
         seen_any[v as usize] = true;
     }
-    let (uniq_tok, uniq_vtx, uniq_n) = union_sums(&seen_any, &ring, &found_tok, &found_vtx);
+    let (uniq_tok, uniq_vtx, uniq_n) = union_sums(&seen_any, &ring, &found);
     finish(sum, count, uniq_tok, uniq_vtx, uniq_n, profile)
 }
 
-/// [`sequence_locality`] when occurrence starts strictly increase (every scheme's case): then the
-/// latest earlier occurrence of a neighbour is simply the last one seen so far, in tokens and in
-/// slots, so no search is needed. Same hits, same additions in the same order.
-fn streaming_locality(occ: &[Occurrence], ring: &OneRing, n: usize, window: u32) -> SequenceLocality {
-    const NONE: u32 = u32::MAX;
-    let mut last_tok = vec![NONE; n];
-    let mut last_slot = vec![NONE; n];
-    let mut found_tok = vec![false; ring.list.len()];
-    let mut found_vtx = vec![false; ring.list.len()];
+/// Whether occurrence starts strictly increase (every scheme's case), which lets the fused passes
+/// stream: the latest earlier occurrence of a vertex is then simply the last one seen so far.
+fn starts_increase(occ: &[Occurrence]) -> bool {
+    occ.windows(2).all(|w| w[0].start < w[1].start)
+}
+
+/// Bits of the per-ring-entry flags of the union averages: the neighbour was counted at some
+/// occurrence, in the token window / in the slot window.
+const FOUND_TOK: u8 = 1;
+const FOUND_VTX: u8 = 2;
+
+/// "No occurrence yet" in the streaming passes' last-position tables.
+const NONE: u32 = u32::MAX;
+
+/// [`sequence_locality`] when occurrence starts strictly increase ([`starts_increase`]): the
+/// latest earlier occurrence of a neighbour is the last one seen so far, in tokens and in slots,
+/// so no search is needed. Same hits, same additions in the same order.
+fn streaming_locality(occ: &[Occurrence], ring: &Ring, n: usize, window: u32) -> SequenceLocality {
+    // Last token start and last slot of each vertex side by side: one cache line per lookup.
+    let mut last = vec![[NONE; 2]; n];
+    let mut found = vec![0u8; ring.list.len()];
     let mut seen_first = vec![false; n];
     let mut sum = [0.0f64; 4];
     let mut count = [0usize; 4];
     let mut profile = Vec::with_capacity(occ.len());
     for (k, o) in occ.iter().enumerate() {
         let v = o.vertex as usize;
-        let nbrs = ring.of(o.vertex);
+        let r = ring.range(o.vertex);
         let p = o.start;
         let s = k as u32;
         let lo_p = p.saturating_sub(window);
         let lo_s = s.saturating_sub(window);
-        let base = ring.offsets[v];
         let (mut hits_tok, mut hits_vtx) = (0usize, 0usize);
         let mut nearest = NONE;
-        for (i, &nb) in nbrs.iter().enumerate() {
-            let q = last_tok[nb as usize];
+        let deg = r.len();
+        for (&nb, flag) in ring.list[r.clone()].iter().zip(&mut found[r]) {
+            let [q, qs] = last[nb as usize];
             if q != NONE {
                 nearest = nearest.min(p - q);
-                if q >= lo_p {
-                    hits_tok += 1;
-                    found_tok[base + i] = true;
-                }
-                if last_slot[nb as usize] >= lo_s {
-                    hits_vtx += 1;
-                    found_vtx[base + i] = true;
-                }
+                // Counted without branches: both window tests are data-dependent coin flips.
+                let (t, u) = (q >= lo_p, qs >= lo_s);
+                hits_tok += t as usize;
+                hits_vtx += u as usize;
+                *flag |= t as u8 * FOUND_TOK | u as u8 * FOUND_VTX;
             }
         }
         profile.push((nearest != NONE).then_some(nearest));
-        last_tok[v] = p;
-        last_slot[v] = s;
-        if nbrs.is_empty() {
+        last[v] = [p, s];
+        if deg == 0 {
             continue;
         }
-        let deg = nbrs.len() as f64;
+        let deg = deg as f64;
         let (st, sv) = (hits_tok as f64 / deg, hits_vtx as f64 / deg);
         sum[0] += st;
         count[0] += 1;
@@ -488,21 +542,22 @@ fn streaming_locality(occ: &[Occurrence], ring: &OneRing, n: usize, window: u32)
     }
     // A vertex took part in the union average when it had an occurrence and neighbours, i.e.
     // exactly when it was counted in the first-occurrence average.
-    let (uniq_tok, uniq_vtx, uniq_n) = union_sums(&seen_first, ring, &found_tok, &found_vtx);
+    let (uniq_tok, uniq_vtx, uniq_n) = union_sums(&seen_first, ring, &found);
     finish(sum, count, uniq_tok, uniq_vtx, uniq_n, profile)
 }
 
 /// The union averages' parts: over the vertices flagged in `seen`, the sums of the fraction of
-/// each one's 1-ring found (`found_tok` / `found_vtx`, indexed like `ring.list`), and how many
-/// vertices were summed.
-fn union_sums(seen: &[bool], ring: &OneRing, found_tok: &[bool], found_vtx: &[bool]) -> (f64, f64, usize) {
+/// each one's 1-ring found (the [`FOUND_TOK`] / [`FOUND_VTX`] bits of `found`, indexed like
+/// `ring.list`), and how many vertices were summed.
+fn union_sums(seen: &[bool], ring: &Ring, found: &[u8]) -> (f64, f64, usize) {
     let (mut uniq_tok, mut uniq_vtx, mut uniq_n) = (0.0f64, 0.0f64, 0usize);
     for (v, &seen) in seen.iter().enumerate() {
         if seen {
-            let r = ring.offsets[v]..ring.offsets[v + 1];
+            let r = ring.range(v as u32);
             let d = r.len() as f64;
-            uniq_tok += found_tok[r.clone()].iter().filter(|&&f| f).count() as f64 / d;
-            uniq_vtx += found_vtx[r].iter().filter(|&&f| f).count() as f64 / d;
+            let f = &found[r];
+            uniq_tok += f.iter().filter(|&&b| b & FOUND_TOK != 0).count() as f64 / d;
+            uniq_vtx += f.iter().filter(|&&b| b & FOUND_VTX != 0).count() as f64 / d;
             uniq_n += 1;
         }
     }
@@ -524,47 +579,83 @@ fn finish(sum: [f64; 4], count: [usize; 4], uniq_tok: f64, uniq_vtx: f64, uniq_n
     SequenceLocality { variants, profile }
 }
 
-/// [`OneRing::new`] by counting sort plus a small sort per vertex (same lists, no global sort).
-fn one_ring_csr(faces: &[[u32; 3]], n_vertices: usize) -> OneRing {
-    let mut deg = vec![0usize; n_vertices + 1];
-    for f in faces {
-        for i in 0..3 {
-            for j in 0..3 {
-                if f[i] != f[j] {
-                    deg[f[i] as usize + 1] += 1;
+/// The 1-rings of the fused passes: [`OneRing`]'s neighbour sets, but each list in the order its
+/// members are first met rather than sorted. The passes only count, flag and take minima over a
+/// ring, and sum per occurrence (never per neighbour), so the order cannot change a figure, and
+/// deduplicating with a mark per vertex skips a sort per vertex (which was a third of the pass).
+#[derive(Clone, Debug)]
+struct Ring {
+    offsets: Vec<u32>,
+    list: Vec<u32>,
+}
+
+impl Ring {
+    /// Counting sort of the `(corner, other corner)` pairs of `faces` (self-pairs of collapsed
+    /// faces dropped), then an in-place duplicate removal per vertex.
+    fn new(faces: &[[u32; 3]], n_vertices: usize) -> Ring {
+        let mut offsets = vec![0u32; n_vertices + 1];
+        for f in faces {
+            for i in 0..3 {
+                let others = (f[i] != f[(i + 1) % 3]) as u32 + (f[i] != f[(i + 2) % 3]) as u32;
+                offsets[f[i] as usize + 1] += others;
+            }
+        }
+        for v in 0..n_vertices {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut fill = offsets.clone();
+        let mut list = vec![0u32; offsets[n_vertices] as usize];
+        for f in faces {
+            for i in 0..3 {
+                for j in [(i + 1) % 3, (i + 2) % 3] {
+                    if f[i] != f[j] {
+                        let at = &mut fill[f[i] as usize];
+                        list[*at as usize] = f[j];
+                        *at += 1;
+                    }
                 }
             }
         }
-    }
-    for v in 0..n_vertices {
-        deg[v + 1] += deg[v];
-    }
-    let mut fill = deg.clone();
-    let mut raw = vec![0u32; deg[n_vertices]];
-    for f in faces {
-        for i in 0..3 {
-            for j in 0..3 {
-                if f[i] != f[j] {
-                    raw[fill[f[i] as usize]] = f[j];
-                    fill[f[i] as usize] += 1;
+        // Compacting in place: the write position never passes the read position.
+        let mut mark = vec![NONE; n_vertices];
+        let mut w = 0u32;
+        for v in 0..n_vertices {
+            let (lo, hi) = (offsets[v], offsets[v + 1]);
+            offsets[v] = w;
+            for r in lo..hi {
+                let x = list[r as usize];
+                if mark[x as usize] != v as u32 {
+                    mark[x as usize] = v as u32;
+                    list[w as usize] = x;
+                    w += 1;
                 }
             }
         }
+        offsets[n_vertices] = w;
+        list.truncate(w as usize);
+        Ring { offsets, list }
     }
-    let mut offsets = vec![0usize; n_vertices + 1];
-    let mut list = Vec::with_capacity(raw.len() / 2);
-    for v in 0..n_vertices {
-        let seg = &mut raw[deg[v]..deg[v + 1]];
-        seg.sort_unstable();
-        let start = list.len();
-        for &x in seg.iter() {
-            if list.len() == start || *list.last().unwrap() != x {
-                list.push(x);
-            }
+
+    fn range(&self, v: u32) -> std::ops::Range<usize> {
+        self.offsets[v as usize] as usize..self.offsets[v as usize + 1] as usize
+    }
+
+    fn of(&self, v: u32) -> &[u32] {
+        &self.list[self.range(v)]
+    }
+
+    /// The same rings as [`OneRing`] (each list sorted): for tests.
+    #[cfg(test)]
+    fn sorted(&self) -> OneRing {
+        let n = self.offsets.len() - 1;
+        let mut list = Vec::with_capacity(self.list.len());
+        for v in 0..n {
+            let mut seg = self.of(v as u32).to_vec();
+            seg.sort_unstable();
+            list.extend(seg);
         }
-        offsets[v + 1] = list.len();
+        OneRing { offsets: self.offsets.iter().map(|&o| o as usize).collect(), list }
     }
-    OneRing { offsets, list }
 }
 
 #[cfg(test)]
@@ -629,7 +720,7 @@ mod tests {
         let faces = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [4, 3, 5], [6, 7, 8], [1, 1, 2]];
         let occ = [(0, 0, 3), (1, 3, 6), (2, 6, 9), (3, 10, 13), (0, 150, 153), (4, 153, 156), (5, 160, 163), (6, 170, 173), (7, 173, 176), (8, 176, 179), (3, 300, 303), (2, 299, 300)];
         let e = enc(&occ, &faces, 10, 310);
-        assert_eq!(one_ring_csr(&faces, 10), OneRing::new(&faces, 10));
+        assert_eq!(Ring::new(&faces, 10).sorted(), OneRing::new(&faces, 10));
         for w in [1, 3, 100, 1000] {
             let fused = sequence_locality(&e, w);
             assert_eq!(fused.variants, local_ratio_variants(&e, w), "window {w}");
@@ -644,5 +735,30 @@ mod tests {
         }
         let empty = enc(&[], &[], 0, 0);
         assert_eq!(sequence_locality(&empty, 100), SequenceLocality { variants: None, profile: vec![] });
+    }
+
+    #[test]
+    fn coordinate_reading_streams_to_the_same_figure() {
+        // vertices 3 and 9 share 1's grid point, 8 shares 5's; ids 0..10 on a fan, a strip and a revisit
+        let faces = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [4, 3, 5], [6, 7, 8], [1, 1, 2], [9, 8, 7]];
+        let occ = [(0, 0, 3), (1, 3, 6), (2, 6, 9), (3, 10, 13), (0, 150, 153), (4, 153, 156), (5, 160, 163), (6, 170, 173), (7, 173, 176), (8, 176, 179), (9, 200, 203), (3, 300, 303)];
+        let mut e = enc(&occ, &faces, 10, 310);
+        for (v, c) in e.mesh.vertices.iter_mut().enumerate() {
+            *c = [v as u32, 2, 700];
+        }
+        e.mesh.vertices[3] = e.mesh.vertices[1];
+        e.mesh.vertices[9] = e.mesh.vertices[1];
+        e.mesh.vertices[8] = e.mesh.vertices[5];
+        let lowest = |v: u32| (0..10).find(|&u| e.mesh.vertices[u as usize] == e.mesh.vertices[v as usize]).unwrap();
+        for (wide, w) in [(false, 1), (false, 100), (true, 3), (true, 1000)] {
+            let mut e = e.clone();
+            if wide {
+                e.mesh.vertices[0][2] = 1 << 12; // past the packed sort
+            }
+            let canon: Vec<Occurrence> = e.occurrences.iter().map(|o| Occurrence { vertex: lowest(o.vertex), ..*o }).collect();
+            let want = local_ratio_of(&canon, &e.mesh.faces, 10, &LocalRatioOptions { window: w, ..LocalRatioOptions::default() });
+            assert!(want.is_some());
+            assert_eq!(local_ratio_coord(&e, w), want, "window {w}");
+        }
     }
 }
