@@ -174,8 +174,10 @@ pub fn shells(m: &QuantizedMesh, traversal: Traversal, fix_orient: bool) -> Vec<
         used.clear();
         used.resize(fan.len(), false);
 
-        let mut ring = vec![start];
-        let mut shell_faces = Vec::new();
+        // Sized for the whole fan (the ring has at most one vertex more): no regrowth per step.
+        let mut ring = Vec::with_capacity(fan.len() + 1);
+        ring.push(start);
+        let mut shell_faces = Vec::with_capacity(fan.len());
         // Per run of `by_vertex` (the entries of one vertex), the position before which every
         // entry is used: entries only ever become used, so advancing it past used ones is
         // permanent and the walk is linear in the fan even when one edge carries 100k duplicate
