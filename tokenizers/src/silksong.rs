@@ -788,16 +788,23 @@ fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
 }
 
 /// `nx.cycle_basis` of the self-layer graph, keeping 3-cycles (as sorted index triples).
+///
+/// networkx's walk, with its per-root `pred` and `used` dicts as tables indexed by node (reset
+/// only where the last root touched them) instead of lists searched linearly. A basis cycle
+/// `nbr, z, pred[z], …` is a triangle exactly when `used[nbr]` already holds `pred[z]`, so longer
+/// cycles, which are dropped anyway, are never walked.
 fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
     let m = a.len();
     // G.add_edges_from((i, j) for i < j): node order by first appearance, adjacency by insertion.
     let mut nodes: Vec<usize> = Vec::new();
+    let mut is_node = vec![false; m];
     let mut adj: Vec<Vec<usize>> = vec![Vec::new(); m];
     for i in 0..m {
         for j in i + 1..m {
             if a[i][j] {
                 for x in [i, j] {
-                    if !nodes.contains(&x) {
+                    if !is_node[x] {
+                        is_node[x] = true;
                         nodes.push(x);
                     }
                 }
@@ -806,45 +813,44 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
             }
         }
     }
-    let mut gnodes = nodes.clone();
+    const UNSEEN: usize = usize::MAX;
+    let mut gnodes = nodes;
+    let mut pred = vec![UNSEEN; m];
+    let mut used: Vec<Vec<usize>> = vec![Vec::new(); m];
+    let mut touched: Vec<usize> = Vec::new();
     let mut cycles = Vec::new();
+    let mut stack = Vec::new();
     while let Some(root) = gnodes.pop() {
-        let mut stack = vec![root];
-        let mut pred: Vec<(usize, usize)> = vec![(root, root)];
-        let mut used: Vec<(usize, Vec<usize>)> = vec![(root, Vec::new())];
-        let get_pred = |p: &Vec<(usize, usize)>, x: usize| p.iter().find(|e| e.0 == x).unwrap().1;
+        for &x in &touched {
+            pred[x] = UNSEEN;
+            used[x].clear();
+        }
+        touched.clear();
+        stack.push(root);
+        pred[root] = root;
+        touched.push(root);
         while let Some(z) = stack.pop() {
-            let zused = used.iter().find(|e| e.0 == z).unwrap().1.clone();
+            // `used[z]` does not change while z's neighbours are scanned (no self-loops).
             for &nbr in &adj[z] {
-                if !used.iter().any(|e| e.0 == nbr) {
-                    pred.push((nbr, z));
+                if pred[nbr] == UNSEEN {
+                    pred[nbr] = z;
                     stack.push(nbr);
-                    used.push((nbr, vec![z]));
-                } else if !zused.contains(&nbr) {
-                    let pn = used.iter().find(|e| e.0 == nbr).unwrap().1.clone();
-                    let mut cycle = vec![nbr, z];
-                    let mut q = get_pred(&pred, z);
-                    while !pn.contains(&q) {
-                        cycle.push(q);
-                        q = get_pred(&pred, q);
+                    used[nbr].push(z);
+                    touched.push(nbr);
+                } else if !used[z].contains(&nbr) {
+                    let q = pred[z];
+                    if used[nbr].contains(&q) {
+                        let mut t = [nbr, z, q];
+                        t.sort_unstable();
+                        cycles.push(t);
                     }
-                    cycle.push(q);
-                    cycles.push(cycle);
-                    used.iter_mut().find(|e| e.0 == nbr).unwrap().1.push(z);
+                    used[nbr].push(z);
                 }
             }
         }
-        gnodes.retain(|x| !pred.iter().any(|e| e.0 == *x));
+        gnodes.retain(|&x| pred[x] == UNSEEN);
     }
     cycles
-        .into_iter()
-        .filter(|c| c.len() == 3)
-        .map(|c| {
-            let mut t = [c[0], c[1], c[2]];
-            t.sort_unstable();
-            t
-        })
-        .collect()
 }
 
 /// `decode_layer_face`: faces between two layers.
