@@ -163,7 +163,8 @@ pub fn same_face_multiset(a: &QuantizedMesh, b: &QuantizedMesh, keep_orientation
 }
 
 /// A face's packed corners in canonical order: the smallest rotation when orientation matters,
-/// sorted otherwise.
+/// sorted otherwise. Inlined: called once per face of both meshes, in the key loops.
+#[inline]
 fn canonical_corners<T: Ord + Copy>(mut c: [T; 3], keep_orientation: bool) -> [T; 3] {
     if keep_orientation {
         let r = (0..3).min_by_key(|&i| [c[i], c[(i + 1) % 3], c[(i + 2) % 3]]).unwrap_or(0);
