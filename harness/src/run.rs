@@ -5,8 +5,9 @@
 //! Memory is bounded by one chunk of meshes plus the per-(group, metric) sums: rows are written
 //! as they are produced, so a 30,000-mesh run holds no more than a 1,500-mesh one. The exception
 //! is [`RunOptions::keep_rows`]: the parts' own rows (Table 1 rows with their locality
-//! histograms, eval pair rows) are then kept for the paper-style reports `reproduce` renders from
-//! the same run, so no figure is computed twice.
+//! histograms, eval pair rows) are then kept for the reports the front ends render from the same
+//! run (`table1` and `eval`, which run the suite their command line describes, and `reproduce`'s
+//! paper-style tables), so no figure is computed twice.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
