@@ -6,6 +6,12 @@ use harness::cli::Cli;
 use harness::commands;
 use harness::exit::EXIT_INVALID;
 
+// mimalloc instead of glibc's malloc: Table 1's tokenizers allocate many small per-mesh and
+// per-vertex lists (about a tenth of its CPU time went to malloc/free). No figure depends on the
+// allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     harness::budgets::set(harness::budgets::Budgets {
