@@ -15,6 +15,9 @@ use std::sync::RwLock;
 
 use serde::{Deserialize, Serialize};
 
+use metrics::protocol::Protocol;
+
+use crate::eval::protocols::ProtocolRow;
 use crate::eval::rows::PairRow;
 use crate::table1::Row as Table1Row;
 
@@ -66,6 +69,10 @@ pub enum Part {
     Table1,
     /// One row per ground truth × method.
     Eval,
+    /// One row per ground truth × method × peer protocol (`eval --protocol`, a suite's
+    /// `peer_protocols`): columns and metrics `<protocol>.<metric>` under the peer's own names,
+    /// derived from [`Protocol::metric_specs`].
+    Peer,
 }
 
 /// How a column's value is read off a measured row (booleans as 0/1).
@@ -73,6 +80,17 @@ pub enum Part {
 pub enum Extract {
     Table1(fn(&Table1Row) -> Option<f64>),
     Eval(fn(&PairRow) -> Option<f64>),
+    Peer(Protocol, PeerValue),
+}
+
+/// What a peer column reads off a [`ProtocolRow`] of its protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PeerValue {
+    /// The metric of that name, as the protocol computed it.
+    Metric(&'static str),
+    /// 1 when the pair was evaluated and decoded without invalid tokens, else 0 (every row has
+    /// it: MeshAnythingV2's `success_ratio` counts failures as unsuccessful).
+    Success,
 }
 
 /// A per-row numeric column.
@@ -89,20 +107,30 @@ impl ColumnDef {
         match self.value {
             Extract::Table1(_) => Part::Table1,
             Extract::Eval(_) => Part::Eval,
+            Extract::Peer(..) => Part::Peer,
         }
     }
     /// The value of a Table 1 row (`None` for an eval column).
     pub fn of_table1(&self, row: &Table1Row) -> Option<f64> {
         match self.value {
             Extract::Table1(f) => f(row),
-            Extract::Eval(_) => None,
+            _ => None,
         }
     }
     /// The value of an eval pair row (`None` for a Table 1 column).
     pub fn of_pair(&self, row: &PairRow) -> Option<f64> {
         match self.value {
             Extract::Eval(f) => f(row),
-            Extract::Table1(_) => None,
+            _ => None,
+        }
+    }
+    /// The value of a peer row (`None` for another protocol's column).
+    pub fn of_peer(&self, row: &ProtocolRow) -> Option<f64> {
+        match self.value {
+            Extract::Peer(p, _) if p != row.protocol => None,
+            Extract::Peer(_, PeerValue::Metric(name)) => row.result.as_ref().ok()?.iter().find(|(k, _)| k == name).map(|x| x.1),
+            Extract::Peer(_, PeerValue::Success) => Some(b(row.result.is_ok() && !row.decode_failed)),
+            _ => None,
         }
     }
 }
@@ -112,6 +140,8 @@ impl ColumnDef {
 pub enum Aggregation {
     /// The mean of the column over the `ok` rows that have a value (corpus order).
     Mean(&'static str),
+    /// The mean of the column over every row that has a value, whatever its status.
+    MeanAll(&'static str),
     /// Rows that are neither `ok` nor `rejected: …`, over all rows.
     Failed,
     /// Rows the reference code refuses (`rejected: …`).
@@ -188,7 +218,8 @@ const fn metric(name: &'static str, part: Part, aggregation: Aggregation, direct
 
 use Aggregation::{Failed, Mean, OverLimit, Rejected};
 use Direction::{Higher, Lower};
-use Part::{Eval, Table1};
+use Aggregation::MeanAll;
+use Part::{Eval, Peer, Table1};
 
 /// The builtin metrics, per part in summary order (`failed` belongs to both parts).
 const METRICS: &[MetricDef] = &[
@@ -209,27 +240,78 @@ const METRICS: &[MetricDef] = &[
     metric("intersect_rate", Eval, Mean("has_self_intersections"), Lower, "", "share of self-intersecting predictions"),
     metric("missing_rate", Eval, Mean("missing_part"), Lower, "", "share of predictions missing a part"),
     metric("failed", Eval, Failed, Lower, "rows", "pairs that failed"),
+    metric("failed", Peer, Failed, Lower, "rows", "pairs that failed"),
 ];
 
 static EXTRA_COLUMNS: RwLock<Vec<ColumnDef>> = RwLock::new(Vec::new());
 static EXTRA_METRICS: RwLock<Vec<MetricDef>> = RwLock::new(Vec::new());
 
+/// The peer part's columns and metrics, derived once from the protocols' declarations: per
+/// protocol (in [`Protocol::ALL`] order) each declared metric as column and mean figure
+/// `<protocol>.<metric>`, then MeshAnythingV2's `success` column and `success_ratio` figure.
+struct PeerDefs {
+    columns: Vec<ColumnDef>,
+    metrics: Vec<MetricDef>,
+}
+
+/// The column / figure name of a peer metric.
+pub fn peer_name(protocol: Protocol, metric: &str) -> String {
+    format!("{}.{metric}", protocol.name())
+}
+
+fn peer_defs() -> &'static PeerDefs {
+    static DEFS: std::sync::OnceLock<PeerDefs> = std::sync::OnceLock::new();
+    DEFS.get_or_init(|| {
+        // Names are built once per process; leaking them gives the registry's `&'static str`.
+        let name = |p: Protocol, m: &str| -> &'static str { Box::leak(peer_name(p, m).into_boxed_str()) };
+        let (mut columns, mut metrics) = (Vec::new(), Vec::new());
+        for p in Protocol::ALL {
+            for spec in p.metric_specs() {
+                let n = name(p, spec.name);
+                columns.push(ColumnDef { name: n, unit: "", description: spec.description, value: Extract::Peer(p, PeerValue::Metric(spec.name)) });
+                let direction = if spec.lower_is_better { Direction::Lower } else { Direction::Higher };
+                metrics.push(MetricDef { name: n, part: Part::Peer, aggregation: Mean(n), direction, unit: "", tolerance: Tolerance::DEFAULT, description: spec.description });
+            }
+            if p == Protocol::MeshAnythingV2 {
+                let col = name(p, "success");
+                columns.push(ColumnDef { name: col, unit: "0/1", description: "evaluated and decoded without invalid tokens", value: Extract::Peer(p, PeerValue::Success) });
+                metrics.push(MetricDef {
+                    name: name(p, "success_ratio"),
+                    part: Part::Peer,
+                    aggregation: MeanAll(col),
+                    direction: Direction::Higher,
+                    unit: "",
+                    tolerance: Tolerance::DEFAULT,
+                    description: "pairs evaluated and decoded without invalid tokens / pairs",
+                });
+            }
+        }
+        PeerDefs { columns, metrics }
+    })
+}
+
+/// The protocol a peer column or metric belongs to (by its `<protocol>.` prefix).
+pub fn peer_protocol(name: &str) -> Option<Protocol> {
+    let (p, _) = name.split_once('.')?;
+    Protocol::ALL.into_iter().find(|q| q.name() == p)
+}
+
 /// Every column of `part`, builtin first, in row order.
 pub fn columns(part: Part) -> Vec<ColumnDef> {
     let extra = EXTRA_COLUMNS.read().unwrap_or_else(|e| e.into_inner());
-    COLUMNS.iter().chain(extra.iter()).filter(|c| c.part() == part).copied().collect()
+    COLUMNS.iter().chain(&peer_defs().columns).chain(extra.iter()).filter(|c| c.part() == part).copied().collect()
 }
 
 /// Every metric of `part`, builtin first, in summary order.
 pub fn metrics(part: Part) -> Vec<MetricDef> {
     let extra = EXTRA_METRICS.read().unwrap_or_else(|e| e.into_inner());
-    METRICS.iter().chain(extra.iter()).filter(|m| m.part == part).copied().collect()
+    METRICS.iter().chain(&peer_defs().metrics).chain(extra.iter()).filter(|m| m.part == part).copied().collect()
 }
 
-/// The metric called `name` (a name shared by both parts, `failed`, means the same in each).
+/// The metric called `name` (a name shared by several parts, `failed`, means the same in each).
 pub fn metric_def(name: &str) -> Option<MetricDef> {
     let extra = EXTRA_METRICS.read().unwrap_or_else(|e| e.into_inner());
-    METRICS.iter().chain(extra.iter()).find(|m| m.name == name).copied()
+    METRICS.iter().chain(&peer_defs().metrics).chain(extra.iter()).find(|m| m.name == name).copied()
 }
 
 /// The direction of a known metric; `None` for an unknown name.
@@ -240,7 +322,7 @@ pub fn metric_direction(name: &str) -> Option<Direction> {
 /// The per-row column a metric is the mean of (`None` for status counts and unknown names).
 pub fn metric_column(name: &str) -> Option<&'static str> {
     metric_def(name).and_then(|m| match m.aggregation {
-        Mean(c) => Some(c),
+        Mean(c) | MeanAll(c) => Some(c),
         _ => None,
     })
 }
@@ -248,7 +330,7 @@ pub fn metric_column(name: &str) -> Option<&'static str> {
 /// Adds a column. Errors (and changes nothing) when the part already has a column of that name.
 pub fn register_column(column: ColumnDef) -> Result<(), String> {
     let mut extra = EXTRA_COLUMNS.write().unwrap_or_else(|e| e.into_inner());
-    if COLUMNS.iter().chain(extra.iter()).any(|c| c.name == column.name && c.part() == column.part()) {
+    if COLUMNS.iter().chain(&peer_defs().columns).chain(extra.iter()).any(|c| c.name == column.name && c.part() == column.part()) {
         return Err(format!("a column called {:?} is already registered", column.name));
     }
     extra.push(column);
@@ -258,13 +340,13 @@ pub fn register_column(column: ColumnDef) -> Result<(), String> {
 /// Adds a metric. Errors (and changes nothing) when the name is taken, or when it is the mean of
 /// a column its part does not have.
 pub fn register_metric(metric: MetricDef) -> Result<(), String> {
-    if let Mean(c) = metric.aggregation {
+    if let Mean(c) | MeanAll(c) = metric.aggregation {
         if !columns(metric.part).iter().any(|col| col.name == c) {
             return Err(format!("metric {:?}: no {:?} column {c:?} (register the column first)", metric.name, metric.part));
         }
     }
     let mut extra = EXTRA_METRICS.write().unwrap_or_else(|e| e.into_inner());
-    if METRICS.iter().chain(extra.iter()).any(|m| m.name == metric.name) {
+    if METRICS.iter().chain(&peer_defs().metrics).chain(extra.iter()).any(|m| m.name == metric.name) {
         return Err(format!("a metric called {:?} is already registered", metric.name));
     }
     extra.push(metric);
@@ -277,14 +359,14 @@ mod tests {
 
     #[test]
     fn every_mean_names_a_column_of_its_part_and_names_are_unique() {
-        for part in [Table1, Eval] {
+        for part in [Table1, Eval, Peer] {
             let cols: Vec<&str> = columns(part).iter().map(|c| c.name).collect();
             let mut seen = std::collections::BTreeSet::new();
             for c in &cols {
                 assert!(seen.insert(*c), "column {c} twice");
             }
             for m in metrics(part) {
-                if let Mean(c) = m.aggregation {
+                if let Mean(c) | MeanAll(c) = m.aggregation {
                     assert!(cols.contains(&c), "{}: no column {c}", m.name);
                 }
             }
@@ -294,5 +376,12 @@ mod tests {
         assert_eq!(metric_column("hole_rate"), Some("has_holes"));
         assert_eq!(metric_column("failed"), None);
         assert!(metric_def("nope").is_none());
+        assert_eq!(metric_direction("meshrcnn.F1@0.300000"), Some(Higher));
+        assert_eq!(metric_direction("bpt.CD"), Some(Lower));
+        assert_eq!(metric_column("meshanythingv2.success_ratio"), Some("meshanythingv2.success"));
+        assert_eq!(peer_protocol("freemesh.TS"), Some(Protocol::FreeMesh));
+        // Every column name of every part is distinct: a combined suite's rows hold them all.
+        let all: Vec<&str> = [Table1, Eval, Peer].iter().flat_map(|p| columns(*p)).map(|c| c.name).collect();
+        assert_eq!(all.iter().collect::<std::collections::BTreeSet<_>>().len(), all.len());
     }
 }

@@ -28,7 +28,7 @@ use sha2::{Digest, Sha256};
 use crate::aggregate::Mean;
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::report::{Kind, Table, Value};
-use crate::metric_registry::{columns, metric_def, metrics, Aggregation, Direction, Part, Tolerance};
+use crate::metric_registry::{columns, metric_def, metrics, peer_protocol, Aggregation, Direction, Part, Tolerance};
 use crate::suite::{Suite, SuiteKind};
 
 /// Record format tag; bump when a field changes meaning.
@@ -243,9 +243,14 @@ impl Layout {
         if kind.table1.is_some() {
             numeric.extend(columns(Part::Table1).iter().map(|c| c.name.to_string()));
         }
-        if kind.eval.is_some() {
+        if let Some(e) = &kind.eval {
             text.extend(EVAL_TEXT_COLUMNS.iter().map(|s| s.to_string()));
-            numeric.extend(columns(Part::Eval).iter().map(|c| c.name.to_string()));
+            if e.pair_metrics {
+                numeric.extend(columns(Part::Eval).iter().map(|c| c.name.to_string()));
+            }
+            // Only the columns of the protocols run: a suite without peers keeps its layout.
+            let peers = e.peer.as_ref().map_or(&[][..], |p| &p.protocols[..]);
+            numeric.extend(columns(Part::Peer).iter().filter(|c| peer_protocol(c.name).is_some_and(|p| peers.contains(&p))).map(|c| c.name.to_string()));
         }
         Layout { text, numeric }
     }
@@ -298,7 +303,9 @@ impl Accumulator {
                 .map(|(m, tol)| {
                     let def = metric_def(m).ok_or_else(|| format!("unknown metric {m:?}"))?;
                     let col = match def.aggregation {
-                        Aggregation::Mean(c) => Some(layout.numeric.iter().position(|n| n == c).ok_or_else(|| format!("metric {m:?} has no column"))?),
+                        Aggregation::Mean(c) | Aggregation::MeanAll(c) => {
+                            Some(layout.numeric.iter().position(|n| n == c).ok_or_else(|| format!("metric {m:?} has no column"))?)
+                        }
                         _ => None,
                     };
                     Ok((m.clone(), def.aggregation, col, def.direction, *tol))
@@ -325,6 +332,12 @@ impl Accumulator {
                     }
                     continue;
                 }
+                Aggregation::MeanAll(_) => {
+                    if let Some(v) = col.and_then(|c| row.values[c]) {
+                        slot.add(v);
+                    }
+                    continue;
+                }
                 Aggregation::Rejected => rejected,
                 Aggregation::OverLimit => over_limit,
                 Aggregation::Failed => !ok && !rejected,
@@ -340,7 +353,7 @@ impl Accumulator {
             for (m, (metric, aggregation, _, direction, tolerance)) in self.metrics[g].iter().enumerate() {
                 let slot = self.sums[g][m];
                 let value = match aggregation {
-                    Aggregation::Mean(_) => slot.value(),
+                    Aggregation::Mean(_) | Aggregation::MeanAll(_) => slot.value(),
                     _ => Some(slot.sum()),
                 };
                 out.push(Figure {
@@ -547,8 +560,14 @@ pub fn git_revision() -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+/// The record group of a method's rows under a peer protocol.
+pub fn peer_group(method: &str, protocol: metrics::protocol::Protocol) -> String {
+    format!("{method}/{protocol}")
+}
+
 /// The groups of a suite in report order (Table 1 part first: `label/protocol`, variant-major;
-/// then the eval methods), each with the suite's metrics that apply to its part.
+/// then the eval methods; then each method under each peer protocol, `method/protocol`,
+/// method-major), each with the suite's metrics that apply to its part.
 pub fn suite_groups(suite: &Suite) -> Vec<GroupMetrics> {
     let pick = |known: &[&str]| -> Vec<(String, Tolerance)> {
         suite.metrics.iter().filter(|m| known.contains(&m.as_str())).map(|m| (m.clone(), suite.tolerance(m))).collect()
@@ -563,9 +582,20 @@ pub fn suite_groups(suite: &Suite) -> Vec<GroupMetrics> {
         }
     }
     if let Some(e) = &suite.kind.eval {
-        let ms = pick(&metrics(Part::Eval).iter().map(|m| m.name).collect::<Vec<_>>());
-        for m in &e.methods {
-            out.push((m.name.clone(), ms.clone()));
+        if e.pair_metrics {
+            let ms = pick(&metrics(Part::Eval).iter().map(|m| m.name).collect::<Vec<_>>());
+            for m in &e.methods {
+                out.push((m.name.clone(), ms.clone()));
+            }
+        }
+        if let Some(peer) = &e.peer {
+            let peer_metrics = metrics(Part::Peer);
+            for m in &e.methods {
+                for p in &peer.protocols {
+                    let own: Vec<&str> = peer_metrics.iter().filter(|d| d.name == "failed" || peer_protocol(d.name) == Some(*p)).map(|d| d.name).collect();
+                    out.push((peer_group(&m.name, *p), pick(&own)));
+                }
+            }
         }
     }
     out

@@ -19,12 +19,14 @@ use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::eval::pairing::{stem_of, GtGroup, MethodInput, MethodPlan, Plan};
 use crate::eval::perturb::perturb_items;
-use crate::eval::rows::{evaluate_group, evaluate_stem, EvalOptions, PairRow};
-use crate::metric_registry::{columns, Part};
+use crate::eval::protocols::{score_group, PresetOptions, ProtocolRow};
+use crate::eval::rows::{evaluate_group, evaluate_stem, stem_group, EvalOptions, PairRow};
+use crate::metric_registry::{columns, peer_protocol, Part};
 use crate::record::{
-    content_hash, git_revision, sha256_file, suite_groups, write_record, Accumulator, CorpusInfo, Layout, MeshRow, Record,
+    content_hash, git_revision, peer_group, sha256_file, suite_groups, write_record, Accumulator, CorpusInfo, Layout, MeshRow, Record,
     RecordError, RowSink, RowsInfo, SuiteInfo, RECORD_FORMAT,
 };
+use metrics::protocol::Protocol;
 use crate::spec::resolve;
 use crate::suite::{EvalMethod, EvalSuite, MethodSource, Suite, Table1Suite};
 use crate::table1::{self, Config};
@@ -67,6 +69,16 @@ pub fn options_json(suite: &Suite) -> serde_json::Value {
         if let Some(k) = &o.load.npz_key {
             block["npz_key"] = serde_json::json!(k);
         }
+        // Present only when set, so records of suites without peers keep their form.
+        if !e.pair_metrics {
+            block["pair_metrics"] = serde_json::json!(false);
+        }
+        if let Some(p) = &e.peer {
+            block["peer_protocols"] = serde_json::json!(p.protocols.iter().map(|p| p.name()).collect::<Vec<_>>());
+            block["peer_samples"] = serde_json::json!(p.samples);
+            // The record's figures are meshbench's counted means whatever the reports' aggregation.
+            block["peer_report_aggregation"] = serde_json::json!(p.aggregation);
+        }
         block
     });
     serde_json::json!({ "limit": suite.limit, "metrics": suite.metrics, "table1": table1, "eval": eval })
@@ -91,6 +103,9 @@ pub struct PartRows {
     /// Eval pair rows, method by method (suite order), meshes in corpus order within a method;
     /// `pred_file` and `status` name files relative to the run folder, as the record's rows do.
     pub eval: Vec<PairRow>,
+    /// Per peer protocol of the part (its order): the rows method by method, meshes in corpus
+    /// order within a method, as [`crate::eval::protocols::write_reports`] takes them.
+    pub peer: Vec<(Protocol, Vec<ProtocolRow>)>,
 }
 
 /// What a finished run reports back.
@@ -119,9 +134,11 @@ pub fn run_folder(record: Option<&Path>, prefix: &str) -> Result<(PathBuf, Optio
 
 /// Pairs a command made itself (`meshbench eval`) as a suite to run: its corpus is the plan's
 /// ground truths, `methods` say where the predictions came from (for the record's options).
-pub fn plan_suite(corpus_name: &str, corpus_arg: &str, methods: Vec<EvalMethod>, plan: Plan, options: EvalOptions) -> Suite {
+pub fn plan_suite(corpus_name: &str, corpus_arg: &str, methods: Vec<EvalMethod>, plan: Plan, options: EvalOptions, peer: Option<PresetOptions>) -> Suite {
     let corpus = crate::spec::CorpusSpec::listed(corpus_name, plan.groups.iter().map(|g| g.gt.clone()).collect());
-    let part = EvalSuite { methods, options, limit: None, plan: Some(plan) };
+    // `eval --protocol NAME|all` runs the presets alone; the default protocol is the pair metrics.
+    let pair_metrics = peer.is_none();
+    let part = EvalSuite { methods, options, limit: None, plan: Some(plan), pair_metrics, peer };
     Suite::from_command("eval", corpus_arg, corpus, crate::suite::SuiteKind { table1: None, eval: Some(part) })
 }
 
@@ -176,8 +193,11 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
     let table1 = suite.kind.table1.as_ref().map(Table1Plan::new).transpose()?;
     let eval = suite.kind.eval.as_ref().map(|e| EvalPlan::new(e, suite)).transpose()?;
     let mut kept = opts.keep_rows.then(PartRows::default);
-    // Per method: its kept eval rows, in corpus order.
-    let mut kept_eval: Vec<Vec<PairRow>> = eval.as_ref().map_or(Vec::new(), |e| vec![Vec::new(); e.suite.methods.len()]);
+    // Per method: its kept eval rows, in corpus order; per protocol and method: its peer rows.
+    let n_methods = eval.as_ref().map_or(0, |e| e.suite.methods.len());
+    let mut kept_eval: Vec<Vec<PairRow>> = vec![Vec::new(); n_methods];
+    let peer_protocols: Vec<Protocol> = eval.as_ref().and_then(|e| e.suite.peer.as_ref()).map_or(Vec::new(), |p| p.protocols.clone());
+    let mut kept_peer: Vec<Vec<Vec<ProtocolRow>>> = vec![vec![Vec::new(); n_methods]; peer_protocols.len()];
     for chunk in selected.chunks(CHUNK) {
         let mut per_mesh: Vec<Vec<MeshRow>> = vec![Vec::new(); chunk.len()];
         if let Some(t) = &table1 {
@@ -198,11 +218,15 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
         if let Some(e) = &eval {
             // The eval part covers the first `limit` meshes of the corpus only.
             let sub: Vec<(usize, CorpusItem)> = chunk.iter().filter(|(i, _)| e.suite.limit.is_none_or(|l| *i < l)).cloned().collect();
-            let (rows, pairs) = e.chunk(&sub, out, &layout, &batch)?;
+            let EvalChunk { rows, pairs, peers } = e.chunk(&sub, out, &layout, &batch)?;
             if kept.is_some() {
                 for r in pairs.into_iter().flatten() {
                     let m = e.suite.methods.iter().position(|m| m.name == r.method).expect("rows name the part's methods");
                     kept_eval[m].push(r);
+                }
+                for r in peers.into_iter().flatten() {
+                    let p = peer_protocols.iter().position(|p| *p == r.protocol).expect("rows of the part's protocols");
+                    kept_peer[p][r.method].push(r);
                 }
             }
             let mut it = rows.into_iter();
@@ -243,6 +267,7 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
     crate::record::write_timing(out, wall_seconds, &format!("run {}", suite.name))?;
     if let Some(k) = &mut kept {
         k.eval = kept_eval.into_iter().flatten().collect();
+        k.peer = peer_protocols.into_iter().zip(kept_peer).map(|(p, per_method)| (p, per_method.into_iter().flatten().collect())).collect();
     }
     Ok(RunOutput { record, dir: out.to_path_buf(), failed_rows, wall_seconds, rows: kept })
 }
@@ -346,9 +371,9 @@ impl<'a> EvalPlan<'a> {
     }
 
     /// Writes the chunk's perturbation predictions, scores every pair; per mesh, in method order,
-    /// the record rows and the pair rows they come from (files named relative to the run folder).
-    #[allow(clippy::type_complexity)]
-    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<(Vec<Vec<MeshRow>>, Vec<Vec<PairRow>>), RecordError> {
+    /// the record rows and the pair and peer rows they come from (files named relative to the run
+    /// folder).
+    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<EvalChunk, RecordError> {
         let e = self.suite;
         if let Some(plan) = &e.plan {
             return Ok(self.plan_chunk(plan, chunk, layout, batch));
@@ -380,68 +405,152 @@ impl<'a> EvalPlan<'a> {
                 }
             }
         }
-        let scored = batch::run(&items, batch, |item| Ok(evaluate_stem(&stem_of(&item.name), item, &methods, &self.opts)));
-        Ok(chunk
-            .iter()
-            .zip(scored)
-            .map(|((index, item), outcome)| -> (Vec<MeshRow>, Vec<PairRow>) {
-                let rows: Vec<PairRow> = match outcome.result {
-                    Ok(r) => r,
-                    Err(msg) => methods
+        let scored = batch::run(&items, batch, |item| {
+            let stem = stem_of(&item.name);
+            let pairs = if e.pair_metrics { evaluate_stem(&stem, item, &methods, &self.opts) } else { Vec::new() };
+            Ok((pairs, self.peer_rows_of_stem(&stem, item, &methods)))
+        });
+        // Relative to the run folder, so shards and a single run name the same file.
+        let relative = |m: &EvalMethod, item: &CorpusItem, pred_file: &str| match &m.source {
+            MethodSource::Perturb { .. } if !pred_file.is_empty() => perturbed_path(&m.name, &stem_of(&item.name)).display().to_string(),
+            _ => pred_file.to_string(),
+        };
+        let strip = |status: &str| status.replace(&format!("{}/", out.display()), "");
+        let mut result = EvalChunk::default();
+        for ((index, item), outcome) in chunk.iter().zip(scored) {
+            let (pairs, peers): (Vec<PairRow>, Vec<ProtocolRow>) = match outcome.result {
+                Ok(r) => r,
+                Err(msg) => {
+                    let pairs = if e.pair_metrics {
+                        methods.iter().map(|m| PairRow { method: m.input.name.clone(), status: format!("error: {msg}"), ..Default::default() }).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    let peers = self
+                        .peer_protocols()
                         .iter()
-                        .map(|m| PairRow { method: m.input.name.clone(), status: format!("error: {msg}"), ..Default::default() })
-                        .collect(),
-                };
-                e.methods
-                    .iter()
-                    .zip(rows)
-                    .map(|(m, r)| {
-                        let pred_file = match &m.source {
-                            // Relative to the run folder, so shards and a single run name the same file.
-                            MethodSource::Perturb { .. } if !r.pred_file.is_empty() => perturbed_path(&m.name, &stem_of(&item.name)).display().to_string(),
-                            _ => r.pred_file.clone(),
-                        };
-                        let r = PairRow { pred_file, status: r.status.replace(&format!("{}/", out.display()), ""), ..r };
-                        (mesh_row(layout, *index, item, &r), r)
-                    })
-                    .unzip()
-            })
-            .unzip())
+                        .flat_map(|p| (0..methods.len()).map(|i| failed_peer_row(*p, i, &stem_of(&item.name), item, msg.clone())))
+                        .collect();
+                    (pairs, peers)
+                }
+            };
+            let mut rows = Vec::new();
+            let pairs: Vec<PairRow> = e
+                .methods
+                .iter()
+                .zip(pairs)
+                .map(|(m, r)| {
+                    let r = PairRow { pred_file: relative(m, item, &r.pred_file), status: strip(&r.status), ..r };
+                    rows.push(mesh_row(layout, *index, item, &r));
+                    r
+                })
+                .collect();
+            let peers: Vec<ProtocolRow> = peers
+                .into_iter()
+                .map(|r| {
+                    let m = &e.methods[r.method];
+                    let r = ProtocolRow { pred_file: relative(m, item, &r.pred_file), result: r.result.map_err(|e| strip(&e)), ..r };
+                    rows.push(peer_mesh_row(layout, *index, item, &m.name, &r));
+                    r
+                })
+                .collect();
+            result.rows.push(rows);
+            result.pairs.push(pairs);
+            result.peers.push(peers);
+        }
+        Ok(result)
+    }
+
+    fn peer_protocols(&self) -> &[Protocol] {
+        self.suite.peer.as_ref().map_or(&[][..], |p| &p.protocols[..])
+    }
+
+    /// A suite's ground truth under every peer protocol (protocol by protocol, method order
+    /// within); a method without a prediction gets an error row.
+    fn peer_rows_of_stem(&self, stem: &str, item: &CorpusItem, methods: &[MethodPlan]) -> Vec<ProtocolRow> {
+        let Some(peer) = &self.suite.peer else { return Vec::new() };
+        let (group, infos) = stem_group(stem, item, methods);
+        let mut out = Vec::new();
+        for &p in &peer.protocols {
+            let mut scored = score_group(&group, &infos, p, peer).into_iter();
+            for (i, m) in methods.iter().enumerate() {
+                out.push(if m.preds.contains_key(stem) {
+                    scored.next().expect("one row per pair")
+                } else {
+                    failed_peer_row(p, i, stem, item, format!("no {} prediction for this ground truth", m.input.name))
+                });
+            }
+        }
+        out
     }
 
     /// A command's plan: group `index` of the plan is chunk item `index` (the suite's corpus is
     /// the plan's ground truths); its rows in pair order, scored by the same code as a suite's.
-    #[allow(clippy::type_complexity)]
-    fn plan_chunk(&self, plan: &Plan, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> (Vec<Vec<MeshRow>>, Vec<Vec<PairRow>>) {
+    fn plan_chunk(&self, plan: &Plan, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> EvalChunk {
         use rayon::prelude::*;
         let groups: Vec<&GtGroup> = chunk.iter().map(|(i, _)| &plan.groups[*i]).collect();
         let bar = batch::progress_bar(groups.len(), batch);
-        // evaluate_group never fails: a broken file or a panic is its row's error.
-        let scored: Vec<Vec<PairRow>> = groups
+        // Neither scorer fails: a broken file or a panic is its row's error.
+        let scored: Vec<(Vec<PairRow>, Vec<ProtocolRow>)> = groups
             .par_iter()
             .map(|g| {
-                let rows = evaluate_group(g, &plan.methods, &self.opts);
+                let pairs = if self.suite.pair_metrics { evaluate_group(g, &plan.methods, &self.opts) } else { Vec::new() };
+                let peers = match &self.suite.peer {
+                    Some(peer) => peer.protocols.iter().flat_map(|p| score_group(g, &plan.methods, *p, peer)).collect(),
+                    None => Vec::new(),
+                };
                 bar.inc(1);
-                rows
+                (pairs, peers)
             })
             .collect();
         bar.finish_and_clear();
-        chunk
-            .iter()
-            .zip(groups)
-            .zip(scored)
-            .map(|(((index, item), group), rows)| {
-                rows.into_iter()
-                    .map(|r| {
-                        // A pair list may score several predictions of a method against one ground
-                        // truth: each row is keyed by its pair's name then, so compare matches them.
-                        let mesh = if r.stem == group.key { item.clone() } else { CorpusItem { name: format!("{}#{}", item.name, r.stem), ..item.clone() } };
-                        (mesh_row(layout, *index, &mesh, &r), r)
-                    })
-                    .unzip()
-            })
-            .unzip()
+        let mut result = EvalChunk::default();
+        for (((index, item), group), (pairs, peers)) in chunk.iter().zip(groups).zip(scored) {
+            // A pair list may score several predictions of a method against one ground truth:
+            // each row is keyed by its pair's name then, so compare matches them.
+            let keyed = |stem: &str| if stem == group.key { item.clone() } else { CorpusItem { name: format!("{}#{stem}", item.name), ..item.clone() } };
+            let mut rows: Vec<MeshRow> = pairs.iter().map(|r| mesh_row(layout, *index, &keyed(&r.stem), r)).collect();
+            rows.extend(peers.iter().map(|r| peer_mesh_row(layout, *index, &keyed(&r.stem), &plan.methods[r.method].name, r)));
+            result.rows.push(rows);
+            result.pairs.push(pairs);
+            result.peers.push(peers);
+        }
+        result
     }
+}
+
+/// One chunk of the eval part, per mesh: the record rows, and the pair rows and peer rows
+/// (protocol by protocol, pair order within) they come from.
+#[derive(Default)]
+struct EvalChunk {
+    rows: Vec<Vec<MeshRow>>,
+    pairs: Vec<Vec<PairRow>>,
+    peers: Vec<Vec<ProtocolRow>>,
+}
+
+fn failed_peer_row(protocol: Protocol, method: usize, stem: &str, gt: &CorpusItem, why: String) -> ProtocolRow {
+    ProtocolRow {
+        protocol,
+        method,
+        stem: stem.to_string(),
+        gt_file: gt.source_display(),
+        pred_file: String::new(),
+        result: Err(why),
+        decode_failed: false,
+        frame_mismatch: None,
+    }
+}
+
+/// The record row of one peer row: group `method/protocol`, the protocol's own columns.
+fn peer_mesh_row(layout: &Layout, index: usize, item: &CorpusItem, method: &str, r: &ProtocolRow) -> MeshRow {
+    let values: Vec<(&str, Option<f64>)> =
+        columns(Part::Peer).iter().filter(|c| peer_protocol(c.name) == Some(r.protocol)).map(|c| (c.name, c.of_peer(r))).collect();
+    let status = match &r.result {
+        Ok(_) => "ok".to_string(),
+        Err(e) => format!("error: {e}"),
+    };
+    let text = [("gt_file", item.source_display()), ("pred_file", r.pred_file.clone())];
+    layout.row(index, &item.name, &peer_group(method, r.protocol), status, &text, &values)
 }
 
 /// The record row of one pair row.

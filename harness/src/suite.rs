@@ -18,8 +18,9 @@ use serde::Deserialize;
 use tokenizers::Options;
 
 use crate::eval::pairing::Plan;
+use crate::eval::protocols::PresetOptions;
 use crate::eval::rows::EvalOptions;
-use crate::metric_registry::{metrics, Part};
+use crate::metric_registry::{metrics, peer_protocol, Part};
 pub use crate::metric_registry::{Direction, Tolerance};
 use crate::spec::{CorpusSpec, Protocol, SpecError};
 
@@ -91,6 +92,12 @@ pub struct EvalSuite {
     /// pair list), one group per ground truth of the suite's corpus, in its order. The methods
     /// then only name the plan's methods; without it the part pairs the corpus with the methods.
     pub plan: Option<Plan>,
+    /// Score every pair with the Nautilus pair metrics (Tables 2, S1, S2): always for a suite
+    /// file; `eval --protocol NAME|all` runs only the presets.
+    pub pair_metrics: bool,
+    /// The peers' protocols each pair is also scored under ([`crate::eval::protocols`]): rows
+    /// `method/protocol` with the columns and figures `<protocol>.<metric>`.
+    pub peer: Option<PresetOptions>,
 }
 
 impl EvalSuite {
@@ -119,10 +126,13 @@ impl SuiteKind {
     /// Every metric the parts present can report, in summary order.
     pub fn known_metrics(&self) -> Vec<&'static str> {
         let mut v: Vec<&'static str> = Vec::new();
-        for (present, part) in [(self.table1.is_some(), Part::Table1), (self.eval.is_some(), Part::Eval)] {
+        let pair_metrics = self.eval.as_ref().is_some_and(|e| e.pair_metrics);
+        let peers = self.eval.as_ref().and_then(|e| e.peer.as_ref()).map_or(&[][..], |p| &p.protocols[..]);
+        for (present, part) in [(self.table1.is_some(), Part::Table1), (pair_metrics, Part::Eval), (!peers.is_empty(), Part::Peer)] {
             if present {
                 for m in metrics(part) {
-                    if !v.contains(&m.name) {
+                    let other_protocol = part == Part::Peer && peer_protocol(m.name).is_some_and(|p| !peers.contains(&p));
+                    if !v.contains(&m.name) && !other_protocol {
                         v.push(m.name);
                     }
                 }
@@ -233,6 +243,10 @@ struct RawEval {
     seed: Option<u64>,
     si_mode: Option<String>,
     weld: Option<String>,
+    /// Peer protocols every pair is also scored under (names, or `"all"`).
+    peer_protocols: Option<Vec<String>>,
+    /// Overrides each peer protocol's own sample count.
+    peer_samples: Option<usize>,
     #[serde(default)]
     method: Vec<RawMethod>,
 }
@@ -389,7 +403,50 @@ impl Suite {
                     None => WeldMode::Exact,
                 };
                 let pair = PairOptions { samples, si_mode, weld, ..Default::default() };
-                Some(EvalSuite { methods, options: EvalOptions { pair, seed: e.seed.unwrap_or(0), ..Default::default() }, limit: e.limit, plan: None })
+                let seed = e.seed.unwrap_or(0);
+                let peer = match e.peer_protocols {
+                    None => {
+                        if e.peer_samples.is_some() {
+                            return Err(invalid("[eval] peer_samples needs peer_protocols".into()));
+                        }
+                        None
+                    }
+                    Some(names) => {
+                        let mut protocols = Vec::new();
+                        for n in &names {
+                            let add: Vec<metrics::protocol::Protocol> = if n == "all" {
+                                metrics::protocol::Protocol::ALL.to_vec()
+                            } else {
+                                vec![n.parse().map_err(|e: String| invalid(format!("peer_protocols: {e}")))?]
+                            };
+                            for p in add {
+                                if protocols.contains(&p) {
+                                    return Err(invalid(format!("peer_protocols: {p} is listed twice")));
+                                }
+                                protocols.push(p);
+                            }
+                        }
+                        if protocols.is_empty() || e.peer_samples == Some(0) {
+                            return Err(invalid("[eval] peer_protocols must name a protocol and peer_samples be positive".into()));
+                        }
+                        Some(PresetOptions {
+                            protocols,
+                            samples: e.peer_samples,
+                            seed,
+                            aggregation: metrics::protocol::preset::Aggregation::Counted,
+                            load: Default::default(),
+                            dump: None,
+                        })
+                    }
+                };
+                Some(EvalSuite {
+                    methods,
+                    options: EvalOptions { pair, seed, ..Default::default() },
+                    limit: e.limit,
+                    plan: None,
+                    pair_metrics: true,
+                    peer,
+                })
             }
         };
         if table1.is_none() && eval.is_none() {
@@ -484,6 +541,22 @@ rel = 0.02
         assert_eq!(s.kind.name(), "table1+eval");
         assert_eq!(s.metrics.len(), metrics(Part::Table1).len() + metrics(Part::Eval).len() - 1);
         assert_eq!(s.kind.eval.as_ref().unwrap().limit, Some(4));
+    }
+
+    #[test]
+    fn peer_protocols_add_their_own_metrics_only() {
+        let ev = "corpus = \"builtin\"\n[eval]\npeer_protocols = [\"bpt\"]\npeer_samples = 512\n[[eval.method]]\nname = \"noise\"\nperturb = \"vertex_noise\"\n";
+        let s = parse(ev).unwrap();
+        let peer = s.kind.eval.as_ref().unwrap().peer.as_ref().unwrap();
+        assert_eq!((peer.protocols.clone(), peer.samples), (vec![metrics::protocol::Protocol::Bpt], Some(512)));
+        assert!(s.metrics.iter().any(|m| m == "bpt.CD") && s.metrics.iter().any(|m| m == "cd"));
+        assert!(!s.metrics.iter().any(|m| m.starts_with("meshrcnn.")), "{:?}", s.metrics);
+        let all = parse(&ev.replace("[\"bpt\"]", "[\"all\"]")).unwrap();
+        assert_eq!(all.kind.eval.unwrap().peer.unwrap().protocols.len(), 7);
+        let without = parse(&ev.replace("peer_protocols = [\"bpt\"]\n", "")).unwrap_err().to_string();
+        assert!(without.contains("peer_samples needs peer_protocols"), "{without}");
+        let bad = parse(&ev.replace("[\"bpt\"]", "[\"bpt\", \"nope\"]")).unwrap_err().to_string();
+        assert!(bad.contains("unknown protocol"), "{bad}");
     }
 
     #[test]

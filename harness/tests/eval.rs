@@ -341,8 +341,50 @@ fn eval_record_is_the_run_behind_its_report() {
     assert_ne!(rows[0]["mesh"], rows[1]["mesh"], "each pair's record row has its own key");
     let o = meshbench(&["compare", s(&rec2), s(&rec2), "--strict"]);
     assert!(code(&o) == 0 && String::from_utf8_lossy(&o.stdout).contains("No per-mesh figure changed"), "{}", String::from_utf8_lossy(&o.stdout));
-    // --record does not apply to the presets, which have their own reports.
-    let o = meshbench(&["eval", "--pairs", s(&tmp.path().join("pairs.csv")), "--protocol", "bpt", "--out", s(&tmp.path().join("r3")), "--record", s(&tmp.path().join("run3"))]);
-    assert_eq!(code(&o), 2, "{}", stderr(&o));
-    assert!(stderr(&o).contains("--record"), "{}", stderr(&o));
+}
+
+#[test]
+fn preset_record_is_the_run_behind_its_reports() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pert = tmp.path().join("pert");
+    let o = meshbench(&["perturb", "--in", "builtin", "--out", s(&pert), "--seed", "3"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let gt = pert.join("identical");
+    let first = std::fs::read_dir(&gt).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "obj")).unwrap();
+    std::fs::copy(&first, tmp.path().join("gt.obj")).unwrap();
+    let noisy = pert.join("vertex_noise").join(first.file_name().unwrap());
+    std::fs::copy(&noisy, tmp.path().join("noisy.obj")).unwrap();
+    std::fs::write(tmp.path().join("pairs.csv"), "method,pred,gt,transform,stem\na,gt.obj,gt.obj,,same\na,noisy.obj,gt.obj,,noisy\n").unwrap();
+    let (rec, json) = (tmp.path().join("run"), tmp.path().join("presets.json"));
+    let o = meshbench(&["eval", "--pairs", s(&tmp.path().join("pairs.csv")), "--protocol", "all", "--out", s(&tmp.path().join("r")), "--record", s(&rec), "--json", s(&json)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(rec.join("record.json")).unwrap()).unwrap();
+    let figures = record["figures"].as_array().unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let docs = doc["protocols"].as_array().unwrap();
+    assert_eq!(docs.len(), 7, "every protocol");
+    let mut compared = 0;
+    for d in docs {
+        let protocol = d["protocol"].as_str().unwrap();
+        for m in d["methods"].as_array().unwrap() {
+            let method = m["method"].as_str().unwrap();
+            for x in m["metrics"].as_array().unwrap() {
+                // The report's mean of every metric is the record's figure, bit for bit.
+                let name = format!("{method}/{protocol}/{protocol}.{}", x["name"].as_str().unwrap());
+                let fig = figures.iter().find(|f| f["name"] == name.as_str()).unwrap_or_else(|| panic!("no figure {name}"));
+                assert_eq!(fig["value"].as_f64().map(f64::to_bits), x["mean"].as_f64().map(f64::to_bits), "{name}");
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 40, "{compared} figures compared");
+    let rows = read_csv(&rec.join("rows.csv"));
+    assert_eq!(rows.len(), 2 * 7, "one record row per pair and protocol");
+    let bpt: Vec<&Record> = rows.iter().filter(|r| r["group"] == "a/bpt").collect();
+    assert_eq!(bpt.len(), 2);
+    assert_ne!(bpt[0]["mesh"], bpt[1]["mesh"], "each pair's record row has its own key");
+    assert!(num(bpt[0], "bpt.CD") < num(bpt[1], "bpt.CD"), "the copy scores below the noisy prediction");
+    assert!(bpt[0]["meshrcnn.Chamfer-L2"].is_empty(), "a row fills its own protocol's columns only");
+    let o = meshbench(&["compare", s(&rec), s(&rec), "--strict"]);
+    assert!(code(&o) == 0 && String::from_utf8_lossy(&o.stdout).contains("No per-mesh figure changed"), "{}", String::from_utf8_lossy(&o.stdout));
 }

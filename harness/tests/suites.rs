@@ -482,3 +482,38 @@ fn paper_tables_are_rendered_from_the_run_rows_and_equal_the_record() {
     let table2 = std::fs::read_to_string(out.join("paper-eval/table2.md")).unwrap();
     assert!(table2.contains("| hole |"), "{table2}");
 }
+
+#[test]
+fn a_suite_scores_its_pairs_under_peer_protocols_as_eval_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let suite = tmp.path().join("peers.toml");
+    std::fs::write(
+        &suite,
+        "corpus = \"builtin\"\n[eval]\nseed = 3\npeer_protocols = [\"bpt\", \"freemesh\"]\n[[eval.method]]\nname = \"noise\"\nperturb = \"vertex_noise\"\nseed = 3\n",
+    )
+    .unwrap();
+    let rec = tmp.path().join("run");
+    let o = run(&suite, &rec, &[]);
+    assert_eq!(code(&o), 0, "{}", text(&o));
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(rec.join("record.json")).unwrap()).unwrap();
+    assert_eq!(record["groups"], serde_json::json!(["noise", "noise/bpt", "noise/freemesh"]));
+    assert_eq!(record["rows"]["count"], 72 * 3, "the pair metrics' rows, then one per pair and protocol");
+    // The same predictions through `eval --protocol`: every peer figure is the report's mean.
+    let pert = tmp.path().join("pert");
+    let o = meshbench(&["perturb", "--in", "builtin", "--out", s(&pert), "--seed", "3"]);
+    assert_eq!(code(&o), 0, "{}", text(&o));
+    for protocol in ["bpt", "freemesh"] {
+        let json = tmp.path().join(format!("{protocol}.json"));
+        let pred = format!("noise={}", pert.join("vertex_noise").display());
+        let o = meshbench(&["eval", "--gt", "builtin", "--pred", &pred, "--protocol", protocol, "--seed", "3", "--out", s(&tmp.path().join(protocol)), "--json", s(&json)]);
+        assert_eq!(code(&o), 0, "{}", text(&o));
+        let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let means = doc["protocols"][0]["methods"][0]["metrics"].as_array().unwrap().clone();
+        assert!(means.len() >= 2);
+        for x in means {
+            let name = format!("noise/{protocol}/{protocol}.{}", x["name"].as_str().unwrap());
+            let fig = record["figures"].as_array().unwrap().iter().find(|f| f["name"] == name.as_str()).unwrap_or_else(|| panic!("no figure {name}"));
+            assert_eq!(fig["value"].as_f64().map(f64::to_bits), x["mean"].as_f64().map(f64::to_bits), "{name}");
+        }
+    }
+}

@@ -411,7 +411,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
         // summarise and write every report.
         let p = plan(&Source::Corpus(gt_spec.clone()), &methods, None).map_err(anyhow::Error::msg)?;
         let described = methods.iter().map(|m| EvalMethod { name: m.name.clone(), source: MethodSource::Dir { dir: m.dir.clone(), tokenizer: None } }).collect();
-        let suite = plan_suite("bench", "bench", described, p.clone(), opts.clone());
+        let suite = plan_suite("bench", "bench", described, p.clone(), opts.clone(), None);
         let run = run_suite(&suite, &RunOptions { keep_rows: true, ..Default::default() }, &tmp.join("run"))?;
         let rows = run.rows.map(|r| r.eval).unwrap_or_default();
         let summaries = summarize(&rows, 0, None);

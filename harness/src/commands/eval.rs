@@ -6,8 +6,9 @@
 //! temporary folder that is removed afterwards.
 //!
 //! The pairs are scored as a suite run ([`crate::run::run_suite`] of the suite the command line
-//! describes, the plan attached), so `--record` gives the record `meshbench run` would; the
-//! `--protocol` presets are the peers' pipelines and keep their own reports.
+//! describes, the plan attached), so `--record` gives the record `meshbench run` would. The
+//! `--protocol` presets (the peers' pipelines) run the same way, as a suite whose eval part
+//! scores the plan under the presets only.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -77,7 +78,6 @@ fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
                 (args.align != AlignMode::None, "--align"),
                 (args.user_study.is_some(), "--user-study"),
                 (args.paper_rows.is_some(), "--paper-rows"),
-                (args.record.is_some(), "--record"),
                 (args.tau != 0.05, "--tau"),
                 (args.missing_threshold != 0.02, "--missing-threshold"),
                 (args.si_mode != metrics::intersection::SiMode::default(), "--si-mode"),
@@ -94,16 +94,20 @@ fn check_protocol_args(args: &EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `eval --protocol NAME|all` (not `nautilus`): the presets of [`crate::eval::protocols`].
+/// `eval --protocol NAME|all` (not `nautilus`): the presets of [`crate::eval::protocols`], scored
+/// as a suite run of the plan.
+#[allow(clippy::too_many_arguments)]
 fn run_presets(
     args: &EvalArgs,
     protocols: &[metrics::protocol::Protocol],
     plan: &crate::eval::pairing::Plan,
+    (corpus_name, corpus_arg, described): (&str, &str, Vec<EvalMethod>),
+    opts: &EvalOptions,
     gt_source: &str,
     temp: Option<&std::path::Path>,
     out_dir: &std::path::Path,
 ) -> anyhow::Result<ExitCode> {
-    use crate::eval::protocols::{run_and_write, PresetOptions, PresetRun};
+    use crate::eval::protocols::{write_reports, PresetOptions, PresetRun};
     use metrics::protocol::preset::Aggregation;
     let popts = PresetOptions {
         protocols: protocols.to_vec(),
@@ -124,9 +128,15 @@ fn run_presets(
         u.file = fix(&u.file);
         u.reason = fix(&u.reason);
     }
+    let suite = plan_suite(corpus_name, corpus_arg, described, plan.clone(), opts.clone(), Some(popts.clone()));
+    let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-eval-")?;
+    let scored = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: true }, &record_dir)?;
     let command = crate::provenance::command_line();
     let run = PresetRun { plan, opts: &popts, unpaired: &unpaired, gt_source, command: &command, fix: &fix };
-    let failed = run_and_write(&run, out_dir, args.json.as_deref())?;
+    let failed = write_reports(&run, scored.rows.map(|r| r.peer).unwrap_or_default(), out_dir, args.json.as_deref())?;
+    if let Some(dir) = &args.record {
+        eprintln!("run record in {} (compare, history add and dashboard read it)", dir.display());
+    }
     for u in unpaired.iter().filter(|u| u.side != "gt") {
         eprintln!("error: {} prediction {}: {}", u.side, u.file, u.reason);
     }
@@ -186,13 +196,13 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
             (plan(&gt, &methods, args.shard).map_err(anyhow::Error::msg)?, source, name, gt_arg.to_string(), described)
         };
         if let ProtocolChoice::Presets(protocols) = &args.protocol {
-            return run_presets(args, protocols, &plan, &gt_source, temp.as_deref(), &out_dir);
+            return run_presets(args, protocols, &plan, (&corpus_name, &corpus_arg, described), &opts, &gt_source, temp.as_deref(), &out_dir);
         }
         let user_study = args.user_study.as_deref().map(read_user_study).transpose().map_err(anyhow::Error::msg)?;
         // The pairs are scored as a suite run of the plan (one pipeline with `meshbench run`): its
         // record's rows are the rows the reports below are drawn from. Without --record the run
         // folder is scratch.
-        let suite = plan_suite(&corpus_name, &corpus_arg, described, plan.clone(), opts.clone());
+        let suite = plan_suite(&corpus_name, &corpus_arg, described, plan.clone(), opts.clone(), None);
         let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-eval-")?;
         let run = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: true }, &record_dir)?;
         let mut rows = run.rows.map(|r| r.eval).unwrap_or_default();

@@ -10,6 +10,11 @@
 //! its per-pair CD/HD up to rounding (the presets sample the raw mesh and normalise the points,
 //! Table 2 samples the normalised mesh; 2.4e-15 relative on the builtin demo).
 //!
+//! The pairs are scored inside a suite run ([`crate::run::run_suite`], one [`score_group`] per
+//! ground truth and protocol), so the record holds every pair's figures as rows `method/protocol`
+//! with columns `<protocol>.<metric>` ([`crate::metric_registry::Part::Peer`]); the reports here
+//! are drawn from the rows that run kept.
+//!
 //! Seeds: the pair seed is `seed_for(seed, ground-truth stem)` as in `eval`, the GT stream 0 and
 //! the prediction stream 1 of it ([`metrics::protocol::preset::sample_pair`]); ground truths are
 //! scored in parallel and results collected in plan order, so every output is the same for any
@@ -25,18 +30,17 @@ use metrics::protocol::freemesh::topology_score_file;
 use metrics::protocol::preset::{metrics_of_pair, sample_pair, summarize, Aggregation, PresetSummary};
 use metrics::protocol::{Metrics, PairPoints, Protocol};
 use metrics::sampling::seed_for;
-use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 
 use crate::batch::catch;
 use crate::corpus::ItemSource;
 use metrics::align::Mat3;
-use crate::eval::pairing::{Plan, Unpaired};
+use crate::eval::pairing::{GtGroup, Method, Plan, Unpaired};
 use crate::eval::rows::load_prediction;
 use metrics::pair::SCALE_RATIO_RANGE;
 
 /// Options of a preset run.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PresetOptions {
     /// Protocols to run (one, or every one for `--protocol all`).
     pub protocols: Vec<Protocol>,
@@ -53,6 +57,8 @@ pub struct PresetOptions {
 /// One scored pair.
 #[derive(Clone, Debug)]
 pub struct ProtocolRow {
+    pub protocol: Protocol,
+    /// Index into the methods the group was scored with.
     pub method: usize,
     pub stem: String,
     pub gt_file: String,
@@ -108,65 +114,57 @@ fn dump_pair(dir: &Path, protocol: Protocol, method: &str, stem: &str, seed: u64
     std::fs::write(&f, doc.to_string()).map_err(|e| format!("writing {}: {e}", f.display()))
 }
 
-/// Scores every pair of `plan` under `protocol` with `samples` points per mesh. Rows come back
-/// method by method (plan order), ground truths in plan order within a method.
-pub fn run_protocol(plan: &Plan, protocol: Protocol, samples: usize, opts: &PresetOptions) -> Vec<ProtocolRow> {
-    let per_group: Vec<Vec<ProtocolRow>> = plan
-        .groups
-        .par_iter()
-        .map(|g| {
-            let gt_file = g.gt.source_display();
-            let gt: Result<Mesh, String> = catch(|| match g.gt.load_with(&opts.load)?.geometry {
-                Geometry::Mesh(m) => m.validate().map(|_| m),
-                Geometry::Points(p) => Err(format!("ground truth is a point cloud ({} points); the peer protocols sample both surfaces", p.points.len())),
-            })
-            .map_err(|e| with_file(&gt_file, e));
-            let pair_seed = seed_for(opts.seed, &g.key);
-            g.pairs
-                .iter()
-                .map(|spec| {
-                    let method = &plan.methods[spec.method];
-                    let pred_file = spec.pred.source_display();
-                    let mut decode_failed = false;
-                    let mut frame_mismatch = None;
-                    let result = match &gt {
-                        Err(e) => Err(format!("ground truth {e}")),
-                        Ok(gt) => catch(|| {
-                            let pred = load_prediction(&spec.pred, method.tokenizer.as_deref(), &opts.load)?;
-                            decode_failed = pred.invalid_tokens.is_some_and(|n| n > 0);
-                            pred.mesh.validate()?;
-                            let t = spec.transform.unwrap_or(Mat3::IDENTITY);
-                            let pred = Mesh { positions: t.apply_all(&pred.mesh.positions), faces: pred.mesh.faces };
-                            let pair = sample_pair(protocol, gt, &pred, samples, pair_seed).map_err(|e| e.to_string())?;
-                            if shared_frame(protocol) {
-                                frame_mismatch = frame_check(&pair);
+/// Scores every pair of `group` under `protocol` (the options' sample count, else the
+/// protocol's own), in pair order; `methods` are the methods the pairs index. A broken file or a
+/// panic is its row's error, never the group's.
+pub fn score_group(group: &GtGroup, methods: &[Method], protocol: Protocol, opts: &PresetOptions) -> Vec<ProtocolRow> {
+    let samples = opts.samples.unwrap_or(protocol.samples());
+    let gt_file = group.gt.source_display();
+    let gt: Result<Mesh, String> = catch(|| match group.gt.load_with(&opts.load)?.geometry {
+        Geometry::Mesh(m) => m.validate().map(|_| m),
+        Geometry::Points(p) => Err(format!("ground truth is a point cloud ({} points); the peer protocols sample both surfaces", p.points.len())),
+    })
+    .map_err(|e| with_file(&gt_file, e));
+    let pair_seed = seed_for(opts.seed, &group.key);
+    group
+        .pairs
+        .iter()
+        .map(|spec| {
+            let method = &methods[spec.method];
+            let pred_file = spec.pred.source_display();
+            let mut decode_failed = false;
+            let mut frame_mismatch = None;
+            let result = match &gt {
+                Err(e) => Err(format!("ground truth {e}")),
+                Ok(gt) => catch(|| {
+                    let pred = load_prediction(&spec.pred, method.tokenizer.as_deref(), &opts.load)?;
+                    decode_failed = pred.invalid_tokens.is_some_and(|n| n > 0);
+                    pred.mesh.validate()?;
+                    let t = spec.transform.unwrap_or(Mat3::IDENTITY);
+                    let pred = Mesh { positions: t.apply_all(&pred.mesh.positions), faces: pred.mesh.faces };
+                    let pair = sample_pair(protocol, gt, &pred, samples, pair_seed).map_err(|e| e.to_string())?;
+                    if shared_frame(protocol) {
+                        frame_mismatch = frame_check(&pair);
+                    }
+                    let mut m = metrics_of_pair(protocol, &pair, gt, &pred).map_err(|e| e.to_string())?;
+                    if protocol == Protocol::FreeMesh {
+                        // TS reads the OBJ text itself (quads kept); other formats have none
+                        if let ItemSource::File(p) = &spec.pred.source {
+                            if method.tokenizer.is_none() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
+                                m.push(("TS".into(), topology_score_file(p).map_err(|e| e.to_string())?.score));
                             }
-                            let mut m = metrics_of_pair(protocol, &pair, gt, &pred).map_err(|e| e.to_string())?;
-                            if protocol == Protocol::FreeMesh {
-                                // TS reads the OBJ text itself (quads kept); other formats have none
-                                if let ItemSource::File(p) = &spec.pred.source {
-                                    if method.tokenizer.is_none() && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
-                                        m.push(("TS".into(), topology_score_file(p).map_err(|e| e.to_string())?.score));
-                                    }
-                                }
-                            }
-                            if let Some(dir) = &opts.dump {
-                                dump_pair(dir, protocol, &method.name, &spec.stem, pair_seed, &pair, &m)?;
-                            }
-                            Ok(m)
-                        })
-                        .map_err(|e| with_file(&pred_file, e)),
-                    };
-                    ProtocolRow { method: spec.method, stem: spec.stem.clone(), gt_file: gt_file.clone(), pred_file, result, decode_failed, frame_mismatch }
+                        }
+                    }
+                    if let Some(dir) = &opts.dump {
+                        dump_pair(dir, protocol, &method.name, &spec.stem, pair_seed, &pair, &m)?;
+                    }
+                    Ok(m)
                 })
-                .collect()
+                .map_err(|e| with_file(&pred_file, e)),
+            };
+            ProtocolRow { protocol, method: spec.method, stem: spec.stem.clone(), gt_file: gt_file.clone(), pred_file, result, decode_failed, frame_mismatch }
         })
-        .collect();
-    let mut rows = Vec::with_capacity(plan.pairs());
-    for m in 0..plan.methods.len() {
-        rows.extend(per_group.iter().flatten().filter(|r| r.method == m).cloned());
-    }
-    rows
+        .collect()
 }
 
 fn describe(p: Protocol) -> &'static str {
@@ -451,19 +449,20 @@ pub struct PresetRun<'a> {
     pub fix: &'a (dyn Fn(&str) -> String + Sync),
 }
 
-/// Runs the presets, writes the reports into `out_dir` (and the machine summary to `json_out`),
-/// prints one line per method and protocol and one error line per failed pair. Returns the number
-/// of failed pairs over all protocols.
-pub fn run_and_write(run: &PresetRun, out_dir: &Path, json_out: Option<&Path>) -> anyhow::Result<usize> {
+/// Writes the reports of the scored presets into `out_dir` (and the machine summary to
+/// `json_out`), prints one line per method and protocol and one error line per failed pair.
+/// `scored` holds each protocol of the options with its rows method by method (plan order),
+/// ground truths in plan order within a method, as a run keeps them ([`crate::run::PartRows`]).
+/// Returns the number of failed pairs over all protocols.
+pub fn write_reports(run: &PresetRun, scored: Vec<(Protocol, Vec<ProtocolRow>)>, out_dir: &Path, json_out: Option<&Path>) -> anyhow::Result<usize> {
     let (plan, opts) = (run.plan, run.opts);
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let unpaired = serde_json::to_value(run.unpaired)?;
     let mut all = vec![];
     let mut docs = vec![];
     let mut failed = 0;
-    for &p in &opts.protocols {
+    for (p, mut rows) in scored {
         let samples = opts.samples.unwrap_or(p.samples());
-        let mut rows = run_protocol(plan, p, samples, opts);
         for r in &mut rows {
             r.pred_file = (run.fix)(&r.pred_file);
             r.gt_file = (run.fix)(&r.gt_file);

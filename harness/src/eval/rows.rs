@@ -289,9 +289,9 @@ fn evaluate_pair(spec: &PairSpec, method: &Method, gt_item: &CorpusItem, gt: &Re
     }
 }
 
-/// The suites' form: one ground truth against every method's prediction of `stem` (rows in
-/// method order); a method without a prediction gets an error row (a failure there).
-pub fn evaluate_stem(stem: &str, gt_item: &CorpusItem, methods: &[MethodPlan], opts: &EvalOptions) -> Vec<PairRow> {
+/// One ground truth and the predictions of `stem` the methods have (pairs in method order), with
+/// the methods the pairs index.
+pub fn stem_group(stem: &str, gt_item: &CorpusItem, methods: &[MethodPlan]) -> (GtGroup, Vec<Method>) {
     let infos: Vec<Method> = methods.iter().map(|m| Method { name: m.input.name.clone(), tokenizer: m.input.tokenizer.clone() }).collect();
     let group = GtGroup {
         key: stem.to_string(),
@@ -302,6 +302,13 @@ pub fn evaluate_stem(stem: &str, gt_item: &CorpusItem, methods: &[MethodPlan], o
             .filter_map(|(i, m)| m.preds.get(stem).map(|p| PairSpec { method: i, stem: stem.to_string(), pred: p.clone(), transform: None }))
             .collect(),
     };
+    (group, infos)
+}
+
+/// The suites' form: one ground truth against every method's prediction of `stem` (rows in
+/// method order); a method without a prediction gets an error row (a failure there).
+pub fn evaluate_stem(stem: &str, gt_item: &CorpusItem, methods: &[MethodPlan], opts: &EvalOptions) -> Vec<PairRow> {
+    let (group, infos) = stem_group(stem, gt_item, methods);
     let mut scored = evaluate_group(&group, &infos, opts).into_iter();
     methods
         .iter()

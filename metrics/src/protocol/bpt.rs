@@ -7,7 +7,7 @@
 //! printed); meshbench counts and lists them instead unless asked for the peer's aggregation.
 //! FreeMesh's `pc_consistent.py` is the same recipe at 16,384 points ([`super::freemesh`]).
 
-use super::{centre_and_longest, Metrics, PairPoints, ProtocolError};
+use super::{centre_and_longest, Metrics, MetricSpec, PairPoints, ProtocolError};
 use crate::distance::directed;
 
 /// Longest side of the normalised box.
@@ -35,6 +35,14 @@ pub fn cd_hd(pred: &[[f64; 3]], gt: &[[f64; 3]]) -> Result<(f64, f64, f64, f64),
     let gp = directed(gt, pred)?;
     Ok((pg.mean + gp.mean, pg.max.max(gp.max), pg.mean, gp.mean))
 }
+
+/// The metrics of [`point_metrics`].
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("HD", "Hausdorff distance (pcu)"),
+    MetricSpec::lower("CD", "sum of the two unsquared directed mean distances"),
+    MetricSpec::lower("CD_dir_pred_to_gt", "mean distance from prediction samples to the ground truth's"),
+    MetricSpec::lower("CD_dir_gt_to_pred", "mean distance from ground-truth samples to the prediction's"),
+];
 
 /// `HD`, `CD`, `CD_dir_pred_to_gt`, `CD_dir_gt_to_pred` of one pair.
 pub fn point_metrics(pair: &PairPoints) -> Result<Metrics, ProtocolError> {

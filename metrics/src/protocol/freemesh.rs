@@ -15,10 +15,20 @@ use mesh::Mesh;
 use serde::Serialize;
 
 use super::f32emu::mean_numpy;
-use super::{bpt, Metrics, PairPoints, ProtocolError};
+use super::{bpt, Metrics, MetricSpec, PairPoints, ProtocolError};
 
 /// `pc_num` default of `cal_pc_similarity`.
 pub const SAMPLES: usize = 16_384;
+
+/// The metrics of [`point_metrics`], then the preset's mesh metrics: [`boundary_edge_rate`] under
+/// both loads and, on OBJ predictions, [`topology_score_file`].
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("CD", "sum of the two unsquared directed mean distances"),
+    MetricSpec::lower("HD", "Hausdorff distance"),
+    MetricSpec::lower("BER", "boundary face-edges / 3F of the prediction (process load)"),
+    MetricSpec::lower("BER_noprocess", "boundary face-edges / 3F of the prediction (noprocess load)"),
+    MetricSpec::higher("TS", "topology score of the prediction OBJ's own polygons"),
+];
 
 /// `CD`, `HD` of `cal_pc_similarity` (identical to BPT's on the same points).
 pub fn point_metrics(pair: &PairPoints) -> Result<Metrics, ProtocolError> {

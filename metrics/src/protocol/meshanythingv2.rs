@@ -14,7 +14,7 @@
 use mesh::Mesh;
 
 use super::f32emu::{cast, mean_torch};
-use super::{centre_and_longest, Metrics, PairPoints, ProtocolError};
+use super::{centre_and_longest, Metrics, MetricSpec, PairPoints, ProtocolError};
 use crate::distance::DistanceError;
 
 /// Samples per mesh in `evaluate`.
@@ -96,6 +96,14 @@ pub fn cd_exact_f64(gt: &[[f64; 3]], pred: &[[f64; 3]]) -> Result<f64, ProtocolE
     let b = crate::distance::directed(pred, gt)?;
     Ok(a.mean + b.mean)
 }
+
+/// The metrics of [`point_metrics`], then [`face_ratio`] (the preset's mesh metric).
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("CD", "Chamfer distance, torch.cdist float32 path, sum of the two means"),
+    MetricSpec::lower("CD_exact_f64", "the same Chamfer distance in exact f64"),
+    MetricSpec::lower("CD_self_gt", "the float32 floor: the ground-truth cloud against itself"),
+    MetricSpec::lower("face_ratio", "cleaned faces of the prediction / of the ground truth (compare reads growth as worse)"),
+];
 
 /// `CD` (float32 path), `CD_exact_f64` and `CD_self_gt` (the float32 floor: the GT cloud against
 /// itself) of one pair.

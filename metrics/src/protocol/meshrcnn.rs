@@ -15,7 +15,7 @@
 //! P/R/F1 are bit-exact (counts over 2ⁿ points, threshold rounded to float32 as torch does).
 
 use super::f32emu::{cast, mean_torch, nearest_d2};
-use super::{centre_and_longest, check_normals, Metrics, PairPoints, ProtocolError};
+use super::{centre_and_longest, check_normals, Metrics, MetricSpec, PairPoints, ProtocolError};
 use crate::distance::DistanceError;
 
 /// The default thresholds of `compare_meshes`.
@@ -59,6 +59,28 @@ pub fn percent_below(d: &[f32], tau: f64) -> f32 {
     let hits = d.iter().filter(|&&x| x < t).count();
     100.0 * ((hits as f32) / d.len() as f32)
 }
+
+/// The metrics of [`point_metrics`] at [`THRESHOLDS`].
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("Chamfer-L2", "squared Chamfer distance, sum of the two means"),
+    MetricSpec::higher("NormalConsistency", "normal consistency at the nearest sample"),
+    MetricSpec::higher("AbsNormalConsistency", "absolute normal consistency at the nearest sample"),
+    MetricSpec::higher("Precision@0.100000", "share (%) of prediction samples within τ = 0.1 of a ground-truth sample"),
+    MetricSpec::higher("Recall@0.100000", "share (%) of ground-truth samples within τ = 0.1 of a prediction sample"),
+    MetricSpec::higher("F1@0.100000", "F1 (%) of precision and recall at τ = 0.1"),
+    MetricSpec::higher("Precision@0.200000", "share (%) of prediction samples within τ = 0.2 of a ground-truth sample"),
+    MetricSpec::higher("Recall@0.200000", "share (%) of ground-truth samples within τ = 0.2 of a prediction sample"),
+    MetricSpec::higher("F1@0.200000", "F1 (%) of precision and recall at τ = 0.2"),
+    MetricSpec::higher("Precision@0.300000", "share (%) of prediction samples within τ = 0.3 of a ground-truth sample"),
+    MetricSpec::higher("Recall@0.300000", "share (%) of ground-truth samples within τ = 0.3 of a prediction sample"),
+    MetricSpec::higher("F1@0.300000", "F1 (%) of precision and recall at τ = 0.3"),
+    MetricSpec::higher("Precision@0.400000", "share (%) of prediction samples within τ = 0.4 of a ground-truth sample"),
+    MetricSpec::higher("Recall@0.400000", "share (%) of ground-truth samples within τ = 0.4 of a prediction sample"),
+    MetricSpec::higher("F1@0.400000", "F1 (%) of precision and recall at τ = 0.4"),
+    MetricSpec::higher("Precision@0.500000", "share (%) of prediction samples within τ = 0.5 of a ground-truth sample"),
+    MetricSpec::higher("Recall@0.500000", "share (%) of ground-truth samples within τ = 0.5 of a prediction sample"),
+    MetricSpec::higher("F1@0.500000", "F1 (%) of precision and recall at τ = 0.5"),
+];
 
 /// Every metric of `compare_meshes` on one pair at `thresholds`, named as PyTorch3D names them
 /// (`Precision@0.100000`).

@@ -113,6 +113,24 @@ impl FromStr for Protocol {
 /// Named metric values in the protocol's order.
 pub type Metrics = Vec<(String, f64)>;
 
+/// One per-pair metric of a protocol, under the peer's own name: what a run's rows and records
+/// carry as the column and figure `<protocol>.<name>` (declared once, in the protocol's file).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MetricSpec {
+    pub name: &'static str,
+    pub lower_is_better: bool,
+    pub description: &'static str,
+}
+
+impl MetricSpec {
+    pub const fn lower(name: &'static str, description: &'static str) -> MetricSpec {
+        MetricSpec { name, lower_is_better: true, description }
+    }
+    pub const fn higher(name: &'static str, description: &'static str) -> MetricSpec {
+        MetricSpec { name, lower_is_better: false, description }
+    }
+}
+
 /// The inputs of the point metrics of one pair: surface samples with their (unit) face normals, in
 /// raw mesh coordinates, and the AABB (`[min, max]`) of each mesh's referenced vertices, which
 /// the frames are built from.

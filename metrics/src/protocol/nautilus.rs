@@ -4,7 +4,15 @@
 //! It is kept as its own protocol because it is what `meshbench eval` has always reported
 //! (`cd`, `hd`, the directed means), and BPT's failure handling (silent drop) is not part of it.
 
-use super::{bpt, Metrics, PairPoints, ProtocolError};
+use super::{bpt, Metrics, MetricSpec, PairPoints, ProtocolError};
+
+/// The metrics of [`point_metrics`].
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("CD", "sum of the two unsquared directed mean distances"),
+    MetricSpec::lower("HD", "Hausdorff distance (max of the two directed maxima)"),
+    MetricSpec::lower("cd_gt_to_pred", "mean distance from ground-truth samples to the prediction's"),
+    MetricSpec::lower("cd_pred_to_gt", "mean distance from prediction samples to the ground truth's"),
+];
 
 /// `CD`, `HD`, `cd_gt_to_pred`, `cd_pred_to_gt` of one pair.
 pub fn point_metrics(pair: &PairPoints) -> Result<Metrics, ProtocolError> {

@@ -20,7 +20,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::Serialize;
 
-use super::{Metrics, PairPoints, ProtocolError};
+use super::{Metrics, MetricSpec, PairPoints, ProtocolError};
 
 /// Samples per mesh (`sample_pc`'s `pc_num`).
 pub const SAMPLES: usize = 1024;
@@ -92,6 +92,9 @@ pub fn cd_squared(x: &[[f64; 3]], y: &[[f64; 3]]) -> Result<f64, ProtocolError> 
     let n = x.len() as f64;
     Ok(min_over_x.iter().sum::<f64>() / n + sum_min_over_y / n)
 }
+
+/// The metrics of [`point_metrics`] (the set metrics are `meshbench eval-set`'s).
+pub const METRICS: &[MetricSpec] = &[MetricSpec::lower("CD_sq_pair", "squared Chamfer distance of the pc_norm'ed clouds")];
 
 /// `CD_sq_pair`: the squared CD of the `pc_norm`'ed GT and prediction clouds (`M_rs[i][i]`).
 pub fn point_metrics(pair: &PairPoints) -> Result<Metrics, ProtocolError> {

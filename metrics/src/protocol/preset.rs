@@ -272,6 +272,10 @@ mod tests {
             let r = evaluate_pair(p, &m, &m, 256, 3).unwrap();
             assert!(r.iter().all(|(_, v)| v.is_finite()), "{p}: {r:?}");
             assert_eq!(r, evaluate_pair(p, &m, &m, 256, 3).unwrap(), "{p}: seeded");
+            // The declared metrics are the ones computed, in order (TS needs an OBJ file).
+            let names: Vec<&str> = r.iter().map(|(k, _)| k.as_str()).collect();
+            let declared: Vec<&str> = p.metric_specs().iter().map(|s| s.name).filter(|n| *n != "TS").collect();
+            assert_eq!(names, declared, "{p}");
         }
     }
 }

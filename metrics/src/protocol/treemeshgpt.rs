@@ -9,7 +9,7 @@
 //! Mesh R-CNN's signed / absolute normal consistency. Sample count 10,000 (the paper's CD level
 //! needs many more than 1,024). Every report that uses this protocol must say it is unverified.
 
-use super::{check_normals, mean, Metrics, PairPoints, ProtocolError};
+use super::{check_normals, mean, Metrics, MetricSpec, PairPoints, ProtocolError};
 use crate::distance::nearest_distances;
 
 /// Samples per mesh (assumed; not in any code).
@@ -42,6 +42,13 @@ fn cosine(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     let nb = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt().max(1e-8);
     dot / (na * nb)
 }
+
+/// The metrics of [`point_metrics`].
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec::lower("CD", "sum of the two unsquared directed mean distances"),
+    MetricSpec::higher("NC", "normal consistency at the nearest sample"),
+    MetricSpec::higher("AbsNC", "absolute normal consistency at the nearest sample"),
+];
 
 /// `CD`, `NC`, `AbsNC` of one pair (unverified reading, see the module text).
 pub fn point_metrics(pair: &PairPoints) -> Result<Metrics, ProtocolError> {
