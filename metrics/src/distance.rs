@@ -90,7 +90,7 @@ fn check_points(p: &[[f64; 3]]) -> Result<(), DistanceError> {
 }
 
 /// Exact nearest-neighbour index over one point set: a small static k-d tree (median splits on the
-/// widest axis, leaves of at most 8 points, points stored in tree order).
+/// widest axis, leaves of at most [`LEAF_SIZE`] points, points stored leaf by leaf).
 ///
 /// Exactness: a subtree is skipped only when the squared gap to its splitting plane is already
 /// ≥ the best squared distance; since every point beyond the plane is at least that far in
@@ -117,9 +117,11 @@ struct KdNode {
     left: u32,
 }
 
-/// Points per leaf: a power of two (the leaf's minimum is taken by halving).
+/// Points per leaf: a multiple of [`LANES`].
 const LEAF_SIZE: usize = 32;
-const _: () = assert!(LEAF_SIZE.is_power_of_two());
+/// Lanes of the leaf pass's running minimum (one AVX2 register of f64).
+const LANES: usize = 4;
+const _: () = assert!(LEAF_SIZE % LANES == 0);
 
 /// The six summation orders of [`PointIndex::nearest_d2_in_order`]; entry 0 is x, y, z.
 const AXIS_ORDERS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
@@ -205,9 +207,7 @@ impl PointIndex {
 
     /// Squared Euclidean distance from `q` to the nearest indexed point.
     pub fn nearest_d2(&self, q: &[f64; 3]) -> f64 {
-        let mut best = f64::INFINITY;
-        self.search::<0>(0, q, [0.0; 3], &mut best);
-        best
+        self.nearest_d2_in_order(q, AxisOrder(0))
     }
 
     /// [`PointIndex::nearest_d2`] with the three squared differences summed in the axis order
@@ -218,6 +218,21 @@ impl PointIndex {
     /// without building a turned copy.
     pub fn nearest_d2_in_order(&self, q: &[f64; 3], order: AxisOrder) -> f64 {
         let mut best = f64::INFINITY;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe {
+                match order.0 {
+                    0 => self.search_avx2::<0>(0, q, [0.0; 3], &mut best),
+                    1 => self.search_avx2::<1>(0, q, [0.0; 3], &mut best),
+                    2 => self.search_avx2::<2>(0, q, [0.0; 3], &mut best),
+                    3 => self.search_avx2::<3>(0, q, [0.0; 3], &mut best),
+                    4 => self.search_avx2::<4>(0, q, [0.0; 3], &mut best),
+                    _ => self.search_avx2::<5>(0, q, [0.0; 3], &mut best),
+                }
+            }
+            return best;
+        }
         match order.0 {
             0 => self.search::<0>(0, q, [0.0; 3], &mut best),
             1 => self.search::<1>(0, q, [0.0; 3], &mut best),
@@ -236,30 +251,45 @@ impl PointIndex {
     /// result is still the brute-force minimum bit for bit, and far-away queries prune on all
     /// three axes at once.
     fn search<const O: usize>(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
+        self.search_node::<O, false>(id, q, gaps, best)
+    }
+
+    /// [`PointIndex::search`] compiled for AVX2: the leaf pass runs four lanes wide instead of
+    /// SSE2's two. The same IEEE operations on the same values (no fused multiply-add: only
+    /// `avx2` is enabled, and Rust never contracts `a * b + c`), so the same bits.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn search_avx2<const O: usize>(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
+        self.search_node::<O, true>(id, q, gaps, best)
+    }
+
+    /// One node of the search; inlined into [`PointIndex::search`] and
+    /// [`PointIndex::search_avx2`] so that each is compiled for its own instruction set, and
+    /// recursing through the one it was inlined into (`AVX`).
+    #[inline(always)]
+    fn search_node<const O: usize, const AVX: bool>(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
         let [a, b, c] = AXIS_ORDERS[O];
         let n = &self.nodes[id];
         if n.left == 0 {
-            // All slots at once (the compiler vectorises the fixed-width loop), then their minimum:
-            // the minimum of the same squared distances, so the same bits as a point-by-point
-            // scan (no NaN can occur, and every d² is ≥ +0).
+            // All slots in fixed-width lanes (the compiler vectorises the loop), a running minimum
+            // per lane, then the lanes' minimum: the minimum of the same squared distances, so
+            // the same bits as a point-by-point scan (no NaN can occur, and every d² is ≥ +0).
             let s = n.start as usize;
             let (xs, ys, zs) = (&self.xs[s..s + LEAF_SIZE], &self.ys[s..s + LEAF_SIZE], &self.zs[s..s + LEAF_SIZE]);
-            let mut d2 = [0.0f64; LEAF_SIZE];
-            for i in 0..LEAF_SIZE {
-                let d = [q[0] - xs[i], q[1] - ys[i], q[2] - zs[i]];
-                d2[i] = d[a] * d[a] + d[b] * d[b] + d[c] * d[c];
-            }
-            let mut w = LEAF_SIZE;
-            while w > 1 {
-                w /= 2;
-                for i in 0..w {
-                    if d2[i + w] < d2[i] {
-                        d2[i] = d2[i + w];
-                    }
+            let mut m = [f64::INFINITY; LANES];
+            for i in (0..LEAF_SIZE).step_by(LANES) {
+                for j in 0..LANES {
+                    let d = [q[0] - xs[i + j], q[1] - ys[i + j], q[2] - zs[i + j]];
+                    let d2 = d[a] * d[a] + d[b] * d[b] + d[c] * d[c];
+                    m[j] = if d2 < m[j] { d2 } else { m[j] };
                 }
             }
-            if d2[0] < *best {
-                *best = d2[0];
+            let lowest = m.iter().fold(f64::INFINITY, |x, &y| if y < x { y } else { x });
+            if lowest < *best {
+                *best = lowest;
             }
             return;
         }
@@ -271,12 +301,23 @@ impl PointIndex {
         } else {
             (n.left + 1, n.left)
         };
-        self.search::<O>(near as usize, q, gaps, best);
+        self.descend::<O, AVX>(near as usize, q, gaps, best);
         let mut g = gaps;
         g[axis] = g[axis].max(gap.abs());
         if g[a] * g[a] + g[b] * g[b] + g[c] * g[c] < *best {
-            self.search::<O>(far as usize, q, g, best);
+            self.descend::<O, AVX>(far as usize, q, g, best);
         }
+    }
+
+    #[inline(always)]
+    fn descend<const O: usize, const AVX: bool>(&self, id: usize, q: &[f64; 3], gaps: [f64; 3], best: &mut f64) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX {
+            // SAFETY: `AVX` is true only inside `search_avx2`, which runs only on AVX2 CPUs.
+            unsafe { self.search_avx2::<O>(id, q, gaps, best) };
+            return;
+        }
+        self.search::<O>(id, q, gaps, best)
     }
 
     /// Euclidean distance from `q` to the nearest indexed point.
@@ -779,6 +820,39 @@ mod tests {
         let line: Vec<[f64; 3]> = (0..100).map(|i| [(i / 3) as f64, 0.0, 0.0]).collect();
         let q: Vec<[f64; 3]> = (0..50).map(|i| [i as f64 * 0.7 - 3.0, 0.5, 0.0]).collect();
         assert_eq!(nearest_distances(&q, &line).unwrap(), brute(&q, &line));
+    }
+
+    #[test]
+    fn avx2_and_portable_searches_agree_bit_for_bit() {
+        // On an AVX2 machine every public query takes the AVX2 search; the portable one must give
+        // the same bits for the machines that lack it.
+        let mut s = 7u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let points: Vec<[f64; 3]> = (0..2000).map(|_| [next(), next() * 1e-3, next() * 1e3]).collect();
+        let queries: Vec<[f64; 3]> = (0..500).map(|_| [next() * 2.0, next(), next() * 1e3]).collect();
+        let index = PointIndex::new(&points).unwrap();
+        for (o, order) in AXIS_ORDERS.iter().enumerate() {
+            for q in &queries {
+                let mut portable = f64::INFINITY;
+                match o {
+                    0 => index.search::<0>(0, q, [0.0; 3], &mut portable),
+                    1 => index.search::<1>(0, q, [0.0; 3], &mut portable),
+                    2 => index.search::<2>(0, q, [0.0; 3], &mut portable),
+                    3 => index.search::<3>(0, q, [0.0; 3], &mut portable),
+                    4 => index.search::<4>(0, q, [0.0; 3], &mut portable),
+                    _ => index.search::<5>(0, q, [0.0; 3], &mut portable),
+                }
+                let brute = points.iter().map(|p| {
+                    let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                    d[order[0]] * d[order[0]] + d[order[1]] * d[order[1]] + d[order[2]] * d[order[2]]
+                }).fold(f64::INFINITY, f64::min);
+                assert_eq!(portable.to_bits(), brute.to_bits(), "portable, order {order:?}");
+                assert_eq!(index.nearest_d2_in_order(q, AxisOrder(o)).to_bits(), brute.to_bits(), "dispatched, order {order:?}");
+            }
+        }
     }
 
     #[test]

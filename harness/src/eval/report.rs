@@ -432,13 +432,13 @@ pub fn write_all(out: &EvalOutput, dir: &Path) -> Result<Vec<PathBuf>, ReportErr
         written.push(p);
     }
     let plots = dir.join("plots");
+    let mut charts: Vec<(PathBuf, plot::PlotSpec, plot::Chart)> = Vec::new();
     for m in out.summaries {
         let mine: Vec<&PairRow> = out.rows.iter().filter(|r| r.method == m.name && r.is_ok()).collect();
         for (metric, vals) in [("cd", mine.iter().filter_map(|r| r.cd).collect::<Vec<_>>()), ("hd", mine.iter().filter_map(|r| r.hd).collect())] {
             let p = plots.join(format!("{metric}_{}.png", file_safe(&m.name)));
             let title = format!("{} distribution — {} ({} pairs)", metric.to_uppercase(), m.name, vals.len());
-            plot::histogram(&p, &plot::PlotSpec::new(&title, &metric.to_uppercase(), "pairs"), &vals, 20)?;
-            written.push(p);
+            charts.push((p, plot::PlotSpec::new(&title, &metric.to_uppercase(), "pairs"), plot::Chart::Histogram { values: vals, bins: 20 }));
         }
     }
     let series: Vec<plot::Series> = out
@@ -449,9 +449,7 @@ pub fn write_all(out: &EvalOutput, dir: &Path) -> Result<Vec<PathBuf>, ReportErr
             points: out.rows.iter().filter(|r| r.method == m.name).filter_map(|r| Some((r.cd?, r.hd?))).collect(),
         })
         .collect();
-    let p = plots.join("cd_vs_hd.png");
-    plot::scatter(&p, &plot::PlotSpec::new("CD vs HD per pair", "CD", "HD"), &series)?;
-    written.push(p);
+    charts.push((plots.join("cd_vs_hd.png"), plot::PlotSpec::new("CD vs HD per pair", "CD", "HD"), plot::Chart::Scatter(series)));
     for (label, pick) in [
         ("holes", (|m: &MethodSummary| m.holes) as fn(&MethodSummary) -> Rate),
         ("intersecting_faces", |m| m.intersect),
@@ -460,8 +458,9 @@ pub fn write_all(out: &EvalOutput, dir: &Path) -> Result<Vec<PathBuf>, ReportErr
     ] {
         let bars: Vec<(String, f64)> = out.summaries.iter().map(|m| (m.name.clone(), 100.0 * pick(m).rate.unwrap_or(f64::NAN))).collect();
         let p = plots.join(format!("rate_{label}.png"));
-        plot::bar(&p, &plot::PlotSpec::new(&format!("{label} rate per method (%)"), "method", "%"), &bars)?;
-        written.push(p);
+        charts.push((p, plot::PlotSpec::new(&format!("{label} rate per method (%)"), "method", "%"), plot::Chart::Bar(bars)));
     }
+    plot::save_all(&charts)?;
+    written.extend(charts.into_iter().map(|(p, _, _)| p));
     Ok(written)
 }

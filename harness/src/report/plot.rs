@@ -2,7 +2,7 @@
 //! the file extension). Text uses DejaVu Sans embedded in the binary through plotters' `ab_glyph`
 //! feature, so no system font library or font file is needed at build or run time.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
@@ -95,6 +95,14 @@ pub fn save(path: &Path, spec: &PlotSpec, chart: &Chart) -> Result<(), ReportErr
         other => Err(format!("unsupported plot extension {other:?} (expected png or svg)")),
     }
     .map_err(fail)
+}
+
+/// [`save`] of every `(path, spec, chart)`, rendered in parallel (each file is the one `save`
+/// writes alone); the first error in `jobs` order is returned.
+pub fn save_all(jobs: &[(PathBuf, PlotSpec, Chart)]) -> Result<(), ReportError> {
+    use rayon::prelude::*;
+    let results: Vec<Result<(), ReportError>> = jobs.par_iter().map(|(path, spec, chart)| save(path, spec, chart)).collect();
+    results.into_iter().collect()
 }
 
 /// Renders `chart` into an RGB buffer (`width * height * 3` bytes), for tests and previews.
