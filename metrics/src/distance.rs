@@ -118,7 +118,7 @@ struct KdNode {
 }
 
 /// Points per leaf: a multiple of [`LANES`].
-const LEAF_SIZE: usize = 32;
+const LEAF_SIZE: usize = 128;
 /// Lanes of the leaf pass's running minimum (one AVX2 register of f64).
 const LANES: usize = 4;
 const _: () = assert!(LEAF_SIZE % LANES == 0);
