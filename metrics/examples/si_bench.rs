@@ -84,7 +84,7 @@ fn main() {
                         _ => BroadPhase::Grid,
                     };
                     let mut n = 0usize;
-                    broad.for_each_candidate_pair(&boxes, metrics::intersection::Box3::overlaps_strict, |_, _| n += 1);
+                    broad.for_each_candidate_pair(&boxes, metrics::intersection::Overlap::Strict, |_, _| n += 1);
                     n
                 }
                 "topo" => analyze(m, &TopologyOptions::default()).boundary_edges,

@@ -72,7 +72,7 @@ fn main() {
     });
     let t_sweep = med(&mut || {
         let mut n = 0usize;
-        metrics::intersection::sweep::for_each_candidate_pair(&boxes, Box3::overlaps_strict, |_, _| n += 1);
+        metrics::intersection::sweep::for_each_candidate_pair(&boxes, metrics::intersection::Overlap::Strict, |_, _| n += 1);
         std::hint::black_box(n);
     });
     println!("broad phase sweep {t_sweep:.3} ms");

@@ -298,11 +298,11 @@ fn exact_mode_matches_brute_force_on_random_triangles() {
     assert_eq!(got, want);
 }
 
-/// The grid broad phase used by both modes reports exactly the candidate pairs of the BVH broad
-/// phase it replaced (hence identical self-intersection answers), on 300 corpus meshes.
+/// The three broad phases report exactly the same candidate pairs (hence identical
+/// self-intersection answers), strict and inclusive, on 300 corpus meshes.
 #[test]
 fn grid_broad_phase_equals_bvh_on_corpus_meshes() {
-    use metrics::intersection::{bvh, grid, Box3};
+    use metrics::intersection::{bvh, grid, sweep, Box3, Overlap};
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/obj"));
     let Ok(rd) = std::fs::read_dir(&dir) else {
         test_support::skip(test_support::REQUIRE_SHARED, &format!("{} not found", dir.display()));
@@ -316,14 +316,19 @@ fn grid_broad_phase_equals_bvh_on_corpus_meshes() {
         let mesh::Geometry::Mesh(m) = l.geometry else { continue };
         let m = metrics::topology::weld_exact(&m).0;
         let boxes: Vec<Box3> = (0..m.faces.len()).map(|f| Box3::of_triangle(&m.triangle(f))).collect();
-        for f in [Box3::overlaps_strict as fn(&Box3, &Box3) -> bool, Box3::overlaps_inclusive] {
+        for ov in [Overlap::Strict, Overlap::Inclusive] {
+            let f = |x: &Box3, y: &Box3| ov.test(x, y);
             let mut a = Vec::new();
             bvh::for_each_candidate_pair(&boxes, f, |i, j| a.push((i, j)));
             let mut b = Vec::new();
             grid::for_each_candidate_pair(&boxes, f, |i, j| b.push((i, j)));
+            let mut c = Vec::new();
+            sweep::for_each_candidate_pair(&boxes, ov, |i, j| c.push((i, j)));
             a.sort_unstable();
             b.sort_unstable();
+            c.sort_unstable();
             assert_eq!(a, b, "{}", p.display());
+            assert_eq!(a, c, "{}", p.display());
         }
     }
     assert!(picked.len() >= 300 || files.len() < 300);

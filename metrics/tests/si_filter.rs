@@ -3,7 +3,7 @@
 //! the same verdict with the filter as with `robust` alone, and the searches find the same pairs.
 
 use mesh::Mesh;
-use metrics::intersection::{exact, self_intersections, Box3, BroadPhase, SiMode};
+use metrics::intersection::{exact, self_intersections, Box3, BroadPhase, Overlap, SiMode};
 
 fn check(m: &Mesh, what: &str) -> usize {
     let boxes: Vec<Box3> = (0..m.faces.len()).map(|f| Box3::of_triangle(&m.triangle(f))).collect();
@@ -14,7 +14,7 @@ fn check(m: &Mesh, what: &str) -> usize {
             want.push((f as u32, f as u32));
         }
     }
-    BroadPhase::Sweep.for_each_candidate_pair(&boxes, Box3::overlaps_inclusive, |i, j| {
+    BroadPhase::Sweep.for_each_candidate_pair(&boxes, Overlap::Inclusive, |i, j| {
         let (f, g) = (m.faces[i as usize], m.faces[j as usize]);
         if exact::is_degenerate(pos, f) || exact::is_degenerate(pos, g) {
             return;

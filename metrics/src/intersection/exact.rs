@@ -19,7 +19,7 @@
 use mesh::Mesh;
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
-use super::{Box3, BroadPhase, LimitedPairs, Step};
+use super::{Box3, BroadPhase, LimitedPairs, Overlap, Step};
 use crate::topology::collinear;
 
 type P = [f64; 3];
@@ -455,7 +455,7 @@ pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64
         ..LimitedPairs::default()
     };
     // Degenerate faces are never tested, so they start settled and are never paired together.
-    broad.for_each_open_pair(&boxes, Box3::overlaps_inclusive, &degenerate, |i, j| {
+    broad.for_each_open_pair(&boxes, Overlap::Inclusive, &degenerate, |i, j| {
         if degenerate[i as usize] || degenerate[j as usize] {
             return Step::CONTINUE;
         }

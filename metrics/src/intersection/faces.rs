@@ -26,7 +26,7 @@
 
 use mesh::Mesh;
 
-use super::{exact, meshlab, Box3, BroadPhase, SiMode, Step};
+use super::{exact, meshlab, Box3, BroadPhase, Overlap, SiMode, Step};
 
 /// Default of `--max-pairs`: narrow-phase tests per mesh before the search gives up (about a
 /// minute of single-thread work at the worst measured rate).
@@ -202,26 +202,21 @@ pub fn intersecting_faces(
         .map(|&g| variants[group_start[g as usize] as usize].all)
         .collect();
 
-    let planes: Vec<meshlab::Planes> = match mode {
+    let prepared: Vec<meshlab::Prepared> = match mode {
         SiMode::Meshlab => variants
             .iter()
-            .map(|v| meshlab::Planes::of(v.tri.map(|k| pos[k as usize])))
+            .map(|v| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]))
             .collect(),
         SiMode::Exact => Vec::new(),
     };
     let filter = mode == SiMode::Exact && exact::filter_applies(pos);
     let test = |v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]| match mode {
-        SiMode::Meshlab => meshlab::test_face_face_planes(pos, f0, f1, &planes[v], &planes[w]),
+        SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &prepared[v], &prepared[w]),
         SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
     };
-    // A closure, not a fn pointer chosen by `match`: the box test must inline into the broad phase.
-    let strict = mode == SiMode::Meshlab;
-    let overlaps = |a: &Box3, b: &Box3| {
-        if strict {
-            a.overlaps_strict(b)
-        } else {
-            a.overlaps_inclusive(b)
-        }
+    let overlaps = match mode {
+        SiMode::Meshlab => Overlap::Strict,
+        SiMode::Exact => Overlap::Inclusive,
     };
     let mut tests = 0u64;
     let mut exceeded = false;

@@ -19,7 +19,7 @@
 
 use mesh::Mesh;
 
-use super::{Box3, BroadPhase, LimitedPairs};
+use super::{Box3, BroadPhase, LimitedPairs, Overlap};
 
 type P = [f64; 3];
 
@@ -210,8 +210,13 @@ fn no_div_tri_tri_rest(v: [P; 3], u: [P; 3], n1: P, du: [f64; 3], n2: P, d2: f64
     if cc > max {
         index = 2;
     }
-    let vp = [v[0][index], v[1][index], v[2][index]];
-    let up = [u[0][index], u[1][index], u[2][index]];
+    // picked by `match`, not indexed by the runtime axis, so the values stay in registers
+    let pick = |t: &[P; 3]| match index {
+        0 => [t[0][0], t[1][0], t[2][0]],
+        1 => [t[0][1], t[1][1], t[2][1]],
+        _ => [t[0][2], t[1][2], t[2][2]],
+    };
+    let (vp, up) = (pick(&v), pick(&u));
     let Some([a, b, c, x0, x1]) = compute_intervals(vp, dv, dv0dv1, dv0dv2) else {
         return coplanar_tri_tri(n1, v, u);
     };
@@ -376,6 +381,27 @@ pub fn test_face_face_planes(
     test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri_planes(v, u, p0, p1))
 }
 
+/// A face's corners and [`Planes`] side by side, gathered once per face so that a test reads
+/// one record per face instead of three positions through their indices and the planes.
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared {
+    t: [P; 3],
+    planes: Planes,
+}
+
+impl Prepared {
+    pub fn of(t: [P; 3]) -> Prepared {
+        Prepared { t, planes: Planes::of(t) }
+    }
+}
+
+/// [`test_face_face`] on faces `f0`, `f1` with their corners and planes prepared (`a` of `f0`,
+/// `b` of `f1`; same result, bit for bit).
+#[inline]
+pub fn test_face_face_prepared(f0: [u32; 3], f1: [u32; 3], a: &Prepared, b: &Prepared) -> bool {
+    test_face_face_tris(f0, f1, &a.t, &b.t, |v, u| no_div_tri_tri_planes(v, u, &a.planes, &b.planes))
+}
+
 #[inline(always)]
 fn test_face_face_impl(
     pos: &[P],
@@ -383,12 +409,24 @@ fn test_face_face_impl(
     f1: [u32; 3],
     tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
 ) -> bool {
+    let p = |f: [u32; 3]| [pos[f[0] as usize], pos[f[1] as usize], pos[f[2] as usize]];
+    test_face_face_tris(f0, f1, &p(f0), &p(f1), tri_tri)
+}
+
+/// The body of `TestFaceFaceIntersection` on index triples `f0`, `f1` with corners `t0`, `t1`.
+#[inline(always)]
+fn test_face_face_tris(
+    f0: [u32; 3],
+    f1: [u32; 3],
+    t0: &[P; 3],
+    t1: &[P; 3],
+    tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
+) -> bool {
     let eq = |a: u32| (a == f1[0]) as usize + (a == f1[1]) as usize + (a == f1[2]) as usize;
     let shared = eq(f0[0]) + eq(f0[1]) + eq(f0[2]);
-    let p = |f: [u32; 3]| [pos[f[0] as usize], pos[f[1] as usize], pos[f[2] as usize]];
     match shared {
         3 => true,
-        0 => tri_tri(p(f0), p(f1)),
+        0 => tri_tri(*t0, *t1),
         1 => {
             let (mut i0, mut i1) = (0, 0);
             'find: for (i, a) in f0.iter().enumerate() {
@@ -399,13 +437,12 @@ fn test_face_face_impl(
                     }
                 }
             }
-            let sh = pos[f0[i0] as usize].map(|c| c * 0.5);
+            let sh = t0[i0].map(|c| c * 0.5);
             let shrink = |q: P| [q[0] * 0.5 + sh[0], q[1] * 0.5 + sh[1], q[2] * 0.5 + sh[2]];
-            let (t0, t1) = (p(f0), p(f1));
             for (seg_face, other, k) in [(t0, t1, i0), (t1, t0, i1)] {
                 let s0 = shrink(seg_face[(k + 1) % 3]);
                 let s1 = shrink(seg_face[(k + 2) % 3]);
-                if let Some((a, b)) = segment_triangle(s0, s1, other) {
+                if let Some((a, b)) = segment_triangle(s0, s1, *other) {
                     return !(a + b >= 1.0 || a <= EPSIL || b <= EPSIL);
                 }
             }
@@ -427,7 +464,7 @@ pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64
         .map(|f| Box3::of_triangle(&mesh.triangle(f)))
         .collect();
     let mut out = LimitedPairs::default();
-    broad.for_each_open_pair(&boxes, Box3::overlaps_strict, &[], |i, j| {
+    broad.for_each_open_pair(&boxes, Overlap::Strict, &[], |i, j| {
         out.test(max_pairs, i, j, || test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]))
     });
     out

@@ -71,6 +71,25 @@ pub enum BroadPhase {
     Grid,
 }
 
+/// The box test of a search: which pairs of boxes are candidates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Overlap {
+    /// [`Box3::overlaps_strict`] (meshlab mode).
+    Strict,
+    /// [`Box3::overlaps_inclusive`] (exact mode).
+    Inclusive,
+}
+
+impl Overlap {
+    #[inline(always)]
+    pub fn test(self, a: &Box3, b: &Box3) -> bool {
+        match self {
+            Overlap::Strict => a.overlaps_strict(b),
+            Overlap::Inclusive => a.overlaps_inclusive(b),
+        }
+    }
+}
+
 /// What a visitor of [`BroadPhase::for_each_open_pair`] learned from one candidate pair `(i, j)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Step {

@@ -3,36 +3,32 @@
 
 use mesh::Mesh;
 
-use super::{bvh, exact, grid, meshlab, sweep, Box3, BroadPhase, LimitedPairs, SelfIntersections, SiMode, Step};
+use super::{bvh, exact, grid, meshlab, sweep, Box3, BroadPhase, LimitedPairs, Overlap, SelfIntersections, SiMode, Step};
 
 impl BroadPhase {
-    /// Calls `visit(i, j)` once per unordered pair `i < j` of boxes that `overlaps` accepts
-    /// (a symmetric test: the broad phases may call it with the two boxes in either order).
-    pub fn for_each_candidate_pair(
-        self,
-        boxes: &[Box3],
-        overlaps: impl Fn(&Box3, &Box3) -> bool,
-        visit: impl FnMut(u32, u32),
-    ) {
+    /// Calls `visit(i, j)` once per unordered pair `i < j` of boxes that `ov` accepts.
+    pub fn for_each_candidate_pair(self, boxes: &[Box3], ov: Overlap, visit: impl FnMut(u32, u32)) {
+        let overlaps = move |a: &Box3, b: &Box3| ov.test(a, b);
         match self {
-            BroadPhase::Sweep => sweep::for_each_candidate_pair(boxes, overlaps, visit),
+            BroadPhase::Sweep => sweep::for_each_candidate_pair(boxes, ov, visit),
             BroadPhase::Bvh => bvh::for_each_candidate_pair(boxes, overlaps, visit),
             BroadPhase::Grid => grid::for_each_candidate_pair(boxes, overlaps, visit),
         }
     }
 
-    /// Calls `visit(i, j)` for pairs `i < j` that `overlaps` accepts and of which at least one
+    /// Calls `visit(i, j)` for pairs `i < j` that `ov` accepts and of which at least one
     /// box is still open (not `settled` initially, not settled by an earlier visit); stops when
     /// a visit says so. An empty `settled` means every box starts open.
     pub fn for_each_open_pair(
         self,
         boxes: &[Box3],
-        overlaps: impl Fn(&Box3, &Box3) -> bool,
+        ov: Overlap,
         settled: &[bool],
         visit: impl FnMut(u32, u32) -> Step,
     ) {
+        let overlaps = move |a: &Box3, b: &Box3| ov.test(a, b);
         match self {
-            BroadPhase::Sweep => sweep::for_each_open_pair(boxes, overlaps, settled, visit),
+            BroadPhase::Sweep => sweep::for_each_open_pair(boxes, ov, settled, visit),
             BroadPhase::Bvh => bvh::for_each_open_pair(boxes, overlaps, settled, visit),
             BroadPhase::Grid => grid::for_each_open_pair(boxes, overlaps, settled, visit),
         }

@@ -2,15 +2,16 @@
 //!
 //! Boxes are sorted once along the axis where their centres spread most, by their minimum
 //! rounded down to f32 (a 64-bit key: ordered f32 bits and the box index, so the order is total
-//! and deterministic). Each box is then compared with the boxes after it whose sorted minimum
-//! does not exceed its maximum: four entries at a time (SSE), on structure-of-arrays f32 copies
-//! in sweep order rounded outward, so the f32 test keeps every pair that overlaps even
-//! inclusively; the survivors are compacted without branches and go through the caller's exact
-//! f64 test (`overlaps`, which must be symmetric). Rounding the sort key down keeps every
-//! inclusive overlap (a key above the row's maximum means the true minimum is above it too, and
-//! so is every later key). Most survivors that fail the exact test are neighbours whose boxes
-//! touch exactly (a shared vertex's coordinate is one box's maximum and the other's minimum);
-//! f32 rounding cannot tell such a tie from an overlap, so they are the f64 test's work.
+//! and deterministic). Each box is then compared with the boxes after it whose sorted key does
+//! not exceed its maximum rounded up (a key above it means the true minimum is above it too, and
+//! so is every later key). The comparison is the caller's exact f64 test itself ([`Overlap`]:
+//! strict or inclusive on all three axes), four entries at a time (AVX when the CPU has it,
+//! else two SSE2 halves) on structure-of-arrays copies of the f64 boxes in sweep order; the
+//! overlapping entries are compacted without branches. An earlier version pre-tested rounded
+//! f32 copies and sent the survivors through the f64 test on each box fetched by its index:
+//! about 40% of those survivors on the 5,776-face corpus mesh were neighbours whose boxes only
+//! touch (a shared vertex's coordinate is one box's maximum and the other's minimum), which f32
+//! rounding cannot tell from an overlap.
 //!
 //! Settled boxes: a row whose box is settled only visits open boxes after it, skipping settled
 //! runs through forward links with path halving, so 20k mutually crossing faces cost O(n) once
@@ -20,7 +21,7 @@
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
 //! sequential scan instead of a node-pair stack.
 
-use super::{Box3, Step};
+use super::{Box3, Overlap, Step};
 
 /// Largest f32 `<= x`.
 #[inline]
@@ -67,13 +68,9 @@ fn sweep_axes(boxes: &[Box3]) -> (usize, usize) {
     (ax[0], ax[1])
 }
 
-/// Same contract as [`super::bvh::for_each_candidate_pair`].
-pub fn for_each_candidate_pair(
-    boxes: &[Box3],
-    overlaps: impl Fn(&Box3, &Box3) -> bool,
-    mut visit: impl FnMut(u32, u32),
-) {
-    for_each_open_pair(boxes, overlaps, &[], |i, j| {
+/// Same contract as [`super::bvh::for_each_candidate_pair`], with the box test named by `ov`.
+pub fn for_each_candidate_pair(boxes: &[Box3], ov: Overlap, mut visit: impl FnMut(u32, u32)) {
+    for_each_open_pair(boxes, ov, &[], |i, j| {
         visit(i, j);
         Step::CONTINUE
     });
@@ -150,14 +147,45 @@ impl Strips {
     }
 }
 
-/// Same contract as [`super::bvh::for_each_open_pair`].
+/// Same contract as [`super::bvh::for_each_open_pair`], with the box test named by `ov`.
 ///
 /// Boxes are entered in every strip (across the axis of second-largest spread) their extent
 /// covers, each strip keeping the sweep order; a pair is reported only from the strip of the
 /// larger of the two minima on that axis, so exactly once.
 pub fn for_each_open_pair(
     boxes: &[Box3],
-    overlaps: impl Fn(&Box3, &Box3) -> bool,
+    ov: Overlap,
+    settled: &[bool],
+    visit: impl FnMut(u32, u32) -> Step,
+) {
+    // One copy of the scan per test, so the comparison is fixed inside the block loop, and per
+    // instruction set: with AVX a block is one four-wide f64 comparison per bound and the row's
+    // six bounds stay in registers (SSE2 spills them). Same comparisons, so the same pairs.
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked just above).
+        unsafe {
+            return match ov {
+                Overlap::Strict => scan_avx::<true>(boxes, settled, visit),
+                Overlap::Inclusive => scan_avx::<false>(boxes, settled, visit),
+            };
+        }
+    }
+    match ov {
+        Overlap::Strict => scan::<true, false>(boxes, settled, visit),
+        Overlap::Inclusive => scan::<false, false>(boxes, settled, visit),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn scan_avx<const STRICT: bool>(boxes: &[Box3], settled: &[bool], visit: impl FnMut(u32, u32) -> Step) {
+    scan::<STRICT, true>(boxes, settled, visit)
+}
+
+#[inline(always)]
+fn scan<const STRICT: bool, const AVX: bool>(
+    boxes: &[Box3],
     settled: &[bool],
     mut visit: impl FnMut(u32, u32) -> Step,
 ) {
@@ -171,7 +199,6 @@ pub fn for_each_open_pair(
         return;
     }
     let (axis, a1) = sweep_axes(boxes);
-    let a2 = 3 - axis - a1;
     let strips = Strips::choose(boxes, a1);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
     // `rank` numbers boxes in that order; `id[rank]` is the box.
@@ -185,7 +212,7 @@ pub fn for_each_open_pair(
     drop(keys);
     let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
     // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
-    // PAD sentinels (key +inf) that end every block scan inside the strip.
+    // PAD sentinels (key +inf, empty box) that end every block scan inside the strip.
     let sc = strips.count as usize;
     let mut strip_len = vec![0u32; sc];
     for &i in &id {
@@ -205,14 +232,14 @@ pub fn for_each_open_pair(
         let b = &boxes[i as usize];
         let (s0, s1) = range(b);
         let key = f32_down(b.min[axis]);
-        let lanes = entry_lanes(b, a1, a2);
         for s in s0..=s1 {
             let p = fill[s] as usize;
             fill[s] += 1;
             e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-            e.lo0[p] = key;
-            for k in 0..4 {
-                e.lanes[k][p] = lanes[k];
+            e.key[p] = key;
+            for k in 0..3 {
+                e.lo[k][p] = b.min[k];
+                e.hi[k][p] = b.max[k];
             }
         }
     }
@@ -226,7 +253,7 @@ pub fn for_each_open_pair(
         }
     }
     let mut buf = vec![0u32; n + PAD];
-    // Visits one pair of ranks whose boxes passed `overlaps`; false = stop.
+    // Visits one overlapping pair of ranks; false = stop.
     let mut pair = |ri: u32, rj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>, e: &Entries| -> bool {
         let (bi, bj) = (id[ri as usize], id[rj as usize]);
         let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
@@ -253,21 +280,21 @@ pub fn for_each_open_pair(
         let last = first + strip_len[s] as usize;
         for i in first..last {
             let ri = e.rank[i] & !STARTS;
-            let row = &boxes[id[ri as usize] as usize];
+            // the entry's own copy of the box: consecutive rows, no fetch through `id`
+            let row = &Box3 {
+                min: [e.lo[0][i], e.lo[1][i], e.lo[2][i]],
+                max: [e.hi[0][i], e.hi[1][i], e.hi[2][i]],
+            };
             let h = -f32_down(-row.max[axis]);
-            let q = entry_lanes(row, a1, a2);
-            let rq = [-q[2], -q[3], -q[0], -q[1]];
             // a pair is reported in the strip where the later-starting box starts
             let own = e.rank[i] & STARTS != 0;
             if done[id[ri as usize] as usize] {
                 // only open partners can matter
                 let mut j = next_open(&mut nxt, i as u32 + 1) as usize;
-                while j < last && e.lo0[j] <= h {
+                while j < last && e.key[j] <= h {
                     let rj = e.rank[j] & !STARTS;
-                    let q = [e.lanes[0][j], e.lanes[1][j], e.lanes[2][j], e.lanes[3][j]];
                     if (own || e.rank[j] & STARTS != 0)
-                        && quad_le(&q, &rq)
-                        && overlaps(row, &boxes[id[rj as usize] as usize])
+                        && e.overlaps::<STRICT>(j, row)
                         && !pair(ri, rj, &mut done, &mut nxt, &e)
                     {
                         return;
@@ -276,29 +303,28 @@ pub fn for_each_open_pair(
                 }
                 continue;
             }
-            // Branch-free compactions (survivors are few and unpredictable): the blocks' survivors
-            // into `buf`, then in place those that pass the exact test.
+            // Branch-free compaction (survivors are few and unpredictable) of the blocks'
+            // overlapping entries into `buf`, visited once the row is scanned.
+            let rv = RowLanes::of::<AVX>(row, h);
             let mut cnt = 0;
             let mut j = i + 1;
             loop {
-                let (pass, end) = block(&e, j, h, &rq, own);
+                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv, own);
                 let m = pass & !end;
+                // one bounds check per block: `c & 3` stays inside `dst`
+                let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &e.rank[j..j + PAD]);
+                let mut c = 0;
                 for k in 0..PAD {
-                    buf[cnt] = e.rank[j + k] & !STARTS;
-                    cnt += (m >> k) as usize & 1;
+                    dst[c & 3] = ranks[k] & !STARTS;
+                    c += (m >> k) as usize & 1;
                 }
+                cnt += c;
                 if end != 0 {
                     break;
                 }
                 j += PAD;
             }
-            let mut kept = 0;
-            for k in 0..cnt {
-                let rj = buf[k];
-                buf[kept] = rj;
-                kept += overlaps(row, &boxes[id[rj as usize] as usize]) as usize;
-            }
-            for &rj in &buf[..kept] {
+            for &rj in &buf[..cnt] {
                 if !pair(ri, rj, &mut done, &mut nxt, &e) {
                     return;
                 }
@@ -307,59 +333,130 @@ pub fn for_each_open_pair(
     }
 }
 
-/// A box's lanes `[lo1, lo2, -hi1, -hi2]` on the two non-sweep axes, rounded down, so that
-/// "every lane of entry j <= the row's `[hi1, hi2, -lo1, -lo2]` rounded up" (the row's lanes
-/// negated and swapped) holds for every pair overlapping, even inclusively, on those axes.
-#[inline(always)]
-fn entry_lanes(b: &Box3, a1: usize, a2: usize) -> [f32; 4] {
-    [f32_down(b.min[a1]), f32_down(b.min[a2]), f32_down(-b.max[a1]), f32_down(-b.max[a2])]
-}
-
 /// Rank bit of an entry whose box starts (on the strip axis) in the entry's strip (ranks are
 /// below 2^31: boxes are indexed by u32 and sentinels are `u32::MAX`).
 const STARTS: u32 = 1 << 31;
 
-/// The strips' entries as a structure of arrays of one length (see [`for_each_open_pair`]).
+/// The strips' entries as a structure of arrays of one length (see [`for_each_open_pair`]): the
+/// f64 box itself in sweep order, so the exact test runs on consecutive memory, several entries
+/// per instruction, instead of fetching each candidate's box through its index.
 struct Entries {
     /// Sweep rank of the entry's box, with [`STARTS`] (`u32::MAX` for a sentinel).
     rank: Vec<u32>,
     /// Sweep key, rounded down (`+inf` for a sentinel).
-    lo0: Vec<f32>,
-    /// [`entry_lanes`], one array per lane.
-    lanes: [Vec<f32>; 4],
+    key: Vec<f32>,
+    /// Box minimum per axis (`+inf` for a sentinel).
+    lo: [Vec<f64>; 3],
+    /// Box maximum per axis (`-inf` for a sentinel).
+    hi: [Vec<f64>; 3],
 }
 
 impl Entries {
     fn new(len: usize) -> Entries {
         Entries {
             rank: vec![u32::MAX; len],
-            lo0: vec![f32::INFINITY; len],
-            lanes: std::array::from_fn(|_| vec![0.0; len]),
+            key: vec![f32::INFINITY; len],
+            lo: std::array::from_fn(|_| vec![f64::INFINITY; len]),
+            hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
         }
+    }
+
+    /// The caller's box test ([`Box3::overlaps_strict`] or [`Box3::overlaps_inclusive`]) of
+    /// entry `j` against `row`, on the entry's copy of its box.
+    #[inline(always)]
+    fn overlaps<const STRICT: bool>(&self, j: usize, row: &Box3) -> bool {
+        let before = |a: f64, b: f64| if STRICT { a < b } else { a <= b };
+        (0..3).fold(true, |acc, k| {
+            acc & before(self.lo[k][j], row.max[k]) & before(row.min[k], self.hi[k][j])
+        })
+    }
+}
+
+/// A row's box and sweep bound, broadcast once for its block scan.
+struct RowLanes {
+    #[cfg(target_arch = "x86_64")]
+    lo: [std::arch::x86_64::__m128d; 3],
+    #[cfg(target_arch = "x86_64")]
+    hi: [std::arch::x86_64::__m128d; 3],
+    #[cfg(target_arch = "x86_64")]
+    lo4: [std::arch::x86_64::__m256d; 3],
+    #[cfg(target_arch = "x86_64")]
+    hi4: [std::arch::x86_64::__m256d; 3],
+    #[cfg(target_arch = "x86_64")]
+    h: std::arch::x86_64::__m128,
+    #[cfg(not(target_arch = "x86_64"))]
+    row: Box3,
+    #[cfg(not(target_arch = "x86_64"))]
+    h: f32,
+}
+
+impl RowLanes {
+    /// `AVX` only when the caller runs with AVX enabled.
+    #[inline(always)]
+    fn of<const AVX: bool>(row: &Box3, h: f32) -> RowLanes {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of the x86_64 baseline; the AVX broadcasts run only when the
+            // caller has checked for AVX (`AVX`). These only broadcast values.
+            unsafe {
+                if AVX {
+                    RowLanes {
+                        lo: [_mm_setzero_pd(); 3],
+                        hi: [_mm_setzero_pd(); 3],
+                        lo4: row.min.map(|x| _mm256_set1_pd(x)),
+                        hi4: row.max.map(|x| _mm256_set1_pd(x)),
+                        h: _mm_set1_ps(h),
+                    }
+                } else {
+                    RowLanes {
+                        lo: row.min.map(|x| _mm_set1_pd(x)),
+                        hi: row.max.map(|x| _mm_set1_pd(x)),
+                        lo4: [_mm256_setzero_pd(); 3],
+                        hi4: [_mm256_setzero_pd(); 3],
+                        h: _mm_set1_ps(h),
+                    }
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        RowLanes { row: *row, h }
     }
 }
 
 /// Sentinel entries after every strip, and the width of one scan block.
 const PAD: usize = 4;
 
-/// Entries `j..j + 4` of a strip against a row with sweep maximum `h` and quadruple `rq`: bit `k`
-/// of the first mask says entry `j + k` passes the quadruple test and starts in the strip or
-/// `own` is set, bit `k` of the second that its sweep key exceeds `h` (that entry and, in sweep
-/// order, every later one of the strip cannot overlap). `j` must be at most the strip's end, so
-/// that the block ends within its sentinels.
+/// Entries `j..j + 4` of a strip against a row: bit `k` of the first mask says entry `j + k`
+/// passes the exact box test (strict if `STRICT`, else inclusive) and starts in the strip or
+/// `own` is set, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
+/// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
+/// the strip's end, so that the block ends within its sentinels.
 #[inline(always)]
-fn block(e: &Entries, j: usize, h: f32, rq: &[f32; 4], own: bool) -> (u32, u32) {
-    assert!(j + PAD <= e.lo0.len());
+fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes, own: bool) -> (u32, u32) {
+    assert!(j + PAD <= e.key.len());
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
-        // SAFETY: SSE2 is part of the x86_64 baseline; the six arrays have the length of `lo0`,
-        // so every load reads four 32-bit values inside its array (asserted above).
+        // SAFETY: SSE2 is part of the x86_64 baseline and the AVX branch runs only when the caller
+        // has checked for AVX (`AVX`); the eight arrays have the length of `key`, so every load
+        // reads four 32-bit, two or four 64-bit values inside its array (asserted above).
         unsafe {
-            let ld = |a: &[f32]| _mm_loadu_ps(a.as_ptr().add(j));
-            let end = _mm_movemask_ps(_mm_cmpgt_ps(ld(&e.lo0), _mm_set1_ps(h)));
-            let c = |k: usize| _mm_cmple_ps(ld(&e.lanes[k]), _mm_set1_ps(rq[k]));
-            let pass = _mm_movemask_ps(_mm_and_ps(_mm_and_ps(c(0), c(1)), _mm_and_ps(c(2), c(3))));
+            let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(e.key.as_ptr().add(j)), r.h));
+            let half = |o: usize| {
+                let ld = |a: &[f64]| _mm_loadu_pd(a.as_ptr().add(j + o));
+                let before = |a, b| if STRICT { _mm_cmplt_pd(a, b) } else { _mm_cmple_pd(a, b) };
+                let axis = |k: usize| _mm_and_pd(before(ld(&e.lo[k]), r.hi[k]), before(r.lo[k], ld(&e.hi[k])));
+                _mm_movemask_pd(_mm_and_pd(_mm_and_pd(axis(0), axis(1)), axis(2)))
+            };
+            let pass = if AVX {
+                let ld = |a: &[f64]| _mm256_loadu_pd(a.as_ptr().add(j));
+                let before = |a, b| if STRICT { _mm256_cmp_pd::<_CMP_LT_OQ>(a, b) } else { _mm256_cmp_pd::<_CMP_LE_OQ>(a, b) };
+                let axis = |k: usize| _mm256_and_pd(before(ld(&e.lo[k]), r.hi4[k]), before(r.lo4[k], ld(&e.hi[k])));
+                _mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(axis(0), axis(1)), axis(2)))
+            } else {
+                half(0) | half(2) << 2
+            };
             let starts = if own {
                 15
             } else {
@@ -372,18 +469,12 @@ fn block(e: &Entries, j: usize, h: f32, rq: &[f32; 4], own: bool) -> (u32, u32) 
     {
         let (mut pass, mut end) = (0, 0);
         for k in j..j + PAD {
-            end |= ((e.lo0[k] > h) as u32) << (k - j);
-            let ok = (own || e.rank[k] & STARTS != 0) && (0..4).all(|a| e.lanes[a][k] <= rq[a]);
+            end |= ((e.key[k] > r.h) as u32) << (k - j);
+            let ok = (own || e.rank[k] & STARTS != 0) && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
         (pass, end)
     }
-}
-
-/// Every lane of `a` <= the same lane of `b` (no NaN here: boxes are finite).
-#[inline(always)]
-fn quad_le(a: &[f32; 4], b: &[f32; 4]) -> bool {
-    (a[0] <= b[0]) & (a[1] <= b[1]) & (a[2] <= b[2]) & (a[3] <= b[3])
 }
 
 #[cfg(test)]
@@ -418,12 +509,10 @@ mod tests {
             min: boxes[7].max,
             max: [2.0; 3],
         });
-        for f in [
-            Box3::overlaps_inclusive as fn(&Box3, &Box3) -> bool,
-            Box3::overlaps_strict,
-        ] {
+        for ov in [Overlap::Inclusive, Overlap::Strict] {
+            let f = |a: &Box3, b: &Box3| ov.test(a, b);
             let mut got = Vec::new();
-            for_each_candidate_pair(&boxes, f, |i, j| got.push((i, j)));
+            for_each_candidate_pair(&boxes, ov, |i, j| got.push((i, j)));
             got.sort_unstable();
             let before = got.len();
             got.dedup();
@@ -456,9 +545,10 @@ mod tests {
                         }
                     })
                     .collect();
-                for f in [Box3::overlaps_inclusive as fn(&Box3, &Box3) -> bool, Box3::overlaps_strict] {
+                for ov in [Overlap::Inclusive, Overlap::Strict] {
+                    let f = |a: &Box3, b: &Box3| ov.test(a, b);
                     let mut got = Vec::new();
-                    for_each_candidate_pair(&boxes, f, |i, j| got.push((i, j)));
+                    for_each_candidate_pair(&boxes, ov, |i, j| got.push((i, j)));
                     got.sort_unstable();
                     let want: Vec<(u32, u32)> = (0..n)
                         .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
@@ -466,6 +556,47 @@ mod tests {
                         .collect();
                     assert_eq!(got, want, "{n} boxes, chain {chain}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn ties_and_single_ulp_gaps_match_brute_force() {
+        // Boxes whose faces touch exactly, or miss or overlap by one f64 ulp (below f32
+        // resolution, where a rounded pre-test cannot decide), on every axis, with settled rows.
+        let mut boxes = Vec::new();
+        for k in 0..3 {
+            for (i, d) in [-1i32, 0, 1].into_iter().enumerate() {
+                let x = 0.3 + 0.01 * (i + 3 * k) as f64;
+                let mut lo = [0.0, 0.0, 0.0];
+                let mut hi = [1.0, 1.0, 1.0];
+                hi[k] = x;
+                boxes.push(Box3 { min: lo, max: hi });
+                lo[k] = match d {
+                    -1 => x.next_down(),
+                    0 => x,
+                    _ => x.next_up(),
+                };
+                hi[k] = lo[k] + 0.5;
+                boxes.push(Box3 { min: lo, max: hi });
+            }
+        }
+        let n = boxes.len();
+        for ov in [Overlap::Inclusive, Overlap::Strict] {
+            for settle in [false, true] {
+                let settled: Vec<bool> = (0..n).map(|i| settle && i % 3 == 0).collect();
+                let mut got = Vec::new();
+                for_each_open_pair(&boxes, ov, &settled, |i, j| {
+                    got.push((i, j));
+                    Step::CONTINUE
+                });
+                got.sort_unstable();
+                let want: Vec<(u32, u32)> = (0..n as u32)
+                    .flat_map(|i| (i + 1..n as u32).map(move |j| (i, j)))
+                    .filter(|&(i, j)| !(settled[i as usize] && settled[j as usize]))
+                    .filter(|&(i, j)| ov.test(&boxes[i as usize], &boxes[j as usize]))
+                    .collect();
+                assert_eq!(got, want, "{ov:?}, settled {settle}");
             }
         }
     }
@@ -481,7 +612,7 @@ mod tests {
             200
         ];
         let mut visits = 0;
-        for_each_open_pair(&boxes, Box3::overlaps_strict, &[], |_, _| {
+        for_each_open_pair(&boxes, Overlap::Strict, &[], |_, _| {
             visits += 1;
             Step {
                 settled_first: true,
