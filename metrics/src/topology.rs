@@ -322,6 +322,7 @@ impl Dsu {
             parent: (0..n as u32).collect(),
         }
     }
+    #[inline]
     pub(crate) fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {
             let p = self.parent[x as usize];
@@ -332,6 +333,7 @@ impl Dsu {
     }
     /// Joins the sets of `a` and `b`; true if they were two sets (so set counts follow from
     /// element counts minus merges, without a final pass of finds).
+    #[inline]
     pub(crate) fn union(&mut self, a: u32, b: u32) -> bool {
         let (ra, rb) = (self.find(a), self.find(b));
         if ra != rb {
@@ -342,25 +344,107 @@ impl Dsu {
     }
 }
 
-/// One face-edge incidence, bucketed under its smaller vertex.
-#[derive(Clone, Copy)]
-struct Incidence {
-    hi: u32,
-    face: u32,
-    /// true if the face traverses the edge from the smaller to the larger index.
-    forward: bool,
-    /// Local edge number `k`: the edge runs from corner `k` to corner `(k + 1) % 3`.
-    k: u8,
+/// Disjoint-set forest over faces that also keeps each face's orientation parity relative to its
+/// root (path halving and union by index, as [`Dsu`]). Roots have parity 0.
+struct ParityDsu {
+    parent: Vec<u32>,
+    parity: Vec<bool>,
 }
 
+impl ParityDsu {
+    fn new(n: usize) -> ParityDsu {
+        ParityDsu {
+            parent: (0..n as u32).collect(),
+            parity: vec![false; n],
+        }
+    }
+    /// Root of `x` and the parity of `x` relative to it.
+    #[inline]
+    fn find(&mut self, mut x: u32) -> (u32, bool) {
+        let mut acc = false;
+        loop {
+            let p = self.parent[x as usize];
+            if p == x {
+                return (x, acc);
+            }
+            // halve: x skips p, its parity now relative to p's parent
+            let g = self.parent[p as usize];
+            let px = self.parity[x as usize] ^ self.parity[p as usize];
+            self.parity[x as usize] = px;
+            self.parent[x as usize] = g;
+            acc ^= px;
+            x = g;
+        }
+    }
+    #[inline]
+    fn link(&mut self, ra: u32, rb: u32, parity: bool) {
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        self.parent[hi as usize] = lo;
+        self.parity[hi as usize] = parity;
+    }
+    /// Asks `a` and `b` to have parities differing by `differ`: `Some(true)` if that joined two
+    /// sets, `Some(false)` if they were one set and agree, `None` if they contradict it.
+    #[inline]
+    fn union(&mut self, a: u32, b: u32, differ: bool) -> Option<bool> {
+        let ((ra, pa), (rb, pb)) = (self.find(a), self.find(b));
+        if ra == rb {
+            return (pa ^ pb == differ).then_some(false);
+        }
+        self.link(ra, rb, pa ^ pb ^ differ);
+        Some(true)
+    }
+    /// Joins the sets of `a` and `b` without a parity constraint (parities are meaningless
+    /// afterwards); true if they were two sets.
+    #[inline]
+    fn join(&mut self, a: u32, b: u32) -> bool {
+        let ((ra, _), (rb, _)) = (self.find(a), self.find(b));
+        if ra != rb {
+            self.link(ra, rb, false);
+        }
+        ra != rb
+    }
+}
+
+/// One face-edge incidence, bucketed under its smaller vertex, packed in one `u64` whose order
+/// is (larger vertex, face, local edge): `hi << 32 | (3·face + k) << 1 | forward`, so a bucket
+/// sorts as plain integers.
+#[derive(Clone, Copy)]
+struct Incidence(u64);
+
 impl Incidence {
+    #[inline(always)]
+    fn new(hi: u32, face: u32, k: u32, forward: bool) -> Incidence {
+        Incidence((hi as u64) << 32 | ((3 * face + k) as u64) << 1 | forward as u64)
+    }
+    #[inline(always)]
+    fn hi(self) -> u32 {
+        (self.0 >> 32) as u32
+    }
+    /// Corner id `3·face + k` of the edge's first corner: the edge runs from corner `k` to
+    /// corner `(k + 1) % 3`.
+    #[inline(always)]
+    fn corner(self) -> u32 {
+        (self.0 as u32) >> 1
+    }
+    #[inline(always)]
+    fn face(self) -> u32 {
+        self.corner() / 3
+    }
+    #[inline(always)]
+    fn k(self) -> u32 {
+        self.corner() % 3
+    }
+    /// true if the face traverses the edge from the smaller to the larger index.
+    #[inline(always)]
+    fn forward(self) -> bool {
+        self.0 & 1 != 0
+    }
     /// Corner ids (`3·face + local`) of the edge's smaller and larger vertex in this face.
-    fn corners(&self) -> (u32, u32) {
-        let (from, to) = (
-            3 * self.face + self.k as u32,
-            3 * self.face + (self.k as u32 + 1) % 3,
-        );
-        if self.forward {
+    #[inline(always)]
+    fn corners(self) -> (u32, u32) {
+        let from = self.corner();
+        let to = from - self.k() + (self.k() + 1) % 3;
+        if self.forward() {
             (from, to)
         } else {
             (to, from)
@@ -376,6 +460,8 @@ struct EdgeTable {
 
 impl EdgeTable {
     fn new(nv: usize, faces: &[[u32; 3]]) -> EdgeTable {
+        // corner ids and the forward bit share 32 bits
+        assert!(faces.len() < (1 << 31) / 3, "too many faces for the edge table");
         let mut start = vec![0u32; nv + 1];
         for f in faces {
             for k in 0..3 {
@@ -387,25 +473,12 @@ impl EdgeTable {
             start[i + 1] += start[i];
         }
         let mut fill = start.clone();
-        let mut inc = vec![
-            Incidence {
-                hi: 0,
-                face: 0,
-                forward: false,
-                k: 0
-            };
-            faces.len() * 3
-        ];
+        let mut inc = vec![Incidence(0); faces.len() * 3];
         for (fi, f) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (f[k], f[(k + 1) % 3]);
                 let lo = a.min(b) as usize;
-                inc[fill[lo] as usize] = Incidence {
-                    hi: a.max(b),
-                    face: fi as u32,
-                    forward: a < b,
-                    k: k as u8,
-                };
+                inc[fill[lo] as usize] = Incidence::new(a.max(b), fi as u32, k as u32, a < b);
                 fill[lo] += 1;
             }
         }
@@ -413,7 +486,7 @@ impl EdgeTable {
             let s = &mut inc[start[v] as usize..start[v + 1] as usize];
             if s.len() > 1 {
                 // (hi, face) order makes the table independent of how the buckets were filled.
-                s.sort_unstable_by_key(|x| (x.hi, x.face, x.k));
+                s.sort_unstable_by_key(|x| x.0);
             }
         }
         EdgeTable { start, inc }
@@ -425,11 +498,12 @@ impl EdgeTable {
             let s = &self.inc[self.start[lo] as usize..self.start[lo + 1] as usize];
             let mut i = 0;
             while i < s.len() {
+                let hi = s[i].hi();
                 let mut j = i + 1;
-                while j < s.len() && s[j].hi == s[i].hi {
+                while j < s.len() && s[j].hi() == hi {
                     j += 1;
                 }
-                f(lo as u32, s[i].hi, &s[i..j]);
+                f(lo as u32, hi, &s[i..j]);
                 i = j;
             }
         }
@@ -438,30 +512,50 @@ impl EdgeTable {
 
 /// Exact collinearity of three points: all three axis projections have zero signed area.
 /// The projection along the dominant normal axis is tested first; for any non-degenerate
-/// triangle that one call already answers.
+/// triangle that one test already answers, and `orient2d`'s own first stage (robust 1.2,
+/// operation for operation) is inlined for it: where that stage is conclusive `orient2d`
+/// returns the same `det`, so the answer is the same, and only the rest calls it. Coordinates
+/// are picked by `match`, not indexed by a runtime axis, so they stay in registers (this ran at
+/// about a third of `analyze` through stack copies before).
+#[inline]
 pub(crate) fn collinear(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
     use robust::{orient2d, Coord};
-    let p = |x: [f64; 3], i: usize, j: usize| Coord { x: x[i], y: x[j] };
-    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let n = [
-        (u[1] * v[2] - u[2] * v[1]).abs(),
-        (u[2] * v[0] - u[0] * v[2]).abs(),
-        (u[0] * v[1] - u[1] * v[0]).abs(),
-    ];
-    let first = if n[0] >= n[1] && n[0] >= n[2] {
+    let (ux, uy, uz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (vx, vy, vz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let n0 = (uy * vz - uz * vy).abs();
+    let n1 = (uz * vx - ux * vz).abs();
+    let n2 = (ux * vy - uy * vx).abs();
+    let first = if n0 >= n1 && n0 >= n2 {
         0
-    } else if n[1] >= n[2] {
+    } else if n1 >= n2 {
         1
     } else {
         2
     };
-    let plane = |k: usize| match k {
-        0 => orient2d(p(a, 1, 2), p(b, 1, 2), p(c, 1, 2)),
-        1 => orient2d(p(a, 2, 0), p(b, 2, 0), p(c, 2, 0)),
-        _ => orient2d(p(a, 0, 1), p(b, 0, 1), p(c, 0, 1)),
+    // plane k: coordinates (x, y) = axes (1, 2), (2, 0), (0, 1)
+    let proj = |p: [f64; 3], k: usize| match k {
+        0 => (p[1], p[2]),
+        1 => (p[2], p[0]),
+        _ => (p[0], p[1]),
     };
-    plane(first) == 0.0 && (0..3).filter(|&k| k != first).all(|k| plane(k) == 0.0)
+    let plane = |k: usize| {
+        let c2 = |p: [f64; 3]| {
+            let (x, y) = proj(p, k);
+            Coord { x, y }
+        };
+        orient2d(c2(a), c2(b), c2(c))
+    };
+    let ((ax, ay), (bx, by), (cx, cy)) = (proj(a, first), proj(b, first), proj(c, first));
+    let detleft = (ax - cx) * (by - cy);
+    let detright = (ay - cy) * (bx - cx);
+    let det = detleft - detright;
+    let errbound = 3.3306690621773722e-16 * (detleft + detright).abs();
+    let first_zero = if det >= errbound || -det >= errbound {
+        det == 0.0
+    } else {
+        plane(first) == 0.0
+    };
+    first_zero && (0..3).filter(|&k| k != first).all(|k| plane(k) == 0.0)
 }
 
 /// Prepares `mesh` as `opts` says and computes every figure of [`Topology`].
@@ -483,15 +577,19 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     let table = EdgeTable::new(nv, faces);
 
     // Set counts are element counts minus successful unions.
-    let mut face_dsu = Dsu::new(nf);
+    // Faces joined across two-face edges, with the parity that orientability needs: one forest
+    // gives both (non-manifold edges join their faces afterwards, parity no longer needed).
+    let mut face_dsu = ParityDsu::new(nf);
     let mut face_merges = 0;
+    let mut nm_links: Vec<(u32, u32)> = Vec::new();
+    // vertices joined along every edge: the faces' vertex connectivity
+    let mut vertex_dsu = Dsu::new(nv);
+    let mut vertex_merges = 0;
     let mut boundary_dsu = Dsu::new(nv);
     let (mut boundary_vertices, mut boundary_merges) = (0, 0);
     let mut on_boundary = vec![false; nv];
     let mut on_nm_edge = vec![false; nv];
-    // parity DSU for orientability: node 2f = f as is, 2f+1 = f flipped; non-orientable as soon
-    // as an edge asks for a parity its faces' sets already contradict
-    let mut orient_dsu = Dsu::new(2 * nf);
+    // non-orientable as soon as an edge asks for a parity its faces' set already contradicts
     let mut orientable = true;
     // fans: corners (3·face + local) of one vertex joined across its two-face edges; a set holds
     // corners of one vertex, so its fans are its corners minus the merges there
@@ -505,7 +603,7 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
         edges += 1;
         if inc.len() == 2 {
             // the common case of the general count below, without the buffer
-            let third = |x: &Incidence| faces[x.face as usize][(x.k as usize + 2) % 3];
+            let third = |x: &Incidence| faces[x.face() as usize][(x.k() as usize + 2) % 3];
             let (t0, t1) = (third(&inc[0]), third(&inc[1]));
             if t0 > hi && t0 == t1 {
                 duplicate_faces += 1;
@@ -516,7 +614,7 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
             thirds.clear();
             thirds.extend(
                 inc.iter()
-                    .map(|x| faces[x.face as usize][(x.k as usize + 2) % 3])
+                    .map(|x| faces[x.face() as usize][(x.k() as usize + 2) % 3])
                     .filter(|&t| t > hi),
             );
             if thirds.len() > 1 {
@@ -524,9 +622,7 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
                 duplicate_faces += thirds.windows(2).filter(|w| w[0] == w[1]).count();
             }
         }
-        for w in inc.windows(2) {
-            face_merges += face_dsu.union(w[0].face, w[1].face) as usize;
-        }
+        vertex_merges += vertex_dsu.union(lo, hi) as usize;
         match inc.len() {
             1 => {
                 boundary += 1;
@@ -540,27 +636,21 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
                 let ((f_lo, f_hi), (g_lo, g_hi)) = (inc[0].corners(), inc[1].corners());
                 corner_merges[lo as usize] += corner_dsu.union(f_lo, g_lo) as u32;
                 corner_merges[hi as usize] += corner_dsu.union(f_hi, g_hi) as u32;
-                let (f, g) = (inc[0].face, inc[1].face);
-                let same_dir = inc[0].forward == inc[1].forward;
+                let (f, g) = (inc[0].face(), inc[1].face());
+                let same_dir = inc[0].forward() == inc[1].forward();
                 if same_dir {
                     inconsistent += 1;
                 }
                 if f != g {
                     // same direction: exactly one of the two must flip
-                    let (a0, a1) = (2 * f, 2 * f + 1);
-                    let (b_same, b_flip) = if same_dir {
-                        (2 * g + 1, 2 * g)
-                    } else {
-                        (2 * g, 2 * g + 1)
-                    };
-                    if orient_dsu.find(a0) == orient_dsu.find(b_flip) {
-                        orientable = false;
+                    match face_dsu.union(f, g, same_dir) {
+                        Some(merged) => face_merges += merged as usize,
+                        None => orientable = false,
                     }
-                    orient_dsu.union(a0, b_same);
-                    orient_dsu.union(a1, b_flip);
                 }
             }
             k => {
+                nm_links.extend(inc.windows(2).map(|w| (w[0].face(), w[1].face())));
                 nm_edges += 1;
                 nm_incidences += k;
                 on_nm_edge[lo as usize] = true;
@@ -581,13 +671,10 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
         .filter(|&v| corners[v] - corner_merges[v] > 1 && !on_nm_edge[v])
         .count();
 
-    let components = nf - face_merges;
-    let mut vertex_dsu = Dsu::new(nv);
-    let mut vertex_merges = 0;
-    for f in faces {
-        vertex_merges += vertex_dsu.union(f[0], f[1]) as usize;
-        vertex_merges += vertex_dsu.union(f[1], f[2]) as usize;
+    for &(f, g) in &nm_links {
+        face_merges += face_dsu.join(f, g) as usize;
     }
+    let components = nf - face_merges;
     let components_vertex = referenced - vertex_merges;
     let boundary_loops = boundary_vertices - boundary_merges;
 
@@ -636,5 +723,100 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
         closed: boundary == 0,
         euler_characteristic: euler,
         genus,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `collinear` before its inline first stage: `robust::orient2d` on every plane.
+    fn collinear_robust_only(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
+        use robust::{orient2d, Coord};
+        let p = |x: [f64; 3], i: usize, j: usize| Coord { x: x[i], y: x[j] };
+        [(1, 2), (2, 0), (0, 1)]
+            .iter()
+            .all(|&(i, j)| orient2d(p(a, i, j), p(b, i, j), p(c, i, j)) == 0.0)
+    }
+
+    #[test]
+    fn inline_first_stage_changes_no_collinearity_verdict() {
+        let mut s = 11u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut collinear_seen = 0;
+        for i in 0..200_000 {
+            let a = [next(), next(), next()];
+            let d = [next(), next(), next()];
+            let scale = [1.0, 1e-150, 1e-300, 1e150, 3.0][i % 5];
+            let a = a.map(|x| x * scale);
+            let b = [0, 1, 2].map(|k| a[k] + d[k] * scale);
+            // exactly / nearly collinear: c on the line through a and b, optionally nudged,
+            // or snapped to a coarse grid so that exact zeros and ties occur
+            let t = [0.5, 2.0, -1.0, 0.25][i % 4];
+            let mut c = [0, 1, 2].map(|k| a[k] + t * (b[k] - a[k]));
+            match i % 7 {
+                0 => c[i % 3] = c[i % 3].next_up(),
+                1 => c = [next(), next(), next()].map(|x| x * scale),
+                2 => {
+                    let g = |x: f64| (x * 8.0).round() / 8.0;
+                    let (a, b) = (a.map(g), b.map(g));
+                    let c = [0, 1, 2].map(|k| g(a[k] + 2.0 * (b[k] - a[k])));
+                    assert_eq!(collinear(a, b, c), collinear_robust_only(a, b, c), "{a:?} {b:?} {c:?}");
+                    collinear_seen += collinear(a, b, c) as usize;
+                    continue;
+                }
+                _ => {}
+            }
+            assert_eq!(collinear(a, b, c), collinear_robust_only(a, b, c), "{a:?} {b:?} {c:?}");
+            collinear_seen += collinear(a, b, c) as usize;
+        }
+        assert!(collinear_seen > 1000, "{collinear_seen}");
+    }
+
+    /// The parity forest gives the verdicts and set counts of the two-node-per-face scheme it
+    /// replaced (node 2f = f as is, 2f+1 = f flipped), on random constraint sequences, many
+    /// of them contradictory.
+    #[test]
+    fn parity_forest_equals_two_node_scheme() {
+        let mut s = 3u64;
+        let mut next = |n: u64| {
+            s = crate::sampling::mix64(s);
+            s % n
+        };
+        let mut contradicted = 0;
+        for round in 0..2000 {
+            let n = 2 + next(40) as u32;
+            let m = next(3 * n as u64) as usize;
+            let (mut p, mut two) = (ParityDsu::new(n as usize), Dsu::new(2 * n as usize));
+            let (mut ok_p, mut ok_two, mut merges_p) = (true, true, 0);
+            for _ in 0..m {
+                let (f, g, same_dir) = (next(n as u64) as u32, next(n as u64) as u32, next(2) == 1);
+                if f == g {
+                    continue;
+                }
+                match p.union(f, g, same_dir) {
+                    Some(merged) => merges_p += merged as usize,
+                    None => ok_p = false,
+                }
+                let (a0, a1) = (2 * f, 2 * f + 1);
+                let (b_same, b_flip) = if same_dir { (2 * g + 1, 2 * g) } else { (2 * g, 2 * g + 1) };
+                if two.find(a0) == two.find(b_flip) {
+                    ok_two = false;
+                }
+                two.union(a0, b_same);
+                two.union(a1, b_flip);
+                assert_eq!(ok_p, ok_two, "round {round}");
+            }
+            contradicted += !ok_p as usize;
+            if ok_p {
+                // consistent: each component is two mirrored sets in the two-node scheme
+                let sets = (0..2 * n).filter(|&x| two.find(x) == x).count();
+                assert_eq!(2 * (n as usize - merges_p), sets, "round {round}");
+            }
+        }
+        assert!(contradicted > 200 && contradicted < 1800, "{contradicted}");
     }
 }
