@@ -222,40 +222,54 @@ pub fn intersecting_faces(
     let mut exceeded = false;
     // Cached `fully_hit` per variant, refreshed only when a test hits.
     let mut full: Vec<bool> = variants.iter().map(|v| v.all).collect();
+    // each box's variants, one lookup instead of its group's and then the group's range
+    let box_variants: Vec<[u32; 2]> = group_of_box
+        .iter()
+        .map(|&g| [group_start[g as usize], group_start[g as usize + 1]])
+        .collect();
     broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
-        let (ga, gb) = (
-            group_of_box[bi as usize] as usize,
-            group_of_box[bj as usize] as usize,
-        );
-        let (va, vb) = (
-            group_start[ga] as usize..group_start[ga + 1] as usize,
-            group_start[gb] as usize..group_start[gb + 1] as usize,
-        );
+        let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
+        let (va, vb) = (a0 as usize..a1 as usize, b0 as usize..b1 as usize);
+        // Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the
+        // budget is spent.
+        let mut one = |v: usize, w: usize| -> bool {
+            if variants[v].min >= variants[w].max || (full[v] && full[w]) {
+                return true;
+            }
+            if tests >= max_pairs {
+                exceeded = true;
+                return false;
+            }
+            tests += 1;
+            if test(v, w, variants[v].tri, variants[w].tri) {
+                let (min_v, max_w) = (variants[v].min, variants[w].max);
+                variants[v].below = variants[v].below.max(max_w);
+                variants[w].above = variants[w].above.min(min_v);
+                full[v] = variants[v].fully_hit(&order);
+                full[w] = variants[w].fully_hit(&order);
+            }
+            true
+        };
+        let stop = Step {
+            stop: true,
+            ..Step::CONTINUE
+        };
+        if va.len() == 1 && vb.len() == 1 {
+            // one variant each, the common case
+            let (x, y) = (va.start, vb.start);
+            if !one(x, y) || !one(y, x) {
+                return stop;
+            }
+            return Step {
+                settled_first: full[x],
+                settled_second: full[y],
+                stop: false,
+            };
+        }
         for x in va.clone() {
             for y in vb.clone() {
-                for (v, w) in [(x, y), (y, x)] {
-                    // test with a member of v as the lower-indexed face
-                    if variants[v].min >= variants[w].max {
-                        continue;
-                    }
-                    if full[v] && full[w] {
-                        continue;
-                    }
-                    if tests >= max_pairs {
-                        exceeded = true;
-                        return Step {
-                            stop: true,
-                            ..Step::CONTINUE
-                        };
-                    }
-                    tests += 1;
-                    if test(v, w, variants[v].tri, variants[w].tri) {
-                        let (min_v, max_w) = (variants[v].min, variants[w].max);
-                        variants[v].below = variants[v].below.max(max_w);
-                        variants[w].above = variants[w].above.min(min_v);
-                        full[v] = variants[v].fully_hit(&order);
-                        full[w] = variants[w].fully_hit(&order);
-                    }
+                if !one(x, y) || !one(y, x) {
+                    return stop;
                 }
             }
         }
