@@ -208,15 +208,7 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
     let (ok, dec) = round_trip(tok, enc);
     let tokens = enc.tokens.len();
     let fused = sequence::sequence_locality(enc, DEFAULT_WINDOW);
-    let mut distances: Vec<u32> = fused.profile.into_iter().map(|d| d.unwrap_or(0)).collect();
-    distances.sort_unstable();
-    let mut locality: Vec<(u32, u32)> = Vec::new();
-    for d in distances {
-        match locality.last_mut() {
-            Some((last, n)) if *last == d => *n += 1,
-            _ => locality.push((d, 1)),
-        }
-    }
+    let locality = run_lengths(fused.profile.into_iter().map(|d| d.unwrap_or(0)));
     // The coordinate reading differs from the id reading only where vertices share a grid point.
     let local_ratio_coord = if sequence::grid_points_unique(&enc.mesh) {
         fused.variants.map(|v| v.tok_occ)
@@ -247,6 +239,31 @@ pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: us
     (m, dec)
 }
 
+/// Distances below this are counted in a table by [`run_lengths`]; nearly all are.
+const COUNTED_BELOW: usize = 1024;
+
+/// `(distance, occurrences)` of `distances`, sorted by distance: small distances counted in a
+/// table, the few larger ones sorted (sorting them all was a visible share of the measurement).
+fn run_lengths(distances: impl Iterator<Item = u32>) -> Vec<(u32, u32)> {
+    let mut counts = [0u32; COUNTED_BELOW];
+    let mut large: Vec<u32> = Vec::new();
+    for d in distances {
+        match counts.get_mut(d as usize) {
+            Some(c) => *c += 1,
+            None => large.push(d),
+        }
+    }
+    large.sort_unstable();
+    let mut out: Vec<(u32, u32)> = (0..COUNTED_BELOW as u32).zip(counts).filter(|&(_, n)| n > 0).collect();
+    for d in large {
+        match out.last_mut() {
+            Some((last, n)) if *last == d => *n += 1,
+            _ => out.push((d, 1)),
+        }
+    }
+    out
+}
+
 /// Why a round trip failed, for a row's status.
 pub fn round_trip_error(m: &Measured) -> String {
     if m.faces_recovered.is_some() {
@@ -270,6 +287,29 @@ mod tests {
         let p = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
         let f = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
         Mesh { positions: p, faces: f }
+    }
+
+    #[test]
+    fn run_lengths_equal_sorting_and_counting() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as u32
+        };
+        for len in [0usize, 1, 5, 300, 5000] {
+            let d: Vec<u32> = (0..len).map(|i| if i % 7 == 0 { next() % 5000 } else { next() % 40 }).collect();
+            let mut sorted = d.clone();
+            sorted.sort_unstable();
+            let mut want: Vec<(u32, u32)> = Vec::new();
+            for x in sorted {
+                match want.last_mut() {
+                    Some((last, n)) if *last == x => *n += 1,
+                    _ => want.push((x, 1)),
+                }
+            }
+            assert_eq!(run_lengths(d.into_iter()), want);
+        }
+        assert_eq!(run_lengths([1023, 1024, 1023, 0].into_iter()), vec![(0, 1), (1023, 2), (1024, 1)]);
     }
 
     #[test]

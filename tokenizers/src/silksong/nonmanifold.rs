@@ -162,6 +162,40 @@ fn link_shape(d: &[EdgeFace]) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
     (seen == n).then_some((end.is_none(), nodes, n))
 }
 
+/// What `first` records per vertex of its input for the pre-components, in two flat lists
+/// (vertex `v`'s share is `list[start[v]..start[v + 1]]`; a `Vec` per vertex was two allocations
+/// per vertex): the link's nodes in graph order (the reference's `neighbor_points`) and its pure
+/// faces (`pure_faces`, only read for manifold vertices). Entries are closed in vertex order.
+struct Links {
+    points_start: Vec<u32>,
+    points: Vec<u32>,
+    pure_start: Vec<u32>,
+    pure: Vec<usize>,
+}
+
+impl Links {
+    fn with_vertices(n: usize) -> Links {
+        let mut points_start = Vec::with_capacity(n + 1);
+        points_start.push(0);
+        let mut pure_start = Vec::with_capacity(n + 1);
+        pure_start.push(0);
+        Links { points_start, points: Vec::with_capacity(6 * n), pure_start, pure: Vec::with_capacity(6 * n) }
+    }
+    /// Ends the current vertex's entry (what was appended since the last close is its share).
+    fn close(&mut self) {
+        self.points_start.push(self.points.len() as u32);
+        self.pure_start.push(self.pure.len() as u32);
+    }
+    fn points(&self, v: u32) -> &[u32] {
+        let v = v as usize;
+        &self.points[self.points_start[v] as usize..self.points_start[v + 1] as usize]
+    }
+    fn pure(&self, v: u32) -> &[usize] {
+        let v = v as usize;
+        &self.pure[self.pure_start[v] as usize..self.pure_start[v + 1] as usize]
+    }
+}
+
 /// State and counters of the non-manifold processing.
 #[derive(Clone, Debug, Default)]
 pub struct NmState {
@@ -170,8 +204,6 @@ pub struct NmState {
     /// Which original vertex each entry copies (itself for originals).
     pub copy_of: Vec<u32>,
     neighbor_faces: Vec<Vec<usize>>,
-    neighbor_points: Vec<Option<Vec<u32>>>,
-    pure_faces: Vec<Vec<usize>>,
     nm_vert: Vec<Option<bool>>,
     pre_cc: Vec<Option<usize>>,
     nm_processed: Vec<bool>,
@@ -194,8 +226,6 @@ impl NmState {
             copy_of: (0..n as u32).collect(),
             coords,
             neighbor_faces: vec![Vec::new(); n],
-            neighbor_points: vec![None; n],
-            pure_faces: vec![Vec::new(); n],
             nm_vert: vec![None; n],
             pre_cc: vec![None; n],
             nm_processed: vec![false; n],
@@ -208,8 +238,6 @@ impl NmState {
         self.coords.push(self.coords[of]);
         self.copy_of.push(self.copy_of[of]);
         self.neighbor_faces.push(neighbor_faces);
-        self.neighbor_points.push(None);
-        self.pure_faces.push(Vec::new());
         self.nm_vert.push(None);
         self.pre_cc.push(None);
         self.nm_processed.push(false);
@@ -381,6 +409,13 @@ impl NmState {
 
     fn edge_to_face(&self, v: u32, triangles: &[[u32; 3]]) -> EdgeFaces {
         let mut d = EdgeFaces::new();
+        self.edge_to_face_into(v, triangles, &mut d);
+        d
+    }
+
+    /// [`Self::edge_to_face`] into `d` (cleared first), so one buffer serves every vertex.
+    fn edge_to_face_into(&self, v: u32, triangles: &[[u32; 3]], d: &mut EdgeFaces) {
+        d.clear();
         for &f in &self.neighbor_faces[v as usize] {
             // The face's other two corners, in face order.
             let mut e = [0u32; 3];
@@ -392,12 +427,22 @@ impl NmState {
                 }
             }
             assert!(k >= 2, "face {f} has two other corners");
-            dict_set(&mut d, edge_key(e[0], e[1]), f);
+            dict_set(d, edge_key(e[0], e[1]), f);
         }
-        d
     }
 
     fn first(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
+        // Each list grows once, to its final length (growing by pushes was several allocations
+        // per vertex).
+        let mut more = vec![0u32; self.coords.len()];
+        for f in triangles.iter() {
+            for &x in f {
+                more[x as usize] += 1;
+            }
+        }
+        for (list, &k) in self.neighbor_faces.iter_mut().zip(&more) {
+            list.reserve_exact(k as usize);
+        }
         for (fi, f) in triangles.iter().enumerate() {
             for &x in f {
                 self.neighbor_faces[x as usize].push(fi);
@@ -406,9 +451,12 @@ impl NmState {
         let mut nm_verts: Vec<u32> = Vec::new();
         let mut mani_verts: Vec<u32> = Vec::new();
         let mut nm_cycle: Vec<u32> = Vec::new();
+        let mut links = Links::with_vertices(self.coords.len());
+        let mut d = EdgeFaces::new();
         for v in 0..self.coords.len() {
             let n = self.neighbor_faces[v].len();
             if n == 0 {
+                links.close();
                 continue;
             }
             self.max_edge_num = self.max_edge_num.max(n);
@@ -417,8 +465,8 @@ impl NmState {
                     "[NM] edge graph edges exceed limit: {n} > {NM_MAX_EDGE_GRAPH}"
                 ));
             }
-            let d = self.edge_to_face(v as u32, triangles);
-            let (nonmani, is_cycle) = self.init_edge_graph(v, &d)?;
+            self.edge_to_face_into(v as u32, triangles, &mut d);
+            let (nonmani, is_cycle) = self.init_edge_graph(v, &d, &mut links)?;
             if nonmani {
                 nm_verts.push(v as u32);
                 if is_cycle {
@@ -445,6 +493,7 @@ impl NmState {
         }
         let is_nm = |x: u32| nm_mask[x as usize];
         let mut temp_cc: i64 = -1;
+        let mut queue: std::collections::VecDeque<u32> = std::collections::VecDeque::new();
         for &m in &mani_verts {
             if self.pre_cc[m as usize].is_some() {
                 continue;
@@ -452,12 +501,14 @@ impl NmState {
             temp_cc += 1;
             let t = temp_cc as usize;
             self.pre_cc[m as usize] = Some(t);
-            let mut queue: std::collections::VecDeque<u32> = self.neighbor_points[m as usize]
-                .clone()
-                .unwrap_or_default()
-                .into_iter()
-                .filter(|&e| !is_nm(e) && self.pre_cc[e as usize].is_none())
-                .collect();
+            queue.clear();
+            queue.extend(
+                links
+                    .points(m)
+                    .iter()
+                    .copied()
+                    .filter(|&e| !is_nm(e) && self.pre_cc[e as usize].is_none()),
+            );
             while let Some(first) = queue.pop_front() {
                 let fu = first as usize;
                 if let Some(c) = self.pre_cc[fu] {
@@ -470,30 +521,22 @@ impl NmState {
                     continue;
                 }
                 self.pre_cc[fu] = Some(t);
-                let all: Vec<u32> = self.neighbor_points[fu]
-                    .clone()
-                    .unwrap_or_default()
-                    .into_iter()
-                    .filter(|&e| !is_nm(e))
-                    .collect();
-                let seen: Vec<u32> = all
-                    .iter()
-                    .filter_map(|&e| self.pre_cc[e as usize].map(|c| c as u32))
-                    .collect();
-                if set_order_ints(seen).len() >= 2 {
-                    return Err("[NM] pre_CC_id wrong".into());
+                let all = || links.points(first).iter().copied().filter(|&e| !is_nm(e));
+                // The reference's `len(set(seen ids)) >= 2`: two different ids among them.
+                let mut seen = all().filter_map(|e| self.pre_cc[e as usize]);
+                if let Some(c0) = seen.next() {
+                    if seen.any(|c| c != c0) {
+                        return Err("[NM] pre_CC_id wrong".into());
+                    }
                 }
-                queue.extend(
-                    all.into_iter()
-                        .filter(|&e| self.pre_cc[e as usize].is_none()),
-                );
+                queue.extend(all().filter(|&e| self.pre_cc[e as usize].is_none()));
             }
         }
         self.uf = UnionFind::new((temp_cc + 1) as usize);
         self.triangle_cc = vec![-1; triangles.len()];
         for &m in &mani_verts {
             let c = self.pre_cc[m as usize].unwrap() as i64;
-            for &f in &self.pure_faces[m as usize] {
+            for &f in links.pure(m) {
                 if self.triangle_cc[f] != -1 && self.triangle_cc[f] != c {
                     return Err("[NM] face cc wrong".into());
                 }
@@ -538,11 +581,14 @@ impl NmState {
     /// the link is one cycle or one path, i.e. when no node has three neighbours, so neither
     /// search is run: the verdict is the link's shape, and a manifold vertex's pure faces are all
     /// its faces.
-    fn init_edge_graph(&mut self, v: usize, d: &[EdgeFace]) -> Result<(bool, bool), String> {
+    ///
+    /// Appends the vertex's neighbour points and pure faces to `links` and closes its entry.
+    fn init_edge_graph(&mut self, v: usize, d: &[EdgeFace], links: &mut Links) -> Result<(bool, bool), String> {
         if let Some((_, nodes, n)) = link_shape(d) {
             self.nm_vert[v] = Some(false);
-            self.pure_faces[v] = d.iter().map(|e| e.1).collect();
-            self.neighbor_points[v] = Some(nodes[..n].to_vec());
+            links.pure.extend(d.iter().map(|e| e.1));
+            links.points.extend_from_slice(&nodes[..n]);
+            links.close();
             return Ok((false, false));
         }
         let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
@@ -559,8 +605,11 @@ impl NmState {
         let is_cycle = !view.is_tree();
         let nonmani = graph.nodes.iter().any(|&x| graph.neighbors(x).len() > 2);
         self.nm_vert[v] = Some(nonmani);
-        self.neighbor_points[v] = Some(view.order);
-        self.pure_faces[v] = if nonmani { Vec::new() } else { d.iter().map(|e| e.1).collect() };
+        links.points.extend(view.order);
+        if !nonmani {
+            links.pure.extend(d.iter().map(|e| e.1));
+        }
+        links.close();
         Ok((nonmani, is_cycle))
     }
 

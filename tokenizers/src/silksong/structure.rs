@@ -87,7 +87,8 @@ fn collinear(a: [u32; 3], b: [u32; 3], c: [u32; 3]) -> bool {
 pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, String> {
     let nv = vertices.len();
     // [step 1] merge equal grid points onto the first occurrence; the list keeps them.
-    let mut first_of: mesh::fasthash::FastMap<[u32; 3], u32> = mesh::fasthash::FastMap::default();
+    // Sized up front: regrowing the tables was a visible share of the pass.
+    let mut first_of: mesh::fasthash::FastMap<[u32; 3], u32> = mesh::fasthash::map_with_capacity(nv);
     let mut repeat_map: Vec<Option<u32>> = vec![None; nv];
     let mut repeat_mask = vec![false; nv];
     for (i, v) in vertices.iter().enumerate() {
@@ -126,7 +127,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
         }
         kept.push(g);
     }
-    let mut seen = mesh::fasthash::FastSet::default();
+    let mut seen = mesh::fasthash::set_with_capacity(kept.len());
     let before = kept.len();
     kept.retain(|f| {
         let mut s = *f;
@@ -174,7 +175,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); unique_roots.len()];
     let mut he: Vec<HalfEdge> = Vec::with_capacity(3 * nf);
     let mut pending: mesh::fasthash::FastMap<(u32, u32), Option<usize>> =
-        mesh::fasthash::FastMap::default();
+        mesh::fasthash::map_with_capacity(3 * nf / 2 + 1);
     for (i, t) in triangles.iter().enumerate() {
         let g = reindex[t[0] as usize].expect("coloured vertex");
         groups[g - 1].push(i);
@@ -227,7 +228,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
             if !ok {
                 not_success += 1;
             }
-            queue.extend(next);
+            queue.extend(next.faces());
             while let Some(f) = queue.pop_front() {
                 if fixed[f] {
                     continue;
@@ -237,7 +238,7 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
                 if flip {
                     flipped_list.push(f);
                 }
-                queue.extend(next);
+                queue.extend(next.faces());
                 if !ok {
                     not_success += 1;
                 }
@@ -382,16 +383,30 @@ fn triangles_before_flip(triangles: &[[u32; 3]], flipped: &[usize], f: usize) ->
     }
 }
 
+/// The unfixed twin faces [`check_flip`] finds, in edge order: at most one per edge, so a
+/// fixed array (a `Vec` per face was an allocation per face of the flood).
+#[derive(Clone, Copy, Default)]
+struct Unfixed {
+    face: [usize; 3],
+    n: usize,
+}
+
+impl Unfixed {
+    fn faces(self) -> impl Iterator<Item = usize> {
+        self.face.into_iter().take(self.n)
+    }
+}
+
 /// `check_flip(f)`: (flipped?, unfixed twin faces, success?). Flipping swaps start/end and
 /// next/prev of the face's half-edges.
 fn check_flip(
     f: usize,
     he: &mut [HalfEdge],
     fixed: &[bool],
-) -> Result<(bool, Vec<usize>, bool), String> {
+) -> Result<(bool, Unfixed, bool), String> {
     let mut right = [false; 3];
     let mut fix = [false; 3];
-    let mut next = Vec::new();
+    let mut next = Unfixed::default();
     for j in 0..3 {
         let h = he[3 * f + j];
         match h.o {
@@ -403,7 +418,8 @@ fn check_flip(
                 let ot = he[o].t;
                 fix[j] = fixed[ot];
                 if !fixed[ot] {
-                    next.push(ot);
+                    next.face[next.n] = ot;
+                    next.n += 1;
                 }
                 right[j] = !(h.s == he[o].s && h.e == he[o].e);
             }
