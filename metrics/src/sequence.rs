@@ -308,6 +308,35 @@ fn streaming_tok_occ(occ: &[Occurrence], ring: &Ring, window: u32) -> Option<f64
 /// Whether no two vertices of `m` share a grid point (then [`local_ratio_coord`] equals
 /// [`local_ratio`]'s `tok_occ` exactly).
 pub fn grid_points_unique(m: &mesh::QuantizedMesh) -> bool {
+    // On a 128-level grid (every coordinate below 2^7) a point is 21 bits: one bit per grid point
+    // in a reused table answers without sorting.
+    if m.vertices.iter().flatten().all(|&c| c < 1 << 7) {
+        return GRID_SEEN.with(|t| {
+            let mut seen = t.borrow_mut();
+            seen.resize(1 << 15, 0);
+            let bit = |&[x, y, z]: &[u32; 3]| {
+                let p = (x << 14 | y << 7 | z) as usize;
+                (p >> 6, 1u64 << (p & 63))
+            };
+            let mut unique = true;
+            let mut marked = 0;
+            for v in &m.vertices {
+                let (w, b) = bit(v);
+                if seen[w] & b != 0 {
+                    unique = false;
+                    break;
+                }
+                seen[w] |= b;
+                marked += 1;
+            }
+            // Leave the table clear for the next mesh: unset exactly the bits set here.
+            for v in &m.vertices[..marked] {
+                let (w, b) = bit(v);
+                seen[w] &= !b;
+            }
+            unique
+        });
+    }
     // Packed into one u64 (21 bits per coordinate) when every coordinate fits, which sorts faster.
     if m.vertices.iter().flatten().all(|&c| c < 1 << 21) {
         let mut v: Vec<u64> = m.vertices.iter().map(|&[x, y, z]| (x as u64) << 42 | (y as u64) << 21 | z as u64).collect();
@@ -317,6 +346,11 @@ pub fn grid_points_unique(m: &mesh::QuantizedMesh) -> bool {
     let mut v = m.vertices.clone();
     v.sort_unstable();
     v.windows(2).all(|w| w[0] != w[1])
+}
+
+thread_local! {
+    /// [`grid_points_unique`]'s bit per 128-grid point (256 KiB), all clear between calls.
+    static GRID_SEEN: std::cell::RefCell<Vec<u64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Whether a sequence of `tokens` tokens fits a context budget of `budget` tokens.
@@ -712,6 +746,34 @@ mod tests {
         assert!((s.fraction_fitting - 0.75).abs() < 1e-15);
         assert_eq!(budget_summary(&[], 10).max_faces_fitting, None);
         assert!(fits_budget(10, 10) && !fits_budget(11, 10));
+    }
+
+    #[test]
+    fn grid_points_unique_by_bits_equals_sorting() {
+        let sorted = |m: &mesh::QuantizedMesh| {
+            let mut v = m.vertices.clone();
+            v.sort_unstable();
+            v.windows(2).all(|w| w[0] != w[1])
+        };
+        let mut seed = 3u64;
+        let mut next = |k: u32| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as u32 % k
+        };
+        for (n, span) in [(0usize, 128u32), (1, 128), (50, 128), (50, 4), (3000, 128), (200, 6), (40, 512)] {
+            for _ in 0..20 {
+                let vertices: Vec<[u32; 3]> = (0..n).map(|_| [next(span), next(span), next(span)]).collect();
+                let m = mesh::QuantizedMesh { vertices, faces: vec![], levels: span.max(128) };
+                assert_eq!(grid_points_unique(&m), sorted(&m), "{n} points below {span}");
+            }
+        }
+        // corners of the grid, then one repeated (the table is clear again after a repeat)
+        let mut m = mesh::QuantizedMesh { vertices: vec![[0, 0, 0], [127, 127, 127], [0, 0, 127], [127, 0, 0]], faces: vec![], levels: 128 };
+        assert!(grid_points_unique(&m));
+        m.vertices.push([127, 0, 0]);
+        assert!(!grid_points_unique(&m));
+        m.vertices.pop();
+        assert!(grid_points_unique(&m));
     }
 
     #[test]

@@ -57,7 +57,32 @@ pub fn same_edges(a: &QuantizedMesh, b: &QuantizedMesh) -> bool {
     if wide(a) || wide(b) {
         return edge_set(a) == edge_set(b);
     }
+    // On 128-level grids a corner is 21 bits and a whole edge one u64 (smaller corner high, so the
+    // order is the pairs' order), which sorts faster than pairs.
+    let narrow = |m: &QuantizedMesh| m.vertices.iter().flatten().all(|&c| c < 1 << 7);
+    if narrow(a) && narrow(b) {
+        return packed_edge_keys(a) == packed_edge_keys(b);
+    }
     packed_edge_set(a) == packed_edge_set(b)
+}
+
+/// [`edge_set`] with every coordinate below 2^7: an edge as one `u64`, its corners packed in 21
+/// bits each, the smaller one in the high bits.
+fn packed_edge_keys(m: &QuantizedMesh) -> Vec<u64> {
+    let pack = |[x, y, z]: [u32; 3]| (x as u64) << 14 | (y as u64) << 7 | z as u64;
+    let mut out: Vec<u64> = Vec::with_capacity(m.faces.len() * 3);
+    for f in &m.faces {
+        let c = f.map(|i| pack(m.vertices[i as usize]));
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            if a != b {
+                out.push(a.min(b) << 21 | a.max(b));
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// [`edge_set`] with every corner packed into 63 bits of a `u64`.
@@ -76,4 +101,49 @@ fn packed_edge_set(m: &QuantizedMesh) -> Vec<(u64, u64)> {
     out.sort_unstable();
     out.dedup();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random mesh on a `span`-level grid: few distinct points, so edges repeat and collapse.
+    fn random_mesh(seed: &mut u64, faces: usize, span: u32) -> QuantizedMesh {
+        let mut next = |k: u32| {
+            *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (*seed >> 33) as u32 % k
+        };
+        let nv = 3 + next(12);
+        let vertices = (0..nv).map(|_| [next(span), next(span), next(span)]).collect();
+        let faces = (0..faces).map(|_| [next(nv), next(nv), next(nv)]).collect();
+        QuantizedMesh { levels: span, vertices, faces }
+    }
+
+    #[test]
+    fn one_key_edges_equal_the_edge_sets() {
+        let mut seed = 11u64;
+        for span in [2u32, 128, 512] {
+            for faces in [0usize, 1, 3, 20] {
+                for _ in 0..200 {
+                    let a = random_mesh(&mut seed, faces, span);
+                    let mut b = random_mesh(&mut seed, faces, span);
+                    assert_eq!(same_edges(&a, &b), edge_set(&a) == edge_set(&b));
+                    b.faces = a.faces.iter().rev().map(|f| [f[1], f[0], f[2]]).collect();
+                    b.vertices = a.vertices.clone();
+                    assert!(same_edges(&a, &b));
+                    if span <= 128 {
+                        let pairs: Vec<(u64, u64)> = edge_set(&a)
+                            .iter()
+                            .map(|[p, q]| {
+                                let k = |c: &[u32; 3]| (c[0] as u64) << 14 | (c[1] as u64) << 7 | c[2] as u64;
+                                (k(p), k(q))
+                            })
+                            .collect();
+                        let keys: Vec<(u64, u64)> = packed_edge_keys(&a).iter().map(|&e| (e >> 21, e & ((1 << 21) - 1))).collect();
+                        assert_eq!(keys, pairs);
+                    }
+                }
+            }
+        }
+    }
 }

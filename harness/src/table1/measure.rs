@@ -145,10 +145,10 @@ pub fn same_face_multiset(a: &QuantizedMesh, b: &QuantizedMesh, keep_orientation
     // into a u64, below 2^10 (512 levels) into a u128.
     let below = |bits: u32| [a, b].iter().all(|m| m.vertices.iter().flatten().all(|&c| c < 1 << bits));
     if below(7) {
-        return packed_face_keys::<u64>(a, 7, keep_orientation) == packed_face_keys::<u64>(b, 7, keep_orientation);
+        return same_key_multiset(packed_face_keys::<u64>(a, 7, keep_orientation), packed_face_keys::<u64>(b, 7, keep_orientation));
     }
     if below(10) {
-        return packed_face_keys::<u128>(a, 10, keep_orientation) == packed_face_keys::<u128>(b, 10, keep_orientation);
+        return same_key_multiset(packed_face_keys::<u128>(a, 10, keep_orientation), packed_face_keys::<u128>(b, 10, keep_orientation));
     }
     let keys = |m: &QuantizedMesh| -> Vec<[u64; 3]> {
         let pack = |i: u32| {
@@ -175,7 +175,18 @@ fn canonical_corners<T: Ord + Copy>(mut c: [T; 3], keep_orientation: bool) -> [T
     c
 }
 
-/// The sorted canonical face keys of [`same_face_multiset`] with every coordinate below `2^bits`
+/// Whether two key lists hold the same multiset: equal in order (decoders that give the faces
+/// back in order, corners rotated, need no sort), else equal once sorted.
+fn same_key_multiset<K: Ord>(mut a: Vec<K>, mut b: Vec<K>) -> bool {
+    if a == b {
+        return true;
+    }
+    a.sort_unstable();
+    b.sort_unstable();
+    a == b
+}
+
+/// The canonical face keys of [`same_face_multiset`] (in face order, unsorted) with every coordinate below `2^bits`
 /// (`9·bits` must fit `K`): corners packed as `x y z`, `bits` each, and the face's corners in
 /// canonical order packed most significant first.
 fn packed_face_keys<K>(m: &QuantizedMesh, bits: u32, keep_orientation: bool) -> Vec<K>
@@ -186,16 +197,13 @@ where
         let [x, y, z] = m.vertices[i as usize];
         x << (2 * bits) | y << bits | z
     };
-    let mut k: Vec<K> = m
-        .faces
+    m.faces
         .iter()
         .map(|f| {
             let c = canonical_corners(f.map(pack), keep_orientation);
             K::from(c[0]) << (6 * bits) | K::from(c[1]) << (3 * bits) | K::from(c[2])
         })
-        .collect();
-    k.sort_unstable();
-    k
+        .collect()
 }
 
 /// Measures one encoding; `faces_input` is the loaded mesh's face count.
