@@ -206,8 +206,9 @@ pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), Enco
     }
     let rings = rings(&processed).map_err(EncodeError::Rejected)?;
     let (layers, symbols) = layer_and_tokens(&processed, &rings).map_err(EncodeError::Rejected)?;
-    let mut tokens = Vec::new();
-    let mut occurrences = Vec::new();
+    // At most two tokens and one occurrence per symbol: sized once.
+    let mut tokens = Vec::with_capacity(2 * symbols.len());
+    let mut occurrences = Vec::with_capacity(symbols.len());
     for s in &symbols {
         match *s {
             Symbol::C => tokens.push(TOK_C),
@@ -288,17 +289,27 @@ fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
 /// `Vertex.set_bound_info` for every vertex of a valid component: its neighbour ring.
 fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
     let nv = p.coords.len();
-    let mut start: Vec<Vec<usize>> = vec![Vec::new(); nv];
-    let mut end: Vec<Vec<usize>> = vec![Vec::new(); nv];
-    for (c, hes) in p.cc_half_edges.iter().enumerate() {
-        if !p.cc_valid[c] {
-            continue;
-        }
-        for &h in hes {
-            start[p.he[h].s as usize].push(h);
-            end[p.he[h].e as usize].push(h);
-        }
+    // The half-edges starting at each vertex (valid components, in component then half-edge
+    // order) as one CSR, and whether any ends there: two `Vec`s per vertex before, of which the
+    // ends were only tested for emptiness.
+    let valid_half_edges = || p.cc_half_edges.iter().enumerate().filter(|&(c, _)| p.cc_valid[c]).flat_map(|(_, hes)| hes);
+    let mut from = vec![0usize; nv + 1];
+    let mut has_end = vec![false; nv];
+    for &h in valid_half_edges() {
+        from[p.he[h].s as usize + 1] += 1;
+        has_end[p.he[h].e as usize] = true;
     }
+    for v in 0..nv {
+        from[v + 1] += from[v];
+    }
+    let mut starting = vec![0usize; from[nv]];
+    let mut fill = from.clone();
+    for &h in valid_half_edges() {
+        let at = &mut fill[p.he[h].s as usize];
+        starting[*at] = h;
+        *at += 1;
+    }
+    let start = |v: usize| &starting[from[v]..from[v + 1]];
     let he = &p.he;
     let mut rings = vec![Vec::new(); nv];
     for v in 0..nv {
@@ -309,7 +320,7 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
         if !p.cc_valid[c] {
             continue;
         }
-        if start[v].is_empty() || end[v].is_empty() {
+        if start(v).is_empty() || !has_end[v] {
             return Err("[E] this vertex is lonely".into());
         }
         let vi = v as u32;
@@ -318,7 +329,7 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
             let x = he[he[he[h].o.expect("twin")].p].p;
             he[x].s == vi && he[x].e == last
         };
-        let h0 = start[v][0];
+        let h0 = start(v)[0];
         let mut nb = vec![he[h0].e];
         let mut cur = h0;
         let mut bound = false;
@@ -350,15 +361,12 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
             }
         }
         if bound {
-            let free: Vec<usize> = start[v]
-                .iter()
-                .copied()
-                .filter(|&h| he[h].o.is_none())
-                .collect();
-            if free.len() != 1 {
+            // Exactly one free half-edge must start here.
+            let mut free = start(v).iter().copied().filter(|&h| he[h].o.is_none());
+            let (Some(only), None) = (free.next(), free.next()) else {
                 return Err("[E] nonmanifold, pls checking preprocess".into());
-            }
-            let mut can = free[0];
+            };
+            let mut can = only;
             nb = vec![he[can].e];
             let mut cnt = 0;
             loop {
