@@ -28,18 +28,16 @@ fn protocols(run: &Table1Run) -> Vec<Protocol> {
     out
 }
 
-fn save_both(dir: &Path, stem: &str, spec: &PlotSpec, chart: &plot::Chart, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+/// Queues `chart` as `<stem>.png` and `<stem>.svg`.
+fn both(dir: &Path, stem: &str, spec: PlotSpec, chart: plot::Chart, jobs: &mut Vec<(PathBuf, PlotSpec, plot::Chart)>) {
     for ext in ["png", "svg"] {
-        let path = dir.join(format!("{stem}.{ext}"));
-        plot::save(&path, spec, chart)?;
-        written.push(path);
+        jobs.push((dir.join(format!("{stem}.{ext}")), spec.clone(), chart.clone()));
     }
-    Ok(())
 }
 
 /// Writes every chart of a run into `dir`; returns the paths.
 pub fn write_plots(run: &Table1Run, corpus: &str, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
-    let mut written = Vec::new();
+    let mut jobs = Vec::new();
     for protocol in protocols(run) {
         let combos: Vec<usize> = (0..run.combos.len()).filter(|&c| run.combos[c].1 == protocol).collect();
 
@@ -59,7 +57,7 @@ pub fn write_plots(run: &Table1Run, corpus: &str, dir: &Path) -> Result<Vec<Path
             "faces encoded",
             "tokens / (9 · faces encoded)",
         );
-        save_both(dir, &format!("compression-vs-faces-{protocol}"), &spec, &plot::Chart::Scatter(scatter), &mut written)?;
+        both(dir, &format!("compression-vs-faces-{protocol}"), spec, plot::Chart::Scatter(scatter), &mut jobs);
 
         let width = 1.0 / LOCAL_RATIO_BINS as f64;
         let hist: Vec<Series> = combos
@@ -84,7 +82,7 @@ pub fn write_plots(run: &Table1Run, corpus: &str, dir: &Path) -> Result<Vec<Path
             &format!("local ratio, {LOCAL_RATIO_BINS} bins over [0, 1]"),
             "fraction of meshes",
         );
-        save_both(dir, &format!("local-ratio-histogram-{protocol}"), &spec, &plot::Chart::Line(hist), &mut written)?;
+        both(dir, &format!("local-ratio-histogram-{protocol}"), spec, plot::Chart::Line(hist), &mut jobs);
 
         let budget: Vec<Series> = combos
             .iter()
@@ -107,7 +105,7 @@ pub fn write_plots(run: &Table1Run, corpus: &str, dir: &Path) -> Result<Vec<Path
             "budget (tokens)",
             "fraction of meshes with tokens ≤ budget",
         );
-        save_both(dir, &format!("token-budget-{protocol}"), &spec, &plot::Chart::Line(budget), &mut written)?;
+        both(dir, &format!("token-budget-{protocol}"), spec, plot::Chart::Line(budget), &mut jobs);
 
         let limit = LOCALITY_PLOT_MAX.min(LOCALITY_MAX);
         let locality: Vec<Series> = combos
@@ -130,7 +128,9 @@ pub fn write_plots(run: &Table1Run, corpus: &str, dir: &Path) -> Result<Vec<Path
             "token distance back to the nearest earlier neighbour occurrence",
             "fraction of occurrences within distance",
         );
-        save_both(dir, &format!("locality-profile-{protocol}"), &spec, &plot::Chart::Line(locality), &mut written)?;
+        both(dir, &format!("locality-profile-{protocol}"), spec, plot::Chart::Line(locality), &mut jobs);
     }
-    Ok(written)
+    // Every chart is drawn in parallel; the files are the ones drawing them one by one gives.
+    plot::save_all(&jobs)?;
+    Ok(jobs.into_iter().map(|(path, _, _)| path).collect())
 }
