@@ -406,33 +406,31 @@ impl ParityDsu {
 }
 
 /// One face-edge incidence, bucketed under its smaller vertex, packed in one `u64` whose order
-/// is (larger vertex, face, local edge): `hi << 32 | (3·face + k) << 1 | forward`, so a bucket
-/// sorts as plain integers.
+/// is (larger vertex, face, local edge): `hi << 32 | face << 3 | k << 1 | forward`, so a bucket
+/// sorts as plain integers, and face and local edge are read off with shifts and masks.
 #[derive(Clone, Copy)]
 struct Incidence(u64);
+
+/// Faces the 29 bits of [`Incidence`]'s face field can hold.
+const MAX_FACES: usize = 1 << 29;
 
 impl Incidence {
     #[inline(always)]
     fn new(hi: u32, face: u32, k: u32, forward: bool) -> Incidence {
-        Incidence((hi as u64) << 32 | ((3 * face + k) as u64) << 1 | forward as u64)
+        Incidence((hi as u64) << 32 | (face as u64) << 3 | (k as u64) << 1 | forward as u64)
     }
     #[inline(always)]
     fn hi(self) -> u32 {
         (self.0 >> 32) as u32
     }
-    /// Corner id `3·face + k` of the edge's first corner: the edge runs from corner `k` to
-    /// corner `(k + 1) % 3`.
-    #[inline(always)]
-    fn corner(self) -> u32 {
-        (self.0 as u32) >> 1
-    }
     #[inline(always)]
     fn face(self) -> u32 {
-        self.corner() / 3
+        (self.0 as u32) >> 3
     }
+    /// The local edge: it runs from corner `k` to corner `(k + 1) % 3`.
     #[inline(always)]
     fn k(self) -> u32 {
-        self.corner() % 3
+        (self.0 as u32 >> 1) & 3
     }
     /// true if the face traverses the edge from the smaller to the larger index.
     #[inline(always)]
@@ -442,8 +440,8 @@ impl Incidence {
     /// Corner ids (`3·face + local`) of the edge's smaller and larger vertex in this face.
     #[inline(always)]
     fn corners(self) -> (u32, u32) {
-        let from = self.corner();
-        let to = from - self.k() + (self.k() + 1) % 3;
+        let (face3, k) = (3 * self.face(), self.k());
+        let (from, to) = (face3 + k, face3 + if k == 2 { 0 } else { k + 1 });
         if self.forward() {
             (from, to)
         } else {
@@ -460,8 +458,8 @@ struct EdgeTable {
 
 impl EdgeTable {
     fn new(nv: usize, faces: &[[u32; 3]]) -> EdgeTable {
-        // corner ids and the forward bit share 32 bits
-        assert!(faces.len() < (1 << 31) / 3, "too many faces for the edge table");
+        // face, local edge and the forward bit share 32 bits; corner ids (3·face + k) fit in u32
+        assert!(faces.len() < MAX_FACES, "too many faces for the edge table");
         let mut start = vec![0u32; nv + 1];
         for f in faces {
             for k in 0..3 {
