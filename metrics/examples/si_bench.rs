@@ -5,6 +5,9 @@
 //! runs it on the mesh subdivided twice. A directory PATH
 //! means every `.obj` in it. Prints a checksum so the work cannot be optimised away.
 
+#[path = "common/obj_files.rs"]
+mod common;
+use common::obj_files;
 use metrics::intersection::{intersecting_faces, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
 use metrics::topology::{analyze, weld_exact, TopologyOptions};
 
@@ -30,21 +33,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let work = args.get(1).expect("usage: si_bench WORK ITERS PATH...").clone();
     let iters: usize = args[2].parse().expect("ITERS");
-    let mut files = Vec::new();
-    for p in &args[3..] {
-        let p = std::path::PathBuf::from(p);
-        if p.is_dir() {
-            let mut v: Vec<_> = std::fs::read_dir(&p)
-                .unwrap()
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-                .collect();
-            v.sort();
-            files.extend(v);
-        } else {
-            files.push(p);
-        }
-    }
+    let files = obj_files(args[3..].iter().cloned());
     let meshes: Vec<mesh::Mesh> = files
         .iter()
         .filter_map(|p| match mesh::io::load(p).ok()?.geometry {

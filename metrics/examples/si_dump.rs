@@ -4,6 +4,9 @@
 //! `self_intersections` (count, hash), and every topology figure (default options and
 //! PyMeshLab's). Diff the outputs of the old and the new binary.
 
+#[path = "common/obj_files.rs"]
+mod common;
+use common::obj_files;
 use metrics::intersection::{intersecting_faces, self_intersections, BroadPhase, SiMode, DEFAULT_MAX_PAIRS};
 use metrics::topology::{analyze, weld_exact, TopologyOptions};
 
@@ -12,21 +15,7 @@ fn hash(xs: impl Iterator<Item = u64>) -> u64 {
 }
 
 fn main() {
-    let mut files = Vec::new();
-    for p in std::env::args().skip(1) {
-        let p = std::path::PathBuf::from(p);
-        if p.is_dir() {
-            let mut v: Vec<_> = std::fs::read_dir(&p)
-                .unwrap()
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-                .collect();
-            v.sort();
-            files.extend(v);
-        } else {
-            files.push(p);
-        }
-    }
+    let files = obj_files(std::env::args().skip(1));
     for p in &files {
         let name = p.file_name().unwrap().to_string_lossy();
         let raw = match mesh::io::load(p).ok().map(|l| l.geometry) {

@@ -82,14 +82,7 @@ pub fn for_each_open_pair(
     mut visit: impl FnMut(u32, u32) -> Step,
 ) {
     let n = boxes.len();
-    let mut done: Vec<bool> = if settled.is_empty() {
-        vec![false; n]
-    } else {
-        settled.to_vec()
-    };
-    if n < 2 || done.iter().all(|&d| d) {
-        return;
-    }
+    let Some(mut done) = super::open_flags(n, settled) else { return };
     let aabbs: Vec<Aabb> = boxes.iter().map(outward_f32).collect();
     let mut build_time = Duration::ZERO;
     // very_fast_build (≤ 8 faces per leaf) measured faster overall than fastest_build (1 per

@@ -103,14 +103,7 @@ pub fn for_each_open_pair(
     settled: &[bool],
     mut visit: impl FnMut(u32, u32) -> Step,
 ) {
-    let mut done: Vec<bool> = if settled.is_empty() {
-        vec![false; boxes.len()]
-    } else {
-        settled.to_vec()
-    };
-    if boxes.len() < 2 || done.iter().all(|&d| d) {
-        return;
-    }
+    let Some(mut done) = super::open_flags(boxes.len(), settled) else { return };
     let g = Grid::new(boxes);
     let ranges: Vec<[[usize; 2]; 3]> = boxes.iter().map(|b| g.range(b)).collect();
     let n_cells = g.dims.iter().product::<usize>();

@@ -193,3 +193,10 @@ impl Box3 {
         (0..3).fold(true, |acc, k| acc & (o.min[k] <= self.max[k]) & (o.max[k] >= self.min[k]))
     }
 }
+
+/// The settled flags a broad-phase search starts from (all open when `settled` is empty), or
+/// `None` when it can visit no pair: fewer than two boxes, or every box settled.
+pub(crate) fn open_flags(n: usize, settled: &[bool]) -> Option<Vec<bool>> {
+    let done = if settled.is_empty() { vec![false; n] } else { settled.to_vec() };
+    (n >= 2 && !done.iter().all(|&d| d)).then_some(done)
+}

@@ -190,14 +190,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
     mut visit: impl FnMut(u32, u32) -> Step,
 ) {
     let n = boxes.len();
-    let mut done: Vec<bool> = if settled.is_empty() {
-        vec![false; n]
-    } else {
-        settled.to_vec()
-    };
-    if n < 2 || done.iter().all(|&d| d) {
-        return;
-    }
+    let Some(mut done) = super::open_flags(n, settled) else { return };
     let (axis, a1) = sweep_axes(boxes);
     let strips = Strips::choose(boxes, a1);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
