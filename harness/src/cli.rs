@@ -75,6 +75,9 @@ pub enum Command {
     Run(RunArgs),
     /// Run every suite on the embedded builtin corpus and write reports/ with the dashboard.
     Reproduce(ReproduceArgs),
+    /// Render the paper-style reports (Table 1, Tables 2/S1/S2, peer protocols) of a run folder
+    /// from its rows, as `reproduce` does when it runs a suite.
+    Report(ReportArgs),
     /// Store run records as named baselines.
     #[command(subcommand)]
     Baseline(BaselineCommand),
@@ -285,7 +288,7 @@ pub struct Table1Args {
     /// Emit the u token after a shell centre only when it differs (Nautilus/BPT reference quirk off).
     #[arg(long)]
     pub fix_centre_u_quirk: bool,
-    /// Keep the run folder (record.json, rows.csv, rows.parquet, timing.json) in DIR, for
+    /// Keep the run folder (record.json, rows.csv, rows.parquet, locality.csv, timing.json) in DIR, for
     /// `compare`, `baseline save`, `history add` and `dashboard` [default: a scratch folder].
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
@@ -417,7 +420,7 @@ pub struct BatchArgs {
 
 #[derive(Debug, Subcommand)]
 pub enum BaselineCommand {
-    /// Copy RUN's record.json, rows.csv and rows.parquet to DIR/NAME (replacing an older one).
+    /// Copy RUN's record.json, rows.csv, rows.parquet (and locality.csv) to DIR/NAME (replacing an older one).
     Save(BaselineSaveArgs),
 }
 
@@ -432,6 +435,16 @@ pub struct BaselineSaveArgs {
     /// Where baselines live.
     #[arg(long, value_name = "DIR", default_value = "reports/baselines")]
     pub dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// Run folder (record.json, rows.csv, locality.csv) of `run`, `reproduce`, `table1 --record` or `eval --record`.
+    #[arg(value_name = "RUN")]
+    pub run: PathBuf,
+    /// Folder the reports go to (paper-table1/, paper-eval/, paper-protocols/ and summary.md); default: the run folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -525,7 +538,7 @@ pub struct RunArgs {
     /// Suite file (datasets-spec/suites/*.toml; format in datasets-spec/README.md).
     #[arg(value_name = "SUITE.toml")]
     pub suite: PathBuf,
-    /// Run folder (record.json, rows.csv, rows.parquet, summary.md, timing.json) [default: reports/runs/<suite>].
+    /// Run folder (record.json, rows.csv, rows.parquet, locality.csv, summary.md, timing.json) [default: reports/runs/<suite>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Run another corpus than the suite's: `builtin`, a spec file or a directory.
@@ -680,7 +693,7 @@ pub struct EvalArgs {
     /// Never draw the progress bar (it is drawn only when stderr is a terminal anyway).
     #[arg(long)]
     pub no_progress: bool,
-    /// Keep the run folder (record.json, rows.csv, rows.parquet, timing.json) in DIR, for
+    /// Keep the run folder (record.json, rows.csv, rows.parquet, locality.csv, timing.json) in DIR, for
     /// `compare`, `baseline save`, `history add` and `dashboard` [default: a scratch folder].
     /// Not with a --protocol preset.
     #[arg(long, value_name = "DIR")]

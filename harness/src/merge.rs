@@ -109,11 +109,16 @@ fn merge_into(shards: &[&Path], records: &[Record], out: &Path) -> Result<Record
             copy_tree(&preds, &out.join("predictions"))?;
         }
     }
+    crate::run_rows::merge_locality(shards, &first.groups, out)?;
+    let locality_sha256 = match first.rows.locality_sha256 {
+        Some(_) => Some(crate::record::sha256_file(&out.join(crate::record::LOCALITY_FILE))?),
+        None => None,
+    };
     let merged = Record {
         shard: None,
         meshes_run: records.iter().map(|r| r.meshes_run).sum(),
         figures: acc.figures(),
-        rows: RowsInfo { count, csv_sha256, ..first.rows.clone() },
+        rows: RowsInfo { count, csv_sha256, locality_sha256, ..first.rows.clone() },
         ..first.clone()
     };
     write_record(out, &merged)?;

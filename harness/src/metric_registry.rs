@@ -199,6 +199,18 @@ const COLUMNS: &[ColumnDef] = &[
     t1("over_limit", "0/1", "over the reference loader's size limit", |r| r.figures().map(|m| b(m.over_limit))),
     t1("faces_recovered", "0/1", "a lossy decoder recovers every face", |r| r.figures().and_then(|m| m.faces_recovered.map(b))),
     t1("ptme", "bits", "FreeMesh's per-token mesh entropy × compression ratio (a column, not a gated figure)", |r| r.figures().and_then(|m| m.ptme)),
+    // What the paper-style reports show besides the figures: a record's rows are all they read.
+    t1("levels", "", "quantisation levels the tokenizer encoded on", |r| r.figures().map(|m| f64::from(m.levels))),
+    t1("local_tok_first", "", "local-ratio variant: token reading, first occurrence only", |r| r.figures().and_then(|m| m.local.map(|l| l.tok_first))),
+    t1("local_tok_uniq", "", "local-ratio variant: token reading, distinct neighbours", |r| r.figures().and_then(|m| m.local.map(|l| l.tok_uniq))),
+    t1("local_vtx_occ", "", "local-ratio variant: vertex reading, every occurrence", |r| r.figures().and_then(|m| m.local.map(|l| l.vtx_occ))),
+    t1("local_vtx_first", "", "local-ratio variant: vertex reading, first occurrence only", |r| r.figures().and_then(|m| m.local.map(|l| l.vtx_first))),
+    t1("local_vtx_uniq", "", "local-ratio variant: vertex reading, distinct neighbours", |r| r.figures().and_then(|m| m.local.map(|l| l.vtx_uniq))),
+    t1("decoded_faces", "faces", "faces the decoder gave back", |r| r.figures().map(|m| n(m.decoded_faces))),
+    t1("decoded_invalid_tokens", "tokens", "tokens the decoder rejected", |r| r.figures().map(|m| n(m.decoded_invalid_tokens))),
+    t1("decoded_ignored_tokens", "tokens", "tokens the decoder skipped", |r| r.figures().map(|m| n(m.decoded_ignored_tokens))),
+    t1("fits_12000", "0/1", "the sequence fits a 12,000-token context", |r| r.figures().map(|m| b(m.fits[0]))),
+    t1("fits_17200", "0/1", "the sequence fits a 17,200-token context", |r| r.figures().map(|m| b(m.fits[1]))),
     ev("pred_faces", "faces", "faces of the prediction", |r| r.pred_faces.map(n)),
     ev("cd", "", "Chamfer distance (the protocol's normalisation and samples)", |r| r.cd),
     ev("hd", "", "Hausdorff distance", |r| r.hd),
@@ -210,7 +222,102 @@ const COLUMNS: &[ColumnDef] = &[
     ev("missing_fraction", "", "share of ground-truth samples beyond τ", |r| r.missing_fraction),
     ev("boundary_edges", "edges", "boundary edges of the prediction", |r| r.boundary_edges.map(n)),
     ev("self_intersecting_faces", "faces", "self-intersecting faces of the prediction", |r| r.self_intersecting_faces.map(n)),
+    ev("gt_points", "points", "points in a ground-truth cloud file", |r| r.gt_points.map(n)),
+    ev("gt_samples", "points", "ground-truth points CD/HD used", |r| r.gt_samples.map(n)),
+    ev("invalid_tokens", "tokens", "token-file predictions: tokens the decoder rejected", |r| r.invalid_tokens.map(n)),
+    ev("cd_gt_to_pred", "", "mean distance, ground-truth samples to the prediction", |r| r.cd_gt_to_pred),
+    ev("cd_pred_to_gt", "", "mean distance, prediction samples to the ground truth", |r| r.cd_pred_to_gt),
+    ev("hd_gt_to_pred", "", "largest distance, ground-truth samples to the prediction", |r| r.hd_gt_to_pred),
+    ev("hd_pred_to_gt", "", "largest distance, prediction samples to the ground truth", |r| r.hd_pred_to_gt),
+    ev("cd_std", "", "spread of CD over the repeats", |r| r.cd_std),
+    ev("hd_std", "", "spread of HD over the repeats", |r| r.hd_std),
+    ev("noise_cd", "", "CD of the ground truth against a fresh sample of itself", |r| r.noise_cd),
+    ev("noise_hd", "", "HD of the ground truth against a fresh sample of itself", |r| r.noise_hd),
+    ev("cd_best_align", "", "CD under the best signed axis permutation", |r| r.cd_best_align),
+    ev("axis_mismatch", "0/1", "the best axis permutation beats the identity clearly", |r| r.axis_mismatch.map(b)),
+    ev("scale_ratio", "", "prediction / ground-truth box diagonal", |r| r.scale_ratio),
+    ev("scale_mismatch", "0/1", "scale_ratio outside the plausible range", |r| r.scale_mismatch.map(b)),
+    ev("boundary_loops", "loops", "boundary loops of the prediction", |r| r.boundary_loops.map(n)),
+    ev("non_manifold_edges", "edges", "non-manifold edges of the prediction", |r| r.non_manifold_edges.map(n)),
+    ev("non_manifold_vertices", "vertices", "non-manifold vertices of the prediction", |r| r.non_manifold_vertices.map(n)),
+    ev("gt_boundary_edges", "edges", "boundary edges of the ground truth", |r| r.gt_boundary_edges.map(n)),
+    ev("gt_self_intersecting_faces", "faces", "self-intersecting faces of the ground truth", |r| r.gt_self_intersecting_faces.map(n)),
+    ev("tau", "", "the missing-parts distance threshold τ", |r| r.tau),
 ];
+
+/// How a text column's value is read off a measured row.
+#[derive(Clone, Copy)]
+pub enum TextExtract {
+    Eval(fn(&PairRow) -> String),
+    Peer(fn(&ProtocolRow) -> String),
+}
+
+/// A per-row text column: a file, a key, a setting the row was scored under (eval and peer rows;
+/// a Table 1 row's text is its mesh, group and status). Empty means none.
+#[derive(Clone, Copy)]
+pub struct TextColumnDef {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub value: TextExtract,
+}
+
+impl TextColumnDef {
+    pub fn part(&self) -> Part {
+        match self.value {
+            TextExtract::Eval(_) => Part::Eval,
+            TextExtract::Peer(_) => Part::Peer,
+        }
+    }
+    /// The value of an eval pair row (empty for a peer column).
+    pub fn of_pair(&self, row: &PairRow) -> String {
+        match self.value {
+            TextExtract::Eval(f) => f(row),
+            TextExtract::Peer(_) => String::new(),
+        }
+    }
+    /// The value of a peer row (empty for an eval column).
+    pub fn of_peer(&self, row: &ProtocolRow) -> String {
+        match self.value {
+            TextExtract::Peer(f) => f(row),
+            TextExtract::Eval(_) => String::new(),
+        }
+    }
+}
+
+const fn et(name: &'static str, description: &'static str, f: fn(&PairRow) -> String) -> TextColumnDef {
+    TextColumnDef { name, description, value: TextExtract::Eval(f) }
+}
+
+const fn pt(name: &'static str, description: &'static str, f: fn(&ProtocolRow) -> String) -> TextColumnDef {
+    TextColumnDef { name, description, value: TextExtract::Peer(f) }
+}
+
+/// The text columns, per part in row order; a name both parts have is one column of a combined
+/// record (the first two are the layout records had before the others were added).
+pub const TEXT_COLUMNS: &[TextColumnDef] = &[
+    et("gt_file", "the ground-truth file", |r| r.gt_file.clone()),
+    et("pred_file", "the prediction file (relative to the run folder for generated predictions)", |r| r.pred_file.clone()),
+    et("stem", "the pair's name (the ground truth's stem, or the pair list's)", |r| r.stem.clone()),
+    et("gt_kind", "mesh or points", |r| r.gt_kind.clone()),
+    et("seed", "the pair's sampling seed", |r| r.seed.to_string()),
+    et("transform", "the pair list's transform, applied first", |r| r.transform.clone()),
+    et("align", "the signed axis permutation applied", |r| r.align.clone()),
+    et("align_best", "the best of the 48 signed axis permutations", |r| r.align_best.clone()),
+    pt("gt_file", "the ground-truth file", |r| r.gt_file.clone()),
+    pt("pred_file", "the prediction file", |r| r.pred_file.clone()),
+    pt("stem", "the pair's name", |r| r.stem.clone()),
+    pt("frame_mismatch", "shared-frame protocols: why the prediction does not look like it is in the ground truth's frame", |r| {
+        r.frame_mismatch.clone().unwrap_or_default()
+    }),
+    pt("decode_failed", "token-file predictions: `1` when the decoder met invalid tokens (MeshAnythingV2's failed decode)", |r| {
+        if r.decode_failed { "1".into() } else { String::new() }
+    }),
+];
+
+/// The text columns of `part`, in row order.
+pub fn text_columns(part: Part) -> Vec<TextColumnDef> {
+    TEXT_COLUMNS.iter().filter(|c| c.part() == part).copied().collect()
+}
 
 const fn metric(name: &'static str, part: Part, aggregation: Aggregation, direction: Direction, unit: &'static str, description: &'static str) -> MetricDef {
     MetricDef { name, part, aggregation, direction, unit, tolerance: Tolerance::DEFAULT, description }

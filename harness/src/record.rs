@@ -28,7 +28,7 @@ use sha2::{Digest, Sha256};
 use crate::aggregate::Mean;
 use crate::corpus::{CorpusItem, ItemSource};
 use crate::report::{Kind, Table, Value};
-use crate::metric_registry::{columns, metric_def, metrics, peer_protocol, Aggregation, Direction, Part, Tolerance};
+use crate::metric_registry::{columns, metric_def, metrics, peer_protocol, text_columns, Aggregation, Direction, Part, Tolerance};
 use crate::suite::{Suite, SuiteKind};
 
 /// Record format tag; bump when a field changes meaning.
@@ -80,6 +80,9 @@ pub struct RowsInfo {
     pub numeric_columns: Vec<String>,
     /// SHA-256 of rows.csv.
     pub csv_sha256: String,
+    /// SHA-256 of locality.csv (runs with a Table 1 part; absent in records older than it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locality_sha256: Option<String>,
 }
 
 /// `record.json`.
@@ -179,6 +182,17 @@ impl Record {
         if count != self.rows.count {
             return Err(bad(csv_path, format!("{count} rows, the record says rows.count = {}", self.rows.count)));
         }
+        // locality.csv is checked where present; only the paper-style reports read it
+        // (`crate::run_rows::read_part_rows`, which needs it), so a baseline kept without it
+        // still compares.
+        let locality = dir.join(LOCALITY_FILE);
+        if let (Some(expected), true) = (&self.rows.locality_sha256, locality.is_file()) {
+            let path = locality;
+            let sha = sha256_file(&path)?;
+            if sha != *expected {
+                return Err(bad(path, format!("SHA-256 {sha} differs from the record's rows.locality_sha256 {expected}")));
+            }
+        }
         let pq_path = dir.join("rows.parquet");
         let file = File::open(&pq_path).map_err(io(&pq_path))?;
         use polars::prelude::SerReader;
@@ -232,9 +246,6 @@ pub struct Layout {
     pub numeric: Vec<String>,
 }
 
-/// Text columns of an eval part.
-pub const EVAL_TEXT_COLUMNS: [&str; 2] = ["gt_file", "pred_file"];
-
 impl Layout {
     /// The columns of the parts present (a combined suite has both sets; a row fills its part's).
     pub fn of(kind: &SuiteKind) -> Layout {
@@ -244,7 +255,18 @@ impl Layout {
             numeric.extend(columns(Part::Table1).iter().map(|c| c.name.to_string()));
         }
         if let Some(e) = &kind.eval {
-            text.extend(EVAL_TEXT_COLUMNS.iter().map(|s| s.to_string()));
+            let mut parts = Vec::new();
+            if e.pair_metrics {
+                parts.push(Part::Eval);
+            }
+            if e.peer.is_some() {
+                parts.push(Part::Peer);
+            }
+            for c in parts.into_iter().flat_map(text_columns) {
+                if !text.iter().any(|t| t == c.name) {
+                    text.push(c.name.to_string());
+                }
+            }
             if e.pair_metrics {
                 numeric.extend(columns(Part::Eval).iter().map(|c| c.name.to_string()));
             }
@@ -612,7 +634,22 @@ pub fn record_groups(record: &Record) -> Vec<GroupMetrics> {
 
 /// Entries a run folder may hold; [`commit_dir`] refuses to replace a folder with anything else,
 /// so that `--out .` cannot wipe unrelated files.
-pub const RUN_FOLDER_ENTRIES: [&str; 7] = ["record.json", "rows.csv", "rows.parquet", "timing.json", "summary.md", "predictions", "paper-eval"];
+pub const RUN_FOLDER_ENTRIES: [&str; 10] = [
+    "record.json",
+    "rows.csv",
+    "rows.parquet",
+    "locality.csv",
+    "timing.json",
+    "summary.md",
+    "predictions",
+    // The paper-style reports (`crate::paper_reports`).
+    "paper-table1",
+    "paper-eval",
+    "paper-protocols",
+];
+
+/// The file of a run folder's pooled Table 1 locality histograms (`crate::run_rows`).
+pub const LOCALITY_FILE: &str = "locality.csv";
 
 fn sibling(out: &Path, tag: &str) -> Result<PathBuf, RecordError> {
     let name = out.file_name().ok_or_else(|| RecordError::Other(format!("{}: not a folder name", out.display())))?;

@@ -2,12 +2,12 @@
 //! the Table 1 or eval library code), stream every per-mesh row into the run folder and fold it
 //! into the figures, then write `record.json` (see [`crate::record`]).
 //!
-//! Memory is bounded by one chunk of meshes plus the per-(group, metric) sums: rows are written
-//! as they are produced, so a 30,000-mesh run holds no more than a 1,500-mesh one. The exception
-//! is [`RunOptions::keep_rows`]: the parts' own rows (Table 1 rows with their locality
-//! histograms, eval pair rows) are then kept for the reports the front ends render from the same
-//! run (`table1` and `eval`, which run the suite their command line describes, and `reproduce`'s
-//! paper-style tables), so no figure is computed twice.
+//! Memory is bounded by one chunk of meshes plus the per-(group, metric) sums and the Table 1
+//! locality histograms: rows are written as they are produced, so a 30,000-mesh run holds no
+//! more than a 1,500-mesh one. The reports of the front ends (`table1`, `eval`, `reproduce`'s
+//! paper-style tables, `report`) are rendered from the run folder read back
+//! ([`crate::run_rows::read_part_rows`]), so no figure is computed twice and a report says what
+//! its record's rows say.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -21,7 +21,7 @@ use crate::eval::pairing::{stem_of, GtGroup, MethodInput, MethodPlan, Plan};
 use crate::eval::perturb::perturb_items;
 use crate::eval::protocols::{score_group, PresetOptions, ProtocolRow};
 use crate::eval::rows::{evaluate_group, evaluate_stem, stem_group, EvalOptions, PairRow};
-use crate::metric_registry::{columns, peer_protocol, Part};
+use crate::metric_registry::{columns, peer_protocol, text_columns, Part};
 use crate::record::{
     content_hash, git_revision, peer_group, sha256_file, suite_groups, write_record, Accumulator, CorpusInfo, Layout, MeshRow, Record,
     RecordError, RowSink, RowsInfo, SuiteInfo, RECORD_FORMAT,
@@ -29,6 +29,7 @@ use crate::record::{
 use metrics::protocol::Protocol;
 use crate::spec::resolve;
 use crate::suite::{EvalMethod, EvalSuite, MethodSource, Suite, Table1Suite};
+use crate::table1::summary::LocalityHistogram;
 use crate::table1::{self, Config};
 
 /// Meshes per chunk.
@@ -90,22 +91,6 @@ pub struct RunOptions {
     /// Only this shard of the corpus.
     pub shard: Option<Shard>,
     pub progress: bool,
-    /// Keep the parts' rows in memory ([`RunOutput::rows`]).
-    pub keep_rows: bool,
-}
-
-/// The parts' own rows of a run, as the `table1` and `eval` reports take them.
-#[derive(Debug, Default)]
-pub struct PartRows {
-    /// One Table 1 run per distinct option set of the variants (the order of first appearance);
-    /// a plain part (every variant named after its tokenizer, one option set) has one.
-    pub table1: Vec<table1::Table1Run>,
-    /// Eval pair rows, method by method (suite order), meshes in corpus order within a method;
-    /// `pred_file` and `status` name files relative to the run folder, as the record's rows do.
-    pub eval: Vec<PairRow>,
-    /// Per peer protocol of the part (its order): the rows method by method, meshes in corpus
-    /// order within a method, as [`crate::eval::protocols::write_reports`] takes them.
-    pub peer: Vec<(Protocol, Vec<ProtocolRow>)>,
 }
 
 /// What a finished run reports back.
@@ -116,8 +101,6 @@ pub struct RunOutput {
     /// Rows whose status is neither `ok` nor `rejected: …` (a reference's refusal is a finding).
     pub failed_rows: usize,
     pub wall_seconds: f64,
-    /// With [`RunOptions::keep_rows`].
-    pub rows: Option<PartRows>,
 }
 
 /// The run folder a front end writes: `record` when given, else `run/` in a scratch folder that
@@ -152,9 +135,9 @@ pub fn suite_items(suite: &Suite) -> Result<Vec<CorpusItem>, RecordError> {
 }
 
 /// Runs `suite` (only `shard` of its corpus when given) and writes the run folder `out`
-/// (record.json, rows.csv, rows.parquet, timing.json; eval perturbation methods also
-/// `predictions/<method>/`). Item failures are rows with an error status, not an `Err`; `Err`
-/// means the corpus cannot be resolved or the folder cannot be written.
+/// (record.json, rows.csv, rows.parquet, timing.json; with a Table 1 part locality.csv; eval
+/// perturbation methods also `predictions/<method>/`). Item failures are rows with an error
+/// status, not an `Err`; `Err` means the corpus cannot be resolved or the folder cannot be written.
 ///
 /// Everything is written into a temporary sibling folder that replaces `out` only when complete
 /// ([`crate::record::stage_dir`]): a run killed half-way leaves the previous run untouched.
@@ -192,12 +175,8 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
     let batch = BatchOptions { shard: None, progress, label: suite.name.clone() };
     let table1 = suite.kind.table1.as_ref().map(Table1Plan::new).transpose()?;
     let eval = suite.kind.eval.as_ref().map(|e| EvalPlan::new(e, suite)).transpose()?;
-    let mut kept = opts.keep_rows.then(PartRows::default);
-    // Per method: its kept eval rows, in corpus order; per protocol and method: its peer rows.
-    let n_methods = eval.as_ref().map_or(0, |e| e.suite.methods.len());
-    let mut kept_eval: Vec<Vec<PairRow>> = vec![Vec::new(); n_methods];
-    let peer_protocols: Vec<Protocol> = eval.as_ref().and_then(|e| e.suite.peer.as_ref()).map_or(Vec::new(), |p| p.protocols.clone());
-    let mut kept_peer: Vec<Vec<Vec<ProtocolRow>>> = vec![vec![Vec::new(); n_methods]; peer_protocols.len()];
+    // Per Table 1 group, the pooled locality histogram (rows cannot hold the profiles).
+    let mut locality: Vec<LocalityHistogram> = table1.as_ref().map_or(Vec::new(), |t| vec![LocalityHistogram::default(); t.groups().len()]);
     for chunk in selected.chunks(CHUNK) {
         let mut per_mesh: Vec<Vec<MeshRow>> = vec![Vec::new(); chunk.len()];
         if let Some(t) = &table1 {
@@ -205,30 +184,12 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
             for (slot, rows) in per_mesh.iter_mut().zip(rows) {
                 slot.extend(rows);
             }
-            if let Some(k) = &mut kept {
-                if k.table1.is_empty() {
-                    k.table1 = runs;
-                } else {
-                    for (all, part) in k.table1.iter_mut().zip(runs) {
-                        all.append(part);
-                    }
-                }
-            }
+            t.pool_locality(&runs, &mut locality);
         }
         if let Some(e) = &eval {
             // The eval part covers the first `limit` meshes of the corpus only.
             let sub: Vec<(usize, CorpusItem)> = chunk.iter().filter(|(i, _)| e.suite.limit.is_none_or(|l| *i < l)).cloned().collect();
-            let EvalChunk { rows, pairs, peers } = e.chunk(&sub, out, &layout, &batch)?;
-            if kept.is_some() {
-                for r in pairs.into_iter().flatten() {
-                    let m = e.suite.methods.iter().position(|m| m.name == r.method).expect("rows name the part's methods");
-                    kept_eval[m].push(r);
-                }
-                for r in peers.into_iter().flatten() {
-                    let p = peer_protocols.iter().position(|p| *p == r.protocol).expect("rows of the part's protocols");
-                    kept_peer[p][r.method].push(r);
-                }
-            }
+            let rows = e.chunk(&sub, out, &layout, &batch)?;
             let mut it = rows.into_iter();
             for (slot, (i, _)) in per_mesh.iter_mut().zip(chunk) {
                 if e.suite.limit.is_none_or(|l| *i < l) {
@@ -243,6 +204,13 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
         }
     }
     let (count, csv_sha256) = sink.finish()?;
+    let locality_sha256 = match &table1 {
+        Some(t) => {
+            crate::run_rows::write_locality(out, &t.groups(), &locality)?;
+            Some(sha256_file(&out.join(crate::record::LOCALITY_FILE))?)
+        }
+        None => None,
+    };
     let record = Record {
         format: RECORD_FORMAT.into(),
         meshbench_version: env!("CARGO_PKG_VERSION").into(),
@@ -259,17 +227,13 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
         options: options_json(suite),
         groups: groups.iter().map(|g| g.0.clone()).collect(),
         figures: acc.figures(),
-        rows: RowsInfo { count, text_columns: layout.text.clone(), numeric_columns: layout.numeric.clone(), csv_sha256 },
+        rows: RowsInfo { count, text_columns: layout.text.clone(), numeric_columns: layout.numeric.clone(), csv_sha256, locality_sha256 },
         budgets: Some(crate::budgets::current()),
     };
     write_record(out, &record)?;
     let wall_seconds = start.elapsed().as_secs_f64();
     crate::record::write_timing(out, wall_seconds, &format!("run {}", suite.name))?;
-    if let Some(k) = &mut kept {
-        k.eval = kept_eval.into_iter().flatten().collect();
-        k.peer = peer_protocols.into_iter().zip(kept_peer).map(|(p, per_method)| (p, per_method.into_iter().flatten().collect())).collect();
-    }
-    Ok(RunOutput { record, dir: out.to_path_buf(), failed_rows, wall_seconds, rows: kept })
+    Ok(RunOutput { record, dir: out.to_path_buf(), failed_rows, wall_seconds })
 }
 
 /// The Table 1 part: one table1 config per distinct option set (the quirk flag on and off are
@@ -304,6 +268,21 @@ impl<'a> Table1Plan<'a> {
             .collect::<Result<_, _>>()
             .map_err(RecordError::Other)?;
         Ok(Table1Plan { suite: t, configs, where_ })
+    }
+
+    /// The part's record groups, `label/protocol`, variant-major.
+    fn groups(&self) -> Vec<String> {
+        self.suite.variants.iter().flat_map(|v| self.suite.protocols.iter().map(move |p| format!("{}/{p}", v.label))).collect()
+    }
+
+    /// Adds the locality histograms of a chunk's runs to `pooled` (one per [`Self::groups`]).
+    fn pool_locality(&self, runs: &[table1::Table1Run], pooled: &mut [LocalityHistogram]) {
+        let np = self.suite.protocols.len();
+        for (v, &(c, pos)) in self.where_.iter().enumerate() {
+            for p in 0..np {
+                pooled[v * np + p].merge(&runs[c].locality[pos * np + p]);
+            }
+        }
     }
 
     /// Rows of every mesh of the chunk, in variant × protocol order, and the Table 1 runs they
@@ -371,9 +350,9 @@ impl<'a> EvalPlan<'a> {
     }
 
     /// Writes the chunk's perturbation predictions, scores every pair; per mesh, in method order,
-    /// the record rows and the pair and peer rows they come from (files named relative to the run
-    /// folder).
-    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<EvalChunk, RecordError> {
+    /// the record rows (pair rows, then peer rows protocol by protocol; files named relative to
+    /// the run folder).
+    fn chunk(&self, chunk: &[(usize, CorpusItem)], out: &Path, layout: &Layout, batch: &BatchOptions) -> Result<Vec<Vec<MeshRow>>, RecordError> {
         let e = self.suite;
         if let Some(plan) = &e.plan {
             return Ok(self.plan_chunk(plan, chunk, layout, batch));
@@ -416,13 +395,22 @@ impl<'a> EvalPlan<'a> {
             _ => pred_file.to_string(),
         };
         let strip = |status: &str| status.replace(&format!("{}/", out.display()), "");
-        let mut result = EvalChunk::default();
+        let mut result = Vec::new();
         for ((index, item), outcome) in chunk.iter().zip(scored) {
             let (pairs, peers): (Vec<PairRow>, Vec<ProtocolRow>) = match outcome.result {
                 Ok(r) => r,
                 Err(msg) => {
                     let pairs = if e.pair_metrics {
-                        methods.iter().map(|m| PairRow { method: m.input.name.clone(), status: format!("error: {msg}"), ..Default::default() }).collect()
+                        methods
+                            .iter()
+                            .map(|m| PairRow {
+                                method: m.input.name.clone(),
+                                stem: stem_of(&item.name),
+                                gt_file: item.source_display(),
+                                status: format!("error: {msg}"),
+                                ..Default::default()
+                            })
+                            .collect()
                     } else {
                         Vec::new()
                     };
@@ -435,28 +423,16 @@ impl<'a> EvalPlan<'a> {
                 }
             };
             let mut rows = Vec::new();
-            let pairs: Vec<PairRow> = e
-                .methods
-                .iter()
-                .zip(pairs)
-                .map(|(m, r)| {
-                    let r = PairRow { pred_file: relative(m, item, &r.pred_file), status: strip(&r.status), ..r };
-                    rows.push(mesh_row(layout, *index, item, &r));
-                    r
-                })
-                .collect();
-            let peers: Vec<ProtocolRow> = peers
-                .into_iter()
-                .map(|r| {
-                    let m = &e.methods[r.method];
-                    let r = ProtocolRow { pred_file: relative(m, item, &r.pred_file), result: r.result.map_err(|e| strip(&e)), ..r };
-                    rows.push(peer_mesh_row(layout, *index, item, &m.name, &r));
-                    r
-                })
-                .collect();
-            result.rows.push(rows);
-            result.pairs.push(pairs);
-            result.peers.push(peers);
+            for (m, r) in e.methods.iter().zip(pairs) {
+                let r = PairRow { pred_file: relative(m, item, &r.pred_file), status: strip(&r.status), ..r };
+                rows.push(mesh_row(layout, *index, item, &r));
+            }
+            for r in peers {
+                let m = &e.methods[r.method];
+                let r = ProtocolRow { pred_file: relative(m, item, &r.pred_file), result: r.result.map_err(|e| strip(&e)), ..r };
+                rows.push(peer_mesh_row(layout, *index, item, &m.name, &r));
+            }
+            result.push(rows);
         }
         Ok(result)
     }
@@ -486,7 +462,7 @@ impl<'a> EvalPlan<'a> {
 
     /// A command's plan: group `index` of the plan is chunk item `index` (the suite's corpus is
     /// the plan's ground truths); its rows in pair order, scored by the same code as a suite's.
-    fn plan_chunk(&self, plan: &Plan, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> EvalChunk {
+    fn plan_chunk(&self, plan: &Plan, chunk: &[(usize, CorpusItem)], layout: &Layout, batch: &BatchOptions) -> Vec<Vec<MeshRow>> {
         use rayon::prelude::*;
         let groups: Vec<&GtGroup> = chunk.iter().map(|(i, _)| &plan.groups[*i]).collect();
         let bar = batch::progress_bar(groups.len(), batch);
@@ -504,28 +480,17 @@ impl<'a> EvalPlan<'a> {
             })
             .collect();
         bar.finish_and_clear();
-        let mut result = EvalChunk::default();
+        let mut result = Vec::new();
         for (((index, item), group), (pairs, peers)) in chunk.iter().zip(groups).zip(scored) {
             // A pair list may score several predictions of a method against one ground truth:
             // each row is keyed by its pair's name then, so compare matches them.
             let keyed = |stem: &str| if stem == group.key { item.clone() } else { CorpusItem { name: format!("{}#{stem}", item.name), ..item.clone() } };
             let mut rows: Vec<MeshRow> = pairs.iter().map(|r| mesh_row(layout, *index, &keyed(&r.stem), r)).collect();
             rows.extend(peers.iter().map(|r| peer_mesh_row(layout, *index, &keyed(&r.stem), &plan.methods[r.method].name, r)));
-            result.rows.push(rows);
-            result.pairs.push(pairs);
-            result.peers.push(peers);
+            result.push(rows);
         }
         result
     }
-}
-
-/// One chunk of the eval part, per mesh: the record rows, and the pair rows and peer rows
-/// (protocol by protocol, pair order within) they come from.
-#[derive(Default)]
-struct EvalChunk {
-    rows: Vec<Vec<MeshRow>>,
-    pairs: Vec<Vec<PairRow>>,
-    peers: Vec<Vec<ProtocolRow>>,
 }
 
 fn failed_peer_row(protocol: Protocol, method: usize, stem: &str, gt: &CorpusItem, why: String) -> ProtocolRow {
@@ -549,12 +514,13 @@ fn peer_mesh_row(layout: &Layout, index: usize, item: &CorpusItem, method: &str,
         Ok(_) => "ok".to_string(),
         Err(e) => format!("error: {e}"),
     };
-    let text = [("gt_file", item.source_display()), ("pred_file", r.pred_file.clone())];
+    let text: Vec<(&str, String)> = text_columns(Part::Peer).iter().map(|c| (c.name, c.of_peer(r))).collect();
     layout.row(index, &item.name, &peer_group(method, r.protocol), status, &text, &values)
 }
 
 /// The record row of one pair row.
 fn mesh_row(layout: &Layout, index: usize, item: &CorpusItem, r: &PairRow) -> MeshRow {
     let values: Vec<(&str, Option<f64>)> = columns(Part::Eval).iter().map(|c| (c.name, c.of_pair(r))).collect();
-    layout.row(index, &item.name, &r.method, r.status.clone(), &[("gt_file", item.source_display()), ("pred_file", r.pred_file.clone())], &values)
+    let text: Vec<(&str, String)> = text_columns(Part::Eval).iter().map(|c| (c.name, c.of_pair(r))).collect();
+    layout.row(index, &item.name, &r.method, r.status.clone(), &text, &values)
 }

@@ -326,6 +326,33 @@ fn eval_record_is_the_run_behind_its_report() {
     figures_match(&rec, &json, KINDS.len());
     let o = meshbench(&["compare", s(&rec), s(&rec), "--strict"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // `report RUN` renders the stored run from its rows: the per-pair files are the same bytes,
+    // the tables the same rows (with the paper's columns beside them).
+    let rep = tmp.path().join("rep");
+    let o = meshbench(&["report", s(&rec), "--out", s(&rep)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let (front, rendered) = (tmp.path().join("report"), rep.join("paper-eval"));
+    for f in ["rows.csv", "rows.parquet", "unpaired.csv"] {
+        assert!(std::fs::read(front.join(f)).unwrap() == std::fs::read(rendered.join(f)).unwrap(), "{f}");
+    }
+    for f in all_files(&front.join("plots")) {
+        let name = f.strip_prefix(&front).unwrap();
+        assert!(std::fs::read(&f).unwrap() == std::fs::read(rendered.join(name)).unwrap(), "{}", name.display());
+    }
+    for t in ["table2.md", "tableS1.md", "tableS2.md"] {
+        let theirs = std::fs::read_to_string(rendered.join(t)).unwrap();
+        // Every body row of the front end's table (not the header rows) begins a row of the report's.
+        let method_rows: Vec<String> = std::fs::read_to_string(front.join(t))
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("|  |") && !l.starts_with("| method |"))
+            .map(|l| l.trim_end_matches('|').to_string())
+            .collect();
+        assert!(!method_rows.is_empty(), "{t}");
+        for row in method_rows {
+            assert!(theirs.lines().any(|l| l.starts_with(&row)), "{t}: {row} not in the report's table");
+        }
+    }
 
     // A pair list: two predictions of method a against one ground truth.
     let gt = pert.join("identical");
@@ -387,4 +414,16 @@ fn preset_record_is_the_run_behind_its_reports() {
     assert!(bpt[0]["meshrcnn.Chamfer-L2"].is_empty(), "a row fills its own protocol's columns only");
     let o = meshbench(&["compare", s(&rec), s(&rec), "--strict"]);
     assert!(code(&o) == 0 && String::from_utf8_lossy(&o.stdout).contains("No per-mesh figure changed"), "{}", String::from_utf8_lossy(&o.stdout));
+    // `report RUN` renders every protocol's report from the stored rows: the same summaries and rows.
+    let rep = tmp.path().join("rep");
+    let o = meshbench(&["report", s(&rec), "--out", s(&rep)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for d in docs {
+        let protocol = d["protocol"].as_str().unwrap();
+        let path = rep.join("paper-protocols").join(format!("protocol-{protocol}.json"));
+        let theirs: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for key in ["methods", "rows", "samples", "seed", "aggregation"] {
+            assert_eq!(theirs[key], d[key], "{protocol}: {key}");
+        }
+    }
 }

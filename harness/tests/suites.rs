@@ -81,7 +81,7 @@ fn run_writes_a_deterministic_record_with_rows() {
     // A different thread count must not change a byte of what is compared.
     let o = meshbench(&["--threads", "1", "run", s(&suite), "--out", s(&b), "--no-progress"]);
     assert_eq!(code(&o), 0, "{}", text(&o));
-    for f in ["record.json", "rows.csv", "rows.parquet"] {
+    for f in ["record.json", "rows.csv", "rows.parquet", "locality.csv"] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs between runs");
     }
     let record: serde_json::Value = serde_json::from_slice(&std::fs::read(a.join("record.json")).unwrap()).unwrap();
@@ -102,7 +102,7 @@ fn run_writes_a_deterministic_record_with_rows() {
     assert!(timing.contains("wall_seconds"));
     assert!(!std::fs::read_to_string(a.join("record.json")).unwrap().contains("wall_seconds"));
     let csv = std::fs::read_to_string(a.join("rows.csv")).unwrap();
-    assert!(csv.starts_with("index,mesh,group,status,gt_file,pred_file,faces_input"), "{}", &csv[..200]);
+    assert!(csv.starts_with("index,mesh,group,status,gt_file,pred_file,stem,gt_kind,seed,transform,align,align_best,faces_input"), "{}", &csv[..200]);
     assert_eq!(csv.lines().count(), 27);
 }
 
@@ -224,7 +224,7 @@ fn shards_merge_into_the_single_run_byte_for_byte() {
     // Any order of the shard folders.
     let o = meshbench(&["merge", s(&shards[2]), s(&shards[0]), s(&shards[1]), "--out", s(&merged)]);
     assert_eq!(code(&o), 0, "{}", text(&o));
-    for f in ["record.json", "rows.csv", "rows.parquet"] {
+    for f in ["record.json", "rows.csv", "rows.parquet", "locality.csv"] {
         assert_eq!(std::fs::read(single.join(f)).unwrap(), std::fs::read(merged.join(f)).unwrap(), "merged {f} differs");
     }
     // Incomplete or repeated shard sets are refused.
@@ -448,19 +448,20 @@ fn history_dashboard_renders_in_headless_chromium() {
     assert!(red > 20, "the red failure markers are drawn ({red} red pixels)");
 }
 
-/// `reproduce` renders its paper-style tables from the run's own rows (`RunOptions::keep_rows`),
-/// so the paper tables' means are the record's figures to the last bit, and nothing is computed
-/// twice.
+/// `reproduce` renders its paper-style tables from the run folder read back
+/// (`run_rows::read_part_rows`), so the paper tables' means are the record's figures to the last
+/// bit, and nothing is computed twice.
 #[test]
 fn paper_tables_are_rendered_from_the_run_rows_and_equal_the_record() {
     let tmp = tempfile::tempdir().unwrap();
     let path = small_suite(tmp.path(), "plain", false);
     let suite = harness::suite::Suite::load(&path, None).unwrap();
     let out = tmp.path().join("run");
-    let opts = harness::run::RunOptions { keep_rows: true, ..Default::default() };
-    let output = harness::run::run_suite(&suite, &opts, &out).unwrap();
-    let rows = output.rows.as_ref().expect("kept");
-    harness::commands::reproduce::paper_tables(&suite, rows, &out).unwrap();
+    let output = harness::run::run_suite(&suite, &harness::run::RunOptions::default(), &out).unwrap();
+    let (record, rows) = harness::run_rows::read_part_rows(&out).unwrap();
+    let rows = &rows;
+    let ctx = harness::paper_reports::ReportContext { command: "test", corpus_source: "builtin" };
+    harness::paper_reports::write_paper_reports(&record, rows, &out, &ctx, &out).unwrap();
     for f in ["paper-table1/table1.md", "paper-eval/table2.md", "paper-eval/tableS1.md"] {
         assert!(out.join(f).is_file(), "{f}");
     }

@@ -475,3 +475,36 @@ fn table1_record_is_the_run_behind_its_report() {
     let compare = meshbench(&["compare", &p(&record), &p(&record), "--strict"]);
     ok(&compare, "compare RUN RUN --strict");
 }
+
+/// `meshbench report RUN` renders a stored run's Table 1 from its rows (record.json, rows.csv,
+/// locality.csv): every file `table1` wrote is the same bytes, table1.md up to the line naming
+/// the command that made it.
+#[test]
+fn report_renders_a_stored_table1_run_as_table1_did() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, record, rep) = (dir.path().join("t1"), dir.path().join("run"), dir.path().join("rep"));
+    let p = |p: &Path| p.to_str().unwrap().to_string();
+    ok(&meshbench(&["table1", "--tokenizers", "nautilus,amt,silksong", "--out", &p(&out), "--record", &p(&record)]), "table1 --record");
+    assert!(record.join("locality.csv").is_file());
+    ok(&meshbench(&["report", &p(&record), "--out", &p(&rep)]), "report");
+    let rendered = rep.join("paper-table1");
+    let mut files: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    files.sort();
+    assert!(files.len() >= 10, "{files:?}");
+    let drop_made_by = |b: Vec<u8>| String::from_utf8(b).unwrap().lines().filter(|l| !l.starts_with("Made by:")).collect::<Vec<_>>().join("\n");
+    for f in &files {
+        let (a, b) = (std::fs::read(out.join(f)).unwrap(), std::fs::read(rendered.join(f)).unwrap_or_else(|_| panic!("report did not write {f:?}")));
+        if f == "table1.md" {
+            assert_eq!(drop_made_by(a), drop_made_by(b), "{f:?}");
+        } else {
+            assert!(a == b, "{f:?} differs between table1 and report");
+        }
+    }
+    // An edited locality.csv is refused, naming the file: the record's hash covers it.
+    let loc = record.join("locality.csv");
+    let text = std::fs::read_to_string(&loc).unwrap();
+    std::fs::write(&loc, text.replacen(",1,", ",1,9", 1)).unwrap();
+    let o = meshbench(&["report", &p(&record), "--out", &p(&rep)]);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("locality.csv"), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -7,8 +7,9 @@ use anyhow::{bail, Context};
 use crate::cli::BaselineCommand;
 use crate::record::Record;
 
-/// Files a baseline keeps (timing.json and predictions are not part of it).
-pub const BASELINE_FILES: [&str; 3] = ["record.json", "rows.csv", "rows.parquet"];
+/// Files a baseline keeps (timing.json and predictions are not part of it); locality.csv only
+/// where the run has a Table 1 part.
+pub const BASELINE_FILES: [&str; 4] = ["record.json", "rows.csv", "rows.parquet", crate::record::LOCALITY_FILE];
 
 pub fn baseline(cmd: &BaselineCommand) -> anyhow::Result<ExitCode> {
     let BaselineCommand::Save(args) = cmd;
@@ -20,6 +21,9 @@ pub fn baseline(cmd: &BaselineCommand) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&dest).with_context(|| format!("creating {}", dest.display()))?;
     for f in BASELINE_FILES {
         let src = args.run.join(f);
+        if f == crate::record::LOCALITY_FILE && record.rows.locality_sha256.is_none() {
+            continue;
+        }
         std::fs::copy(&src, dest.join(f)).with_context(|| format!("copying {}", src.display()))?;
     }
     eprintln!(

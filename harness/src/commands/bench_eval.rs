@@ -412,8 +412,8 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
         let p = plan(&Source::Corpus(gt_spec.clone()), &methods, None).map_err(anyhow::Error::msg)?;
         let described = methods.iter().map(|m| EvalMethod { name: m.name.clone(), source: MethodSource::Dir { dir: m.dir.clone(), tokenizer: None } }).collect();
         let suite = plan_suite("bench", "bench", described, p.clone(), opts.clone(), None);
-        let run = run_suite(&suite, &RunOptions { keep_rows: true, ..Default::default() }, &tmp.join("run"))?;
-        let rows = run.rows.map(|r| r.eval).unwrap_or_default();
+        let run = run_suite(&suite, &RunOptions::default(), &tmp.join("run"))?;
+        let rows = crate::run_rows::read_part_rows(&run.dir)?.1.eval;
         let summaries = summarize(&rows, 0, None);
         let noise = noise_floor(&rows, 0);
         let out = EvalOutput { rows: &rows, summaries: &summaries, noise: &noise, unpaired: &p.unpaired, opts: &opts, gt_source: "bench", command: "bench" };

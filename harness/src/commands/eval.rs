@@ -26,6 +26,7 @@ use crate::eval::pairlist::read_pairs;
 use crate::eval::perturb::perturb_corpus;
 use crate::eval::report::{json_doc, write_all, EvalOutput};
 use crate::eval::rows::EvalOptions;
+use crate::run_rows::read_part_rows;
 use metrics::pair::{AlignMode, NormFrame, PairOptions, SCALE_RATIO_RANGE};
 use crate::eval::summary::{noise_floor, read_user_study, summarize};
 use crate::run::{plan_suite, run_folder, run_suite, RunOptions};
@@ -130,10 +131,10 @@ fn run_presets(
     }
     let suite = plan_suite(corpus_name, corpus_arg, described, plan.clone(), opts.clone(), Some(popts.clone()));
     let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-eval-")?;
-    let scored = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: true }, &record_dir)?;
+    let scored = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress }, &record_dir)?;
     let command = crate::provenance::command_line();
     let run = PresetRun { plan, opts: &popts, unpaired: &unpaired, gt_source, command: &command, fix: &fix };
-    let failed = write_reports(&run, scored.rows.map(|r| r.peer).unwrap_or_default(), out_dir, args.json.as_deref())?;
+    let failed = write_reports(&run, read_part_rows(&scored.dir)?.1.peer, out_dir, args.json.as_deref())?;
     if let Some(dir) = &args.record {
         eprintln!("run record in {} (compare, history add and dashboard read it)", dir.display());
     }
@@ -204,8 +205,8 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<ExitCode> {
         // folder is scratch.
         let suite = plan_suite(&corpus_name, &corpus_arg, described, plan.clone(), opts.clone(), None);
         let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-eval-")?;
-        let run = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: true }, &record_dir)?;
-        let mut rows = run.rows.map(|r| r.eval).unwrap_or_default();
+        let run = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress }, &record_dir)?;
+        let mut rows = read_part_rows(&run.dir)?.1.eval;
         let mut unpaired = plan.unpaired.clone();
         if let Some(dir) = &temp {
             // The temporary folder's name changes per run; reports must not.

@@ -20,6 +20,7 @@ pub mod merge;
 pub mod mesh;
 pub mod perturb;
 pub mod render;
+pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod table1;
@@ -49,6 +50,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Corpus(CorpusCommand::Jitter(args)) => corpus::jitter(&args),
         Command::Run(args) => run::run(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
+        Command::Report(args) => report::report(&args),
         Command::Baseline(cmd) => baseline::baseline(&cmd),
         Command::Compare(args) => compare::compare(&args),
         Command::Dashboard(args) => dashboard::dashboard(&args),

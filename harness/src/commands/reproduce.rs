@@ -8,7 +8,9 @@ use anyhow::Context;
 
 use crate::cli::ReproduceArgs;
 use crate::dashboard::{write_dashboard, DashboardOptions};
-use crate::run::{run_suite, PartRows, RunOptions};
+use crate::run::{run_suite, RunOptions};
+use crate::paper_reports::{write_paper_reports, ReportContext};
+use crate::run_rows::read_part_rows;
 
 /// The suite files of `dir`, sorted by name.
 pub fn suite_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
@@ -27,7 +29,7 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     let mut runs = Vec::new();
     let mut failed = 0usize;
     let mut index = String::from("# meshbench reproduce\n\n");
-    let opts = RunOptions { shard: None, progress: !args.no_progress, keep_rows: true };
+    let opts = RunOptions { shard: None, progress: !args.no_progress };
     for file in suite_files(&args.suites)? {
         let suite = crate::suite::Suite::load(&file, corpus)?;
         let out = args.out.join(&suite.name);
@@ -38,7 +40,12 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
         index.push_str(&md);
         index.push('\n');
         failed += output.failed_rows;
-        paper_tables(&suite, output.rows.as_ref().expect("kept: keep_rows"), &out)?;
+        // The paper-style tables beside the run folder, rendered from its rows read back.
+        let (record, rows) = read_part_rows(&output.dir)?;
+        let corpus_source = crate::provenance::corpus_source(&suite.corpus);
+        let command = format!("meshbench reproduce (suite {})", suite.name);
+        let ctx = ReportContext { command: &command, corpus_source: &corpus_source };
+        write_paper_reports(&record, &rows, &out, &ctx, &out)?;
         eprintln!("   {} rows ({} failed) in {:.1} s → {}", output.record.rows.count, output.failed_rows, output.wall_seconds, out.display());
         runs.push(out);
     }
@@ -46,43 +53,4 @@ pub fn reproduce(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     let page = write_dashboard(&runs, &args.out.join("dashboard"), &DashboardOptions::default())?;
     eprintln!("wrote {} and {}", args.out.join("tables.md").display(), page.display());
     Ok(crate::exit::exit_for_failures(failed))
-}
-
-/// The paper-style reports of a suite's parts beside its run folder, rendered from the run's own
-/// rows (so they cannot disagree with its record): `paper-table1/` (table1.md with the paper's
-/// and the original code's figures beside ours, per-mesh rows, locality, plots;
-/// [`crate::table1::report::write_all`]) and `paper-eval/` (table2.md, tableS1.md, tableS2.md
-/// with bootstrap / Wilson intervals, the noise floor and the paper's rows;
-/// [`crate::eval::report::write_all`]). A Table 1 part whose variants carry their own labels or
-/// options (the ablation) has no such report: its run folder is the table.
-pub fn paper_tables(suite: &crate::suite::Suite, rows: &PartRows, run_dir: &Path) -> anyhow::Result<()> {
-    if let Some(t) = &suite.kind.table1 {
-        let plain = t.variants.iter().all(|v| v.label == v.tokenizer && v.options == t.variants[0].options);
-        if let (true, [run]) = (plain, rows.table1.as_slice()) {
-            let summaries = run.summaries();
-            let source = crate::provenance::corpus_source(&suite.corpus);
-            let command = format!("meshbench reproduce (suite {})", suite.name);
-            let prov = crate::provenance::Provenance { corpus: &suite.corpus.name, corpus_source: &source, command: &command };
-            crate::table1::report::write_all(run, &summaries, &prov, &run_dir.join("paper-table1"))?;
-        }
-    }
-    if let Some(e) = &suite.kind.eval {
-        // The reproduce suites compare with the paper: its rows go beside ours.
-        let opts = crate::eval::rows::EvalOptions { paper_rows: true, ..e.options() };
-        let summaries = crate::eval::summary::summarize(&rows.eval, opts.seed, None);
-        let noise = crate::eval::summary::noise_floor(&rows.eval, opts.seed);
-        let gt_source = format!("{} (suite {}; perturbation-demo predictions in {}/predictions)", suite.corpus.name, suite.name, run_dir.display());
-        let command = format!("meshbench reproduce (suite {})", suite.name);
-        let out = crate::eval::report::EvalOutput {
-            rows: &rows.eval,
-            summaries: &summaries,
-            noise: &noise,
-            unpaired: &[],
-            opts: &opts,
-            gt_source: &gt_source,
-            command: &command,
-        };
-        crate::eval::report::write_all(&out, &run_dir.join("paper-eval"))?;
-    }
-    Ok(())
 }

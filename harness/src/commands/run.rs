@@ -11,7 +11,7 @@ use crate::suite::Suite;
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let suite = Suite::load(&args.suite, args.corpus.as_deref())?;
     let out = args.out.clone().unwrap_or_else(|| Path::new("reports/runs").join(&suite.name));
-    let output = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress, keep_rows: false }, &out)?;
+    let output = run_suite(&suite, &RunOptions { shard: args.shard, progress: !args.no_progress }, &out)?;
     let md = output.record.summary_markdown();
     std::fs::write(out.join("summary.md"), &md)?;
     writeln!(std::io::stdout().lock(), "{md}")?;

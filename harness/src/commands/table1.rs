@@ -10,6 +10,7 @@ use tokenizers::Options;
 use crate::cli::{ProtocolsArg, Table1Args};
 use crate::provenance::{command_line, corpus_source, Provenance};
 use crate::run::{run_folder, run_suite, RunOptions};
+use crate::run_rows::read_part_rows;
 use crate::spec::{CorpusSpec, Protocol};
 use crate::suite::{Suite, SuiteKind, Table1Suite};
 use crate::table1::report::{json_summary, write_all};
@@ -31,10 +32,11 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     // The figures are the run's (record.json beside rows.csv); the reports are drawn from the
     // rows the record was made of. Without --record the run folder is scratch.
     let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-table1-")?;
-    let opts = RunOptions { shard: args.batch.shard, progress: !args.batch.no_progress, keep_rows: true };
+    let opts = RunOptions { shard: args.batch.shard, progress: !args.batch.no_progress };
     let output = run_suite(&suite, &opts, &record_dir)?;
     let corpus_meshes = output.record.corpus.meshes;
-    let run = output.rows.and_then(|r| r.table1.into_iter().next()).expect("a table1 part with one option set keeps one Table 1 run");
+    let (_, rows) = read_part_rows(&output.dir)?;
+    let run = rows.table1.into_iter().next().expect("a table1 part with one option set has one Table 1 run");
     let summaries = run.summaries();
 
     let mut source = corpus_source(&spec);
