@@ -13,7 +13,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use metrics::pair::PairOptions;
-use tokenizers::Options;
 
 use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};
@@ -30,7 +29,7 @@ use metrics::protocol::Protocol;
 use crate::spec::resolve;
 use crate::suite::{EvalMethod, EvalSuite, MethodSource, Suite, Table1Suite};
 use crate::table1::summary::LocalityHistogram;
-use crate::table1::{self, Config};
+use crate::table1::{self, Config, OptionSets};
 
 /// Meshes per chunk.
 pub const CHUNK: usize = 512;
@@ -246,22 +245,8 @@ struct Table1Plan<'a> {
 
 impl<'a> Table1Plan<'a> {
     fn new(t: &'a Table1Suite) -> Result<Table1Plan<'a>, RecordError> {
-        let mut option_sets: Vec<Options> = Vec::new();
-        let mut names: Vec<Vec<String>> = Vec::new();
-        let mut where_: Vec<(usize, usize)> = Vec::new();
-        for v in &t.variants {
-            let c = match option_sets.iter().position(|o| *o == v.options) {
-                Some(c) => c,
-                None => {
-                    option_sets.push(v.options.clone());
-                    names.push(Vec::new());
-                    option_sets.len() - 1
-                }
-            };
-            names[c].push(v.tokenizer.clone());
-            where_.push((c, names[c].len() - 1));
-        }
-        let configs = option_sets
+        let OptionSets { options, names, where_ } = OptionSets::of(t.variants.iter().map(|v| (v.tokenizer.as_str(), &v.options)));
+        let configs = options
             .iter()
             .zip(&names)
             .map(|(o, n)| Config::new(n, t.protocols.clone(), o.clone()))

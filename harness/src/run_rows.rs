@@ -24,7 +24,7 @@ use crate::record::{is_rejected, peer_group, read_rows, Layout, MeshRow, Record,
 use crate::spec::Protocol;
 use crate::table1::measure::Measured;
 use crate::table1::summary::LocalityHistogram;
-use crate::table1::{Row as Table1Row, RowError, Table1Run};
+use crate::table1::{OptionSets, Row as Table1Row, RowError, Table1Run};
 
 pub use crate::record::LOCALITY_FILE;
 
@@ -87,22 +87,8 @@ fn table1_part(record: &Record, path: &Path) -> Result<Option<Table1Part>, Recor
             other => Err(bad(&format!("unknown protocol {other:?}"))),
         })
         .collect::<Result<_, _>>()?;
-    let mut option_sets: Vec<Options> = Vec::new();
-    let mut configs: Vec<Vec<String>> = Vec::new();
-    let mut where_ = Vec::new();
-    for v in &variants {
-        let c = match option_sets.iter().position(|o| *o == v.options) {
-            Some(c) => c,
-            None => {
-                option_sets.push(v.options.clone());
-                configs.push(Vec::new());
-                option_sets.len() - 1
-            }
-        };
-        configs[c].push(v.tokenizer.clone());
-        where_.push((c, configs[c].len() - 1));
-    }
-    Ok(Some(Table1Part { variants, protocols, where_, configs }))
+    let sets = OptionSets::of(variants.iter().map(|v| (v.tokenizer.as_str(), &v.options)));
+    Ok(Some(Table1Part { variants, protocols, where_: sets.where_, configs: sets.names }))
 }
 
 /// Writes the pooled locality histograms of a run's Table 1 part: `group,distance,occurrences`,

@@ -69,6 +69,36 @@ impl Config {
     }
 }
 
+/// Table 1 variants (tokenizer name, options) grouped into one [`Config`] per distinct option set,
+/// in the order of first appearance (the quirk flag on and off are two configs of one tokenizer).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptionSets {
+    pub options: Vec<Options>,
+    /// Per option set, its tokenizers in variant order.
+    pub names: Vec<Vec<String>>,
+    /// Per variant: its option set and its position among that set's tokenizers.
+    pub where_: Vec<(usize, usize)>,
+}
+
+impl OptionSets {
+    pub fn of<'a>(variants: impl IntoIterator<Item = (&'a str, &'a Options)>) -> OptionSets {
+        let mut sets = OptionSets { options: Vec::new(), names: Vec::new(), where_: Vec::new() };
+        for (tokenizer, options) in variants {
+            let c = match sets.options.iter().position(|o| o == options) {
+                Some(c) => c,
+                None => {
+                    sets.options.push(options.clone());
+                    sets.names.push(Vec::new());
+                    sets.options.len() - 1
+                }
+            };
+            sets.names[c].push(tokenizer.to_string());
+            sets.where_.push((c, sets.names[c].len() - 1));
+        }
+        sets
+    }
+}
+
 /// The registered tokenizer `name`, or an error naming the registered ones.
 pub fn by_name_or_err(name: &str, options: &Options) -> Result<Box<dyn Tokenizer>, String> {
     tokenizers::by_name(name, options)
