@@ -1,5 +1,6 @@
 //! `meshbench table1`: the command line as a suite, run by [`crate::run::run_suite`]; the reports
-//! are drawn from the run's rows (`--record` keeps its folder).
+//! are drawn from the run folder read back ([`crate::run_rows::read_part_rows`]; `--record` keeps
+//! the folder).
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -30,7 +31,7 @@ pub fn table1(args: &Table1Args) -> anyhow::Result<ExitCode> {
     let part = Table1Suite::of_tokenizers(&args.tokenizers, protocols_of(args.protocol), options).map_err(anyhow::Error::msg)?;
     let suite = Suite::from_command("table1", &args.corpus, spec.clone(), SuiteKind { table1: Some(part), eval: None });
     // The figures are the run's (record.json beside rows.csv); the reports are drawn from the
-    // rows the record was made of. Without --record the run folder is scratch.
+    // run folder read back (its rows and locality.csv). Without --record the folder is scratch.
     let (record_dir, _scratch) = run_folder(args.record.as_deref(), "meshbench-table1-")?;
     let opts = RunOptions { shard: args.batch.shard, progress: !args.batch.no_progress };
     let output = run_suite(&suite, &opts, &record_dir)?;

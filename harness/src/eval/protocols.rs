@@ -452,7 +452,7 @@ pub struct PresetRun<'a> {
 /// Writes the reports of the scored presets into `out_dir` (and the machine summary to
 /// `json_out`), prints one line per method and protocol and one error line per failed pair.
 /// `scored` holds each protocol of the options with its rows method by method (plan order),
-/// ground truths in plan order within a method, as a run keeps them ([`crate::run::PartRows`]).
+/// ground truths in plan order within a method, as a run folder reads back ([`crate::run_rows::PartRows`]).
 /// Returns the number of failed pairs over all protocols.
 pub fn write_reports(run: &PresetRun, scored: Vec<(Protocol, Vec<ProtocolRow>)>, out_dir: &Path, json_out: Option<&Path>) -> anyhow::Result<usize> {
     let (plan, opts) = (run.plan, run.opts);
