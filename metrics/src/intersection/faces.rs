@@ -73,6 +73,27 @@ impl Variant {
     }
 }
 
+/// The narrow-phase test of variant `v` (corners `f0`, the lower-indexed face) against `w`
+/// (`f1`): meshlab mode on the prepared records, exact mode on the positions. Kept out of line so
+/// that the broad phase's visitor, which skips most pairs before it, stays small and inline.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn narrow(
+    mode: SiMode,
+    prepared: &[meshlab::Prepared],
+    filter: bool,
+    pos: &[[f64; 3]],
+    v: usize,
+    w: usize,
+    f0: [u32; 3],
+    f1: [u32; 3],
+) -> bool {
+    match mode {
+        SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &prepared[v], &prepared[w]),
+        SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
+    }
+}
+
 /// Faces of `mesh` in at least one intersecting pair under `mode`, as [`super::self_intersections`]
 /// finds them, with at most `max_pairs` narrow-phase tests. Indices must be in range and
 /// coordinates finite (`Mesh::validate`).
@@ -210,10 +231,6 @@ pub fn intersecting_faces(
         SiMode::Exact => Vec::new(),
     };
     let filter = mode == SiMode::Exact && exact::filter_applies(pos);
-    let test = |v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]| match mode {
-        SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &prepared[v], &prepared[w]),
-        SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
-    };
     let overlaps = match mode {
         SiMode::Meshlab => Overlap::Strict,
         SiMode::Exact => Overlap::Inclusive,
@@ -231,25 +248,29 @@ pub fn intersecting_faces(
         let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
         let (va, vb) = (a0 as usize..a1 as usize, b0 as usize..b1 as usize);
         // Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the
-        // budget is spent.
-        let mut one = |v: usize, w: usize| -> bool {
-            if variants[v].min >= variants[w].max || (full[v] && full[w]) {
-                return true;
-            }
-            if tests >= max_pairs {
-                exceeded = true;
-                return false;
-            }
-            tests += 1;
-            if test(v, w, variants[v].tri, variants[w].tri) {
-                let (min_v, max_w) = (variants[v].min, variants[w].max);
-                variants[v].below = variants[v].below.max(max_w);
-                variants[w].above = variants[w].above.min(min_v);
-                full[v] = variants[v].fully_hit(&order);
-                full[w] = variants[w].fully_hit(&order);
-            }
-            true
-        };
+        // budget is spent. A macro, so that the checks that skip most calls stay inline and
+        // only the narrow-phase test itself is a call.
+        macro_rules! one {
+            ($v:expr, $w:expr) => {{
+                let (v, w): (usize, usize) = ($v, $w);
+                if variants[v].min >= variants[w].max || (full[v] && full[w]) {
+                    true
+                } else if tests >= max_pairs {
+                    exceeded = true;
+                    false
+                } else {
+                    tests += 1;
+                    if narrow(mode, &prepared, filter, pos, v, w, variants[v].tri, variants[w].tri) {
+                        let (min_v, max_w) = (variants[v].min, variants[w].max);
+                        variants[v].below = variants[v].below.max(max_w);
+                        variants[w].above = variants[w].above.min(min_v);
+                        full[v] = variants[v].fully_hit(&order);
+                        full[w] = variants[w].fully_hit(&order);
+                    }
+                    true
+                }
+            }};
+        }
         let stop = Step {
             stop: true,
             ..Step::CONTINUE
@@ -257,7 +278,7 @@ pub fn intersecting_faces(
         if va.len() == 1 && vb.len() == 1 {
             // one variant each, the common case
             let (x, y) = (va.start, vb.start);
-            if !one(x, y) || !one(y, x) {
+            if !one!(x, y) || !one!(y, x) {
                 return stop;
             }
             return Step {
@@ -268,7 +289,7 @@ pub fn intersecting_faces(
         }
         for x in va.clone() {
             for y in vb.clone() {
-                if !one(x, y) || !one(y, x) {
+                if !one!(x, y) || !one!(y, x) {
                     return stop;
                 }
             }

@@ -238,36 +238,16 @@ fn scan<const STRICT: bool, const AVX: bool>(
     }
     drop(fill);
     // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
-    // entry.
+    // entry. `e.open[p]` says the same as a lane mask for the block scan of settled rows.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
     for p in 0..ne {
         if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
             nxt[p] = p as u32 + 1;
+            e.open[p] = 0;
         }
     }
     let mut buf = vec![0u32; n + PAD];
-    // Visits one overlapping pair of ranks; false = stop.
-    let mut pair = |ri: u32, rj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>, e: &Entries| -> bool {
-        let (bi, bj) = (id[ri as usize], id[rj as usize]);
-        let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
-        if done[a as usize] && done[b as usize] {
-            return true;
-        }
-        let st = visit(a, b);
-        for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
-            if flag && !done[x as usize] {
-                done[x as usize] = true;
-                // its entries: one per strip of its range, found by rank (strips are in rank order)
-                let (s0, s1) = range(&boxes[x as usize]);
-                for s in s0..=s1 {
-                    let (first, len) = (strip_start[s] as usize, strip_len[s] as usize);
-                    let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
-                    nxt[p] = p as u32 + 1;
-                }
-            }
-        }
-        !st.stop
-    };
+    let lay = Layout { boxes, strips: &strips, a1, strip_start: &strip_start, strip_len: &strip_len };
     for s in 0..sc {
         let first = strip_start[s] as usize;
         let last = first + strip_len[s] as usize;
@@ -281,47 +261,70 @@ fn scan<const STRICT: bool, const AVX: bool>(
             let h = -f32_down(-row.max[axis]);
             // a pair is reported in the strip where the later-starting box starts
             let own = e.rank[i] & STARTS != 0;
-            if done[id[ri as usize] as usize] {
-                // only open partners can matter
-                let mut j = next_open(&mut nxt, i as u32 + 1) as usize;
-                while j < last && e.key[j] <= h {
-                    let rj = e.rank[j] & !STARTS;
-                    if (own || e.rank[j] & STARTS != 0)
-                        && e.overlaps::<STRICT>(j, row)
-                        && !pair(ri, rj, &mut done, &mut nxt, &e)
-                    {
-                        return;
-                    }
-                    j = next_open(&mut nxt, j as u32 + 1) as usize;
-                }
-                continue;
-            }
+            let bi = id[ri as usize];
+            let row_done = done[bi as usize];
             // Branch-free compaction (survivors are few and unpredictable) of the blocks'
-            // overlapping entries into `buf`, visited once the row is scanned.
-            let rv = RowLanes::of::<AVX>(row, h);
+            // overlapping entries into `buf`, visited once the row is scanned. A settled row
+            // only needs open partners: its blocks start at open entries (settled runs skipped
+            // through `nxt`) and mask settled lanes out, so once everything is settled a row
+            // costs O(1). A visit can settle only the row's box and the partner's, whose one
+            // entry in this strip is behind the scan, so scanning before visiting sees the
+            // entries a lazy scan would.
+            let rv = RowLanes::of::<AVX>(row, h, own, row_done);
             let mut cnt = 0;
-            let mut j = i + 1;
+            let mut j = if row_done { next_open(&mut nxt, i as u32 + 1) as usize } else { i + 1 };
             loop {
-                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv, own);
-                let m = pass & !end;
-                // one bounds check per block: `c & 3` stays inside `dst`
-                let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &e.rank[j..j + PAD]);
-                let mut c = 0;
-                for k in 0..PAD {
-                    dst[c & 3] = ranks[k] & !STARTS;
-                    c += (m >> k) as usize & 1;
-                }
-                cnt += c;
+                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv);
+                cnt += compact::<AVX>(&mut buf, cnt, &e.rank, j, pass & !end);
                 if end != 0 {
                     break;
                 }
-                j += PAD;
+                j = if row_done { next_open(&mut nxt, (j + PAD) as u32) as usize } else { j + PAD };
             }
             for &rj in &buf[..cnt] {
-                if !pair(ri, rj, &mut done, &mut nxt, &e) {
+                let bj = id[rj as usize];
+                let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
+                if done[a as usize] && done[b as usize] {
+                    continue;
+                }
+                let st = visit(a, b);
+                if st.settled_first || st.settled_second {
+                    for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
+                        if flag && !done[x as usize] {
+                            done[x as usize] = true;
+                            lay.settle(&mut e, &mut nxt, x, rx);
+                        }
+                    }
+                }
+                if st.stop {
                     return;
                 }
             }
+        }
+    }
+}
+
+/// What [`Layout::settle`] needs to find a box's entries.
+struct Layout<'a> {
+    boxes: &'a [Box3],
+    strips: &'a Strips,
+    a1: usize,
+    strip_start: &'a [u32],
+    strip_len: &'a [u32],
+}
+
+impl Layout<'_> {
+    /// Marks the entries of box `x` (sweep rank `rx`) settled: one per strip of its range, found
+    /// by rank (strips are in rank order).
+    #[inline(never)]
+    fn settle(&self, e: &mut Entries, nxt: &mut [u32], x: u32, rx: u32) {
+        let b = &self.boxes[x as usize];
+        let (s0, s1) = (self.strips.of(b.min[self.a1]) as usize, self.strips.of(b.max[self.a1]) as usize);
+        for s in s0..=s1 {
+            let (first, len) = (self.strip_start[s] as usize, self.strip_len[s] as usize);
+            let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
+            nxt[p] = p as u32 + 1;
+            e.open[p] = 0;
         }
     }
 }
@@ -342,6 +345,8 @@ struct Entries {
     lo: [Vec<f64>; 3],
     /// Box maximum per axis (`-inf` for a sentinel).
     hi: [Vec<f64>; 3],
+    /// `u32::MAX` while the entry's box is open (and for a sentinel), 0 once it is settled.
+    open: Vec<u32>,
 }
 
 impl Entries {
@@ -351,11 +356,13 @@ impl Entries {
             key: vec![f32::INFINITY; len],
             lo: std::array::from_fn(|_| vec![f64::INFINITY; len]),
             hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
+            open: vec![u32::MAX; len],
         }
     }
 
     /// The caller's box test ([`Box3::overlaps_strict`] or [`Box3::overlaps_inclusive`]) of
-    /// entry `j` against `row`, on the entry's copy of its box.
+    /// entry `j` against `row`, on the entry's copy of its box (the portable block scan).
+    #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
     fn overlaps<const STRICT: bool>(&self, j: usize, row: &Box3) -> bool {
         let before = |a: f64, b: f64| if STRICT { a < b } else { a <= b };
@@ -381,12 +388,18 @@ struct RowLanes {
     row: Box3,
     #[cfg(not(target_arch = "x86_64"))]
     h: f32,
+    /// Lanes that pass whether or not their entry starts in the strip: all (15) when the row's
+    /// own entry starts there, else none.
+    own: u32,
+    /// Lanes that pass whether or not their entry is open: none (0) for a settled row, else all.
+    any: u32,
 }
 
 impl RowLanes {
     /// `AVX` only when the caller runs with AVX enabled.
     #[inline(always)]
-    fn of<const AVX: bool>(row: &Box3, h: f32) -> RowLanes {
+    fn of<const AVX: bool>(row: &Box3, h: f32, own: bool, settled: bool) -> RowLanes {
+        let (own, any) = (if own { 15 } else { 0 }, if settled { 0 } else { 15 });
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::*;
@@ -400,6 +413,8 @@ impl RowLanes {
                         lo4: row.min.map(|x| _mm256_set1_pd(x)),
                         hi4: row.max.map(|x| _mm256_set1_pd(x)),
                         h: _mm_set1_ps(h),
+                        own,
+                        any,
                     }
                 } else {
                     RowLanes {
@@ -408,12 +423,14 @@ impl RowLanes {
                         lo4: [_mm256_setzero_pd(); 3],
                         hi4: [_mm256_setzero_pd(); 3],
                         h: _mm_set1_ps(h),
+                        own,
+                        any,
                     }
                 }
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        RowLanes { row: *row, h }
+        RowLanes { row: *row, h, own, any }
     }
 }
 
@@ -421,18 +438,18 @@ impl RowLanes {
 const PAD: usize = 4;
 
 /// Entries `j..j + 4` of a strip against a row: bit `k` of the first mask says entry `j + k`
-/// passes the exact box test (strict if `STRICT`, else inclusive) and starts in the strip or
-/// `own` is set, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
+/// passes the exact box test (strict if `STRICT`, else inclusive), starts in the strip or the
+/// row's lanes say `own`, and is open or the row's lanes say `any`, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
 /// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
 /// the strip's end, so that the block ends within its sentinels.
 #[inline(always)]
-fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes, own: bool) -> (u32, u32) {
+fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes) -> (u32, u32) {
     assert!(j + PAD <= e.key.len());
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of the x86_64 baseline and the AVX branch runs only when the caller
-        // has checked for AVX (`AVX`); the eight arrays have the length of `key`, so every load
+        // has checked for AVX (`AVX`); the nine arrays have the length of `key`, so every load
         // reads four 32-bit, two or four 64-bit values inside its array (asserted above).
         unsafe {
             let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(e.key.as_ptr().add(j)), r.h));
@@ -450,12 +467,11 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
             } else {
                 half(0) | half(2) << 2
             };
-            let starts = if own {
-                15
-            } else {
-                _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(e.rank.as_ptr().add(j).cast())))
-            };
-            ((pass & starts) as u32, end as u32)
+            // both loaded on every block (no branch on the row's flags)
+            let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
+            let starts = lanes(&e.rank) | r.own;
+            let open = lanes(&e.open) | r.any;
+            (pass as u32 & starts & open, end as u32)
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -463,12 +479,72 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
         let (mut pass, mut end) = (0, 0);
         for k in j..j + PAD {
             end |= ((e.key[k] > r.h) as u32) << (k - j);
-            let ok = (own || e.rank[k] & STARTS != 0) && e.overlaps::<STRICT>(k, &r.row);
+            let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
+                && (r.any != 0 || e.open[k] != 0)
+                && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
         (pass, end)
     }
 }
+
+/// Appends the ranks of the entries `j..j + 4` whose bit is set in `m` (< 16) to `buf` at
+/// `cnt`, in order; returns how many. Writes four values at `cnt` whatever `m` (the buffer has
+/// `PAD` spare). With AVX (so SSSE3) one byte shuffle by a table, else a branch-free loop.
+#[inline(always)]
+fn compact<const AVX: bool>(buf: &mut [u32], cnt: usize, rank: &[u32], j: usize, m: u32) -> usize {
+    assert!(cnt + PAD <= buf.len() && j + PAD <= rank.len() && m < 16);
+    #[cfg(target_arch = "x86_64")]
+    if AVX {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller runs with AVX enabled (`AVX`), which includes SSSE3; the load reads
+        // and the store writes four u32 inside their slices (asserted above); `m` indexes the
+        // 16-entry tables.
+        unsafe {
+            let v = _mm_and_si128(_mm_loadu_si128(rank.as_ptr().add(j).cast()), _mm_set1_epi32(!STARTS as i32));
+            let s = _mm_loadu_si128(COMPACT.0[m as usize].as_ptr().cast());
+            _mm_storeu_si128(buf.as_mut_ptr().add(cnt).cast(), _mm_shuffle_epi8(v, s));
+        }
+        return COMPACT_LEN[m as usize] as usize;
+    }
+    // `c & 3` stays inside `dst`
+    let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &rank[j..j + PAD]);
+    let mut c = 0;
+    for k in 0..PAD {
+        dst[c & 3] = ranks[k] & !STARTS;
+        c += (m >> k) as usize & 1;
+    }
+    c
+}
+
+/// Byte shuffles moving the set lanes of a four-bit mask to the front, in order (`0x80`: zero).
+#[repr(align(16))]
+struct Shuffles([[u8; 16]; 16]);
+
+const COMPACT: Shuffles = {
+    let mut t = [[0x80u8; 16]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut out = 0;
+        let mut lane = 0;
+        while lane < 4 {
+            if m >> lane & 1 != 0 {
+                let mut b = 0;
+                while b < 4 {
+                    t[m][4 * out + b] = (4 * lane + b) as u8;
+                    b += 1;
+                }
+                out += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    Shuffles(t)
+};
+
+/// Set bits of a four-bit mask.
+const COMPACT_LEN: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 #[cfg(test)]
 mod tests {
@@ -590,6 +666,26 @@ mod tests {
                     .filter(|&(i, j)| ov.test(&boxes[i as usize], &boxes[j as usize]))
                     .collect();
                 assert_eq!(got, want, "{ov:?}, settled {settle}");
+            }
+        }
+    }
+
+    #[test]
+    fn compaction_tables_keep_lanes_in_order() {
+        let rank = [7u32 | STARTS, 8, 9 | STARTS, 10, u32::MAX, u32::MAX, u32::MAX, u32::MAX];
+        for m in 0..16u32 {
+            let want: Vec<u32> = (0..4).filter(|&k| m >> k & 1 != 0).map(|k| rank[k] & !STARTS).collect();
+            for avx in [false, true] {
+                if avx && !cfg!(target_arch = "x86_64") {
+                    continue;
+                }
+                #[cfg(target_arch = "x86_64")]
+                if avx && !std::arch::is_x86_feature_detected!("avx") {
+                    continue;
+                }
+                let mut buf = vec![0u32; 2 + PAD];
+                let n = if avx { compact::<true>(&mut buf, 2, &rank, 0, m) } else { compact::<false>(&mut buf, 2, &rank, 0, m) };
+                assert_eq!(&buf[2..2 + n], &want[..], "mask {m:04b}, avx {avx}");
             }
         }
     }
