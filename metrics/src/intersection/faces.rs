@@ -73,24 +73,86 @@ impl Variant {
     }
 }
 
-/// The narrow-phase test of variant `v` (corners `f0`, the lower-indexed face) against `w`
-/// (`f1`): meshlab mode on the prepared records, exact mode on the positions. Kept out of line so
-/// that the broad phase's visitor, which skips most pairs before it, stays small and inline.
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn narrow(
+/// The narrow-phase test of a search: meshlab mode on the prepared records, exact mode on the
+/// positions.
+struct Narrow<'a> {
     mode: SiMode,
-    prepared: &[meshlab::Prepared],
+    prepared: &'a [meshlab::Prepared],
     filter: bool,
-    pos: &[[f64; 3]],
-    v: usize,
-    w: usize,
-    f0: [u32; 3],
-    f1: [u32; 3],
-) -> bool {
-    match mode {
-        SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &prepared[v], &prepared[w]),
-        SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
+    pos: &'a [[f64; 3]],
+}
+
+impl Narrow<'_> {
+    /// Variant `v` (corners `f0`, the lower-indexed face) against `w` (`f1`). Kept out of line
+    /// so that the broad phase's visitor, which skips most pairs before it, stays small.
+    #[inline(never)]
+    fn test(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]) -> bool {
+        match self.mode {
+            SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &self.prepared[v], &self.prepared[w]),
+            SiMode::Exact => exact::faces_intersect_in(self.filter, self.pos, f0, f1),
+        }
+    }
+}
+
+/// The verdicts of a search so far and its test budget.
+struct State<'a> {
+    variants: Vec<Variant>,
+    /// Cached `fully_hit` per variant, refreshed only when a test hits.
+    full: Vec<bool>,
+    order: &'a [u32],
+    tests: u64,
+    max_pairs: u64,
+    exceeded: bool,
+}
+
+impl State<'_> {
+    /// Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the budget
+    /// is spent.
+    #[inline(always)]
+    fn one(&mut self, narrow: &Narrow, v: usize, w: usize) -> bool {
+        if self.variants[v].min >= self.variants[w].max || (self.full[v] && self.full[w]) {
+            return true;
+        }
+        if self.tests >= self.max_pairs {
+            self.exceeded = true;
+            return false;
+        }
+        self.tests += 1;
+        if narrow.test(v, w, self.variants[v].tri, self.variants[w].tri) {
+            self.hit(v, w);
+        }
+        true
+    }
+
+    /// Records that `v` (lower) and `w` intersect.
+    #[inline(never)]
+    fn hit(&mut self, v: usize, w: usize) {
+        let (min_v, max_w) = (self.variants[v].min, self.variants[w].max);
+        self.variants[v].below = self.variants[v].below.max(max_w);
+        self.variants[w].above = self.variants[w].above.min(min_v);
+        self.full[v] = self.variants[v].fully_hit(self.order);
+        self.full[w] = self.variants[w].fully_hit(self.order);
+    }
+
+    /// The visit of two boxes with their variant ranges `va`, `vb` (several variants in one).
+    #[inline(never)]
+    fn groups(&mut self, narrow: &Narrow, va: std::ops::Range<usize>, vb: std::ops::Range<usize>) -> Step {
+        for x in va.clone() {
+            for y in vb.clone() {
+                if !self.one(narrow, x, y) || !self.one(narrow, y, x) {
+                    return Step {
+                        stop: true,
+                        ..Step::CONTINUE
+                    };
+                }
+            }
+        }
+        let settled = |r: std::ops::Range<usize>| self.full[r].iter().all(|&f| f);
+        Step {
+            settled_first: settled(va),
+            settled_second: settled(vb),
+            stop: false,
+        }
     }
 }
 
@@ -235,72 +297,41 @@ pub fn intersecting_faces(
         SiMode::Meshlab => Overlap::Strict,
         SiMode::Exact => Overlap::Inclusive,
     };
-    let mut tests = 0u64;
-    let mut exceeded = false;
-    // Cached `fully_hit` per variant, refreshed only when a test hits.
-    let mut full: Vec<bool> = variants.iter().map(|v| v.all).collect();
+    let narrow = Narrow { mode, prepared: &prepared, filter, pos };
+    let mut st = State {
+        full: variants.iter().map(|v| v.all).collect(),
+        variants,
+        order: &order,
+        tests: 0,
+        max_pairs,
+        exceeded: false,
+    };
     // each box's variants, one lookup instead of its group's and then the group's range
     let box_variants: Vec<[u32; 2]> = group_of_box
         .iter()
         .map(|&g| [group_start[g as usize], group_start[g as usize + 1]])
         .collect();
+    let stop = Step {
+        stop: true,
+        ..Step::CONTINUE
+    };
     broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
         let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
-        let (va, vb) = (a0 as usize..a1 as usize, b0 as usize..b1 as usize);
-        // Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the
-        // budget is spent. A macro, so that the checks that skip most calls stay inline and
-        // only the narrow-phase test itself is a call.
-        macro_rules! one {
-            ($v:expr, $w:expr) => {{
-                let (v, w): (usize, usize) = ($v, $w);
-                if variants[v].min >= variants[w].max || (full[v] && full[w]) {
-                    true
-                } else if tests >= max_pairs {
-                    exceeded = true;
-                    false
-                } else {
-                    tests += 1;
-                    if narrow(mode, &prepared, filter, pos, v, w, variants[v].tri, variants[w].tri) {
-                        let (min_v, max_w) = (variants[v].min, variants[w].max);
-                        variants[v].below = variants[v].below.max(max_w);
-                        variants[w].above = variants[w].above.min(min_v);
-                        full[v] = variants[v].fully_hit(&order);
-                        full[w] = variants[w].fully_hit(&order);
-                    }
-                    true
-                }
-            }};
-        }
-        let stop = Step {
-            stop: true,
-            ..Step::CONTINUE
-        };
-        if va.len() == 1 && vb.len() == 1 {
-            // one variant each, the common case
-            let (x, y) = (va.start, vb.start);
-            if !one!(x, y) || !one!(y, x) {
+        if a1 - a0 == 1 && b1 - b0 == 1 {
+            // one variant each, the common case: inline
+            let (x, y) = (a0 as usize, b0 as usize);
+            if !st.one(&narrow, x, y) || !st.one(&narrow, y, x) {
                 return stop;
             }
             return Step {
-                settled_first: full[x],
-                settled_second: full[y],
+                settled_first: st.full[x],
+                settled_second: st.full[y],
                 stop: false,
             };
         }
-        for x in va.clone() {
-            for y in vb.clone() {
-                if !one!(x, y) || !one!(y, x) {
-                    return stop;
-                }
-            }
-        }
-        let settled = |r: std::ops::Range<usize>| full[r].iter().all(|&f| f);
-        Step {
-            settled_first: settled(va),
-            settled_second: settled(vb),
-            stop: false,
-        }
+        st.groups(&narrow, a0 as usize..a1 as usize, b0 as usize..b1 as usize)
     });
+    let State { variants, tests, exceeded, .. } = st;
 
     let mut hit = vec![false; nf];
     for v in &variants {
