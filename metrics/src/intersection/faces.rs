@@ -205,53 +205,69 @@ pub fn intersecting_faces(
         group_of_face[f] = g;
     }
     drop(slots);
-    let mut fill: Vec<u32> = Vec::with_capacity(group_len.len() + 1);
-    let mut acc = 0u32;
-    for &l in &group_len {
-        fill.push(acc);
-        acc += l;
-    }
-    let mut order = vec![0u32; nf];
-    for (f, &g) in group_of_face.iter().enumerate() {
-        order[fill[g as usize] as usize] = f as u32;
-        fill[g as usize] += 1;
-    }
-    drop(group_of_face);
-    let mut run = 0usize;
-    for &l in &group_len {
-        let end = run + l as usize;
-        if l > 1 {
-            order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
+    let (order, mut variants, group_start) = if group_key.len() == nf {
+        // Every face its own group (no two faces on one vertex set), the common case: groups are
+        // the faces in order, one variant each (what the general path below builds then).
+        drop(group_of_face);
+        let variants: Vec<Variant> = faces
+            .iter()
+            .enumerate()
+            .map(|(f, &tri)| {
+                let f = f as u32;
+                Variant { tri, first: f, end: f + 1, min: f, max: f, below: 0, above: u32::MAX, all: false }
+            })
+            .collect();
+        ((0..nf as u32).collect::<Vec<u32>>(), variants, (0..=nf as u32).collect::<Vec<u32>>())
+    } else {
+        let mut fill: Vec<u32> = Vec::with_capacity(group_len.len() + 1);
+        let mut acc = 0u32;
+        for &l in &group_len {
+            fill.push(acc);
+            acc += l;
         }
-        run = end;
-    }
-    let mut variants: Vec<Variant> = Vec::new();
-    // group g = variants[group_start[g]..group_start[g + 1]]
-    let mut group_start: Vec<u32> = Vec::new();
-    let mut i = 0;
-    while i < nf {
-        let t = faces[order[i] as usize];
-        let mut j = i + 1;
-        while j < nf && faces[order[j] as usize] == t {
-            j += 1;
+        let mut order = vec![0u32; nf];
+        for (f, &g) in group_of_face.iter().enumerate() {
+            order[fill[g as usize] as usize] = f as u32;
+            fill[g as usize] += 1;
         }
-        if i == 0 || sorted_key(faces[order[i - 1] as usize]) != sorted_key(t) {
-            group_start.push(variants.len() as u32);
+        drop(group_of_face);
+        let mut run = 0usize;
+        for &l in &group_len {
+            let end = run + l as usize;
+            if l > 1 {
+                order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
+            }
+            run = end;
         }
-        variants.push(Variant {
-            tri: t,
-            first: i as u32,
-            end: j as u32,
-            min: order[i],
-            max: order[j - 1],
-            below: 0,
-            above: u32::MAX,
-            all: false,
-        });
-        i = j;
-    }
-    let groups = group_start.len();
-    group_start.push(variants.len() as u32);
+        let mut variants: Vec<Variant> = Vec::new();
+        // group g = variants[group_start[g]..group_start[g + 1]]
+        let mut group_start: Vec<u32> = Vec::new();
+        let mut i = 0;
+        while i < nf {
+            let t = faces[order[i] as usize];
+            let mut j = i + 1;
+            while j < nf && faces[order[j] as usize] == t {
+                j += 1;
+            }
+            if i == 0 || sorted_key(faces[order[i - 1] as usize]) != sorted_key(t) {
+                group_start.push(variants.len() as u32);
+            }
+            variants.push(Variant {
+                tri: t,
+                first: i as u32,
+                end: j as u32,
+                min: order[i],
+                max: order[j - 1],
+                below: 0,
+                above: u32::MAX,
+                all: false,
+            });
+            i = j;
+        }
+        group_start.push(variants.len() as u32);
+        (order, variants, group_start)
+    };
+    let groups = group_start.len() - 1;
 
     // Group-internal verdicts, and the groups that enter the broad phase.
     let mut boxes: Vec<Box3> = Vec::with_capacity(groups);

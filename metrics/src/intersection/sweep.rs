@@ -87,6 +87,49 @@ fn next_open(nxt: &mut [u32], mut k: u32) -> u32 {
     k
 }
 
+/// Box indices ascending by `(key[i], i)`: a sort of the packed 64-bit pairs for few boxes, else
+/// a stable least-significant-digit radix sort of the indices by key (three passes of 11, 11
+/// and 10 bits), which gives the same order: ties stay in index order.
+fn sweep_order(key: &[u32]) -> Vec<u32> {
+    let n = key.len();
+    if n < RADIX_FROM {
+        let mut k: Vec<u64> = key.iter().enumerate().map(|(i, &x)| (x as u64) << 32 | i as u64).collect();
+        k.sort_unstable();
+        return k.iter().map(|&k| k as u32).collect();
+    }
+    let (mut id, mut id2): (Vec<u32>, Vec<u32>) = ((0..n as u32).collect(), vec![0; n]);
+    let (mut k, mut k2) = (key.to_vec(), vec![0u32; n]);
+    let mut count = vec![0u32; 1 << 11];
+    for (shift, bits) in [(0u32, 11u32), (11, 11), (22, 10)] {
+        let mask = (1u32 << bits) - 1;
+        let count = &mut count[..1 << bits];
+        count.fill(0);
+        for &x in &k {
+            count[(x >> shift & mask) as usize] += 1;
+        }
+        if count.iter().any(|&c| c as usize == n) {
+            continue; // one digit for all: the pass would keep the order
+        }
+        let mut acc = 0;
+        for c in count.iter_mut() {
+            (*c, acc) = (acc, acc + *c);
+        }
+        for (&x, &i) in k.iter().zip(&id) {
+            let d = (x >> shift & mask) as usize;
+            let p = count[d] as usize;
+            count[d] += 1;
+            k2[p] = x;
+            id2[p] = i;
+        }
+        std::mem::swap(&mut k, &mut k2);
+        std::mem::swap(&mut id, &mut id2);
+    }
+    id
+}
+
+/// Boxes from which [`sweep_order`] sorts by radix.
+const RADIX_FROM: usize = 2048;
+
 /// Strip width in mean box extents (tuning knob; measured by instruction counts on the corpus).
 const STRIP_MEANS: f64 = 1.0;
 
@@ -195,14 +238,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let strips = Strips::choose(boxes, a1);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
     // `rank` numbers boxes in that order; `id[rank]` is the box.
-    let mut keys: Vec<u64> = boxes
-        .iter()
-        .enumerate()
-        .map(|(i, b)| (ordered_bits(f32_down(b.min[axis])) as u64) << 32 | i as u64)
-        .collect();
-    keys.sort_unstable();
-    let id: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
-    drop(keys);
+    let id = sweep_order(&boxes.iter().map(|b| ordered_bits(f32_down(b.min[axis]))).collect::<Vec<u32>>());
     let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
     // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
     // PAD sentinels (key +inf, empty box) that end every block scan inside the strip.
@@ -667,6 +703,23 @@ mod tests {
                     .collect();
                 assert_eq!(got, want, "{ov:?}, settled {settle}");
             }
+        }
+    }
+
+    #[test]
+    fn radix_sweep_order_equals_the_packed_sort() {
+        let mut s = 9u64;
+        for (n, spread) in [(2047usize, 1u64 << 32), (2048, 1 << 32), (5000, 1 << 32), (9000, 7), (3000, 1 << 12), (4096, 1)] {
+            let key: Vec<u32> = (0..n)
+                .map(|_| {
+                    s = crate::sampling::mix64(s);
+                    (s % spread) as u32
+                })
+                .collect();
+            let mut want: Vec<u64> = key.iter().enumerate().map(|(i, &x)| (x as u64) << 32 | i as u64).collect();
+            want.sort_unstable();
+            let want: Vec<u32> = want.iter().map(|&k| k as u32).collect();
+            assert_eq!(sweep_order(&key), want, "{n} keys below {spread}");
         }
     }
 
