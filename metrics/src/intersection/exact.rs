@@ -191,6 +191,7 @@ impl Plane {
 trait Orient: Copy {
     /// Sign of `orient3d(t[0], t[1], t[2], d)` for each `d` of `ds`.
     fn sides<const N: usize>(self, t: [P; 3], ds: [P; N]) -> [i8; N];
+    #[inline(always)]
     fn o3(self, a: P, b: P, c: P, d: P) -> i8 {
         self.sides([a, b, c], [d])[0]
     }
@@ -313,6 +314,12 @@ fn tri_tri_2d<O: Orient>(o: O, k: usize, a: [P; 3], b: [P; 3]) -> bool {
 
 fn segment_triangle_with<O: Orient>(o: O, s0: P, s1: P, t: [P; 3]) -> bool {
     let [sa, sb] = o.sides(t, [s0, s1]);
+    segment_triangle_signs(o, s0, s1, t, sa, sb)
+}
+
+/// [`segment_triangle_with`] given the signs `sa`, `sb` of `orient3d(t, s0)` and
+/// `orient3d(t, s1)` (a caller that has them already: exact signs, so the same either way).
+fn segment_triangle_signs<O: Orient>(o: O, s0: P, s1: P, t: [P; 3], sa: i8, sb: i8) -> bool {
     if sa * sb > 0 {
         return false;
     }
@@ -321,12 +328,13 @@ fn segment_triangle_with<O: Orient>(o: O, s0: P, s1: P, t: [P; 3]) -> bool {
         return seg_tri_2d(o, k, s0, s1, t);
     }
     // The segment reaches the plane; it meets the triangle iff its line does.
-    let v = [
-        o.o3(s0, s1, t[0], t[1]),
-        o.o3(s0, s1, t[1], t[2]),
-        o.o3(s0, s1, t[2], t[0]),
-    ];
-    !(v.contains(&1) && v.contains(&-1))
+    // no two of the three signs opposite (the third is not needed once two are)
+    let (v0, v1) = (o.o3(s0, s1, t[0], t[1]), o.o3(s0, s1, t[1], t[2]));
+    if v0 * v1 < 0 {
+        return false;
+    }
+    let v2 = o.o3(s0, s1, t[2], t[0]);
+    v0 * v2 >= 0 && v1 * v2 >= 0
 }
 
 fn triangle_triangle_with<O: Orient>(o: O, a: [P; 3], b: [P; 3]) -> bool {
@@ -343,8 +351,9 @@ fn triangle_triangle_with<O: Orient>(o: O, a: [P; 3], b: [P; 3]) -> bool {
         return tri_tri_2d(o, k, a, b);
     }
     // Not coplanar: an endpoint of the intersection segment lies on an edge of one triangle.
-    (0..3).any(|e| segment_triangle_with(o, a[e], a[(e + 1) % 3], b))
-        || (0..3).any(|e| segment_triangle_with(o, b[e], b[(e + 1) % 3], a))
+    // The sides of each edge's endpoints against the other plane are `sa` / `sb` already.
+    (0..3).any(|e| segment_triangle_signs(o, a[e], a[(e + 1) % 3], b, sa[e], sa[(e + 1) % 3]))
+        || (0..3).any(|e| segment_triangle_signs(o, b[e], b[(e + 1) % 3], a, sb[e], sb[(e + 1) % 3]))
 }
 
 fn faces_intersect_with<O: Orient>(o: O, pos: &[P], f: [u32; 3], g: [u32; 3]) -> bool {
