@@ -257,13 +257,18 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let ne = strip_start[sc] as usize;
     let mut e = Entries::new(ne);
     let mut fill = strip_start.clone();
+    // the entries of the box of rank r: at[at_start[r]..at_start[r + 1]] (for settling it)
+    let mut at: Vec<u32> = Vec::with_capacity(ne);
+    let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
     for (r, &i) in id.iter().enumerate() {
         let b = &boxes[i as usize];
         let (s0, s1) = range(b);
         let key = f32_down(b.min[axis]);
+        at_start.push(at.len() as u32);
         for s in s0..=s1 {
             let p = fill[s] as usize;
             fill[s] += 1;
+            at.push(p as u32);
             e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
             e.key[p] = key;
             for k in 0..3 {
@@ -273,6 +278,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
         }
     }
     drop(fill);
+    at_start.push(at.len() as u32);
     // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
     // entry. `e.open[p]` says the same as a lane mask for the block scan of settled rows.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
@@ -283,7 +289,6 @@ fn scan<const STRICT: bool, const AVX: bool>(
         }
     }
     let mut buf = vec![0u32; n + PAD];
-    let lay = Layout { boxes, strips: &strips, a1, strip_start: &strip_start, strip_len: &strip_len };
     for s in 0..sc {
         let first = strip_start[s] as usize;
         let last = first + strip_len[s] as usize;
@@ -328,7 +333,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
                     for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
                         if flag && !done[x as usize] {
                             done[x as usize] = true;
-                            lay.settle(&mut e, &mut nxt, x, rx);
+                            settle(&mut e, &mut nxt, &at[at_start[rx as usize] as usize..at_start[rx as usize + 1] as usize]);
                         }
                     }
                 }
@@ -340,28 +345,12 @@ fn scan<const STRICT: bool, const AVX: bool>(
     }
 }
 
-/// What [`Layout::settle`] needs to find a box's entries.
-struct Layout<'a> {
-    boxes: &'a [Box3],
-    strips: &'a Strips,
-    a1: usize,
-    strip_start: &'a [u32],
-    strip_len: &'a [u32],
-}
-
-impl Layout<'_> {
-    /// Marks the entries of box `x` (sweep rank `rx`) settled: one per strip of its range, found
-    /// by rank (strips are in rank order).
-    #[inline(never)]
-    fn settle(&self, e: &mut Entries, nxt: &mut [u32], x: u32, rx: u32) {
-        let b = &self.boxes[x as usize];
-        let (s0, s1) = (self.strips.of(b.min[self.a1]) as usize, self.strips.of(b.max[self.a1]) as usize);
-        for s in s0..=s1 {
-            let (first, len) = (self.strip_start[s] as usize, self.strip_len[s] as usize);
-            let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
-            nxt[p] = p as u32 + 1;
-            e.open[p] = 0;
-        }
+/// Marks a box's entries `at` (one per strip of its range) settled.
+#[inline(never)]
+fn settle(e: &mut Entries, nxt: &mut [u32], at: &[u32]) {
+    for &p in at {
+        nxt[p as usize] = p + 1;
+        e.open[p as usize] = 0;
     }
 }
 
