@@ -314,7 +314,14 @@ fn tri_tri_2d<O: Orient>(o: O, k: usize, a: [P; 3], b: [P; 3]) -> bool {
 
 fn segment_triangle_with<O: Orient>(o: O, s0: P, s1: P, t: [P; 3]) -> bool {
     let [sa, sb] = o.sides(t, [s0, s1]);
-    segment_triangle_signs(o, s0, s1, t, sa, sb)
+    segment_triangle_sides(o, s0, s1, t, sa, sb)
+}
+
+/// [`segment_triangle_signs`] with its first rejection (both endpoints strictly on one side)
+/// inline at the caller, the common case, so that only the rest is a call.
+#[inline(always)]
+fn segment_triangle_sides<O: Orient>(o: O, s0: P, s1: P, t: [P; 3], sa: i8, sb: i8) -> bool {
+    sa * sb <= 0 && segment_triangle_signs(o, s0, s1, t, sa, sb)
 }
 
 /// [`segment_triangle_with`] given the signs `sa`, `sb` of `orient3d(t, s0)` and
@@ -352,8 +359,8 @@ fn triangle_triangle_with<O: Orient>(o: O, a: [P; 3], b: [P; 3]) -> bool {
     }
     // Not coplanar: an endpoint of the intersection segment lies on an edge of one triangle.
     // The sides of each edge's endpoints against the other plane are `sa` / `sb` already.
-    (0..3).any(|e| segment_triangle_signs(o, a[e], a[(e + 1) % 3], b, sa[e], sa[(e + 1) % 3]))
-        || (0..3).any(|e| segment_triangle_signs(o, b[e], b[(e + 1) % 3], a, sb[e], sb[(e + 1) % 3]))
+    (0..3).any(|e| segment_triangle_sides(o, a[e], a[(e + 1) % 3], b, sa[e], sa[(e + 1) % 3]))
+        || (0..3).any(|e| segment_triangle_sides(o, b[e], b[(e + 1) % 3], a, sb[e], sb[(e + 1) % 3]))
 }
 
 fn faces_intersect_with<O: Orient>(o: O, pos: &[P], f: [u32; 3], g: [u32; 3]) -> bool {
