@@ -138,7 +138,7 @@ pub fn filter_applies(points: &[P]) -> bool {
 /// The plane through a triangle `t = [a, b, c]` as the filter uses it: `n = (b − a) × (c − a)`
 /// evaluated in f64 and `m`, the per-component sums `|û_i v̂_j| + |û_j v̂_i|` of its products.
 #[derive(Clone, Copy, Debug)]
-struct Plane {
+pub(crate) struct Plane {
     t: [P; 3],
     n: P,
     m: P,
@@ -146,7 +146,7 @@ struct Plane {
 
 impl Plane {
     #[inline(always)]
-    fn of(t: [P; 3]) -> Plane {
+    pub(crate) fn of(t: [P; 3]) -> Plane {
         let [a, b, c] = t;
         let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
@@ -191,6 +191,8 @@ impl Plane {
 trait Orient: Copy {
     /// Sign of `orient3d(t[0], t[1], t[2], d)` for each `d` of `ds`.
     fn sides<const N: usize>(self, t: [P; 3], ds: [P; N]) -> [i8; N];
+    /// [`Orient::sides`] of the triangle `p.t` with its plane `p` evaluated already.
+    fn sides_of<const N: usize>(self, p: &Plane, ds: [P; N]) -> [i8; N];
     #[inline(always)]
     fn o3(self, a: P, b: P, c: P, d: P) -> i8 {
         self.sides([a, b, c], [d])[0]
@@ -208,6 +210,10 @@ impl Orient for Robust {
         ds.map(|d| robust_o3(t[0], t[1], t[2], d))
     }
     #[inline]
+    fn sides_of<const N: usize>(self, p: &Plane, ds: [P; N]) -> [i8; N] {
+        self.sides(p.t, ds)
+    }
+    #[inline]
     fn o2_ij(self, i: usize, j: usize, a: P, b: P, c: P) -> i8 {
         robust_o2(i, j, a, b, c)
     }
@@ -219,7 +225,10 @@ struct Filtered;
 impl Orient for Filtered {
     #[inline(always)]
     fn sides<const N: usize>(self, t: [P; 3], ds: [P; N]) -> [i8; N] {
-        let plane = Plane::of(t);
+        self.sides_of(&Plane::of(t), ds)
+    }
+    #[inline(always)]
+    fn sides_of<const N: usize>(self, plane: &Plane, ds: [P; N]) -> [i8; N] {
         // a loop, not `ds.map`: the closure of `map` is not inlined
         let mut out = [0; N];
         for k in 0..N {
@@ -313,8 +322,14 @@ fn tri_tri_2d<O: Orient>(o: O, k: usize, a: [P; 3], b: [P; 3]) -> bool {
 }
 
 fn segment_triangle_with<O: Orient>(o: O, s0: P, s1: P, t: [P; 3]) -> bool {
-    let [sa, sb] = o.sides(t, [s0, s1]);
-    segment_triangle_sides(o, s0, s1, t, sa, sb)
+    segment_triangle_plane(o, s0, s1, &Plane::of(t))
+}
+
+/// [`segment_triangle_with`] against the triangle `pt.t` with its plane `pt` evaluated already.
+#[inline(always)]
+fn segment_triangle_plane<O: Orient>(o: O, s0: P, s1: P, pt: &Plane) -> bool {
+    let [sa, sb] = o.sides_of(pt, [s0, s1]);
+    segment_triangle_sides(o, s0, s1, pt.t, sa, sb)
 }
 
 /// [`segment_triangle_signs`] with its first rejection (both endpoints strictly on one side)
@@ -345,11 +360,17 @@ fn segment_triangle_signs<O: Orient>(o: O, s0: P, s1: P, t: [P; 3], sa: i8, sb: 
 }
 
 fn triangle_triangle_with<O: Orient>(o: O, a: [P; 3], b: [P; 3]) -> bool {
-    let sb = o.sides(a, b);
+    triangle_triangle_planes(o, &Plane::of(a), &Plane::of(b))
+}
+
+/// [`triangle_triangle_with`] of the triangles `pa.t`, `pb.t` with their planes evaluated.
+fn triangle_triangle_planes<O: Orient>(o: O, pa: &Plane, pb: &Plane) -> bool {
+    let (a, b) = (pa.t, pb.t);
+    let sb = o.sides_of(pa, b);
     if sb == [1, 1, 1] || sb == [-1, -1, -1] {
         return false;
     }
-    let sa = o.sides(b, a);
+    let sa = o.sides_of(pb, a);
     if sa == [1, 1, 1] || sa == [-1, -1, -1] {
         return false;
     }
@@ -365,6 +386,22 @@ fn triangle_triangle_with<O: Orient>(o: O, a: [P; 3], b: [P; 3]) -> bool {
 
 fn faces_intersect_with<O: Orient>(o: O, pos: &[P], f: [u32; 3], g: [u32; 3]) -> bool {
     let p = |i: u32| pos[i as usize];
+    faces_intersect_by(o, pos, f, g, || Plane::of(f.map(p)), || Plane::of(g.map(p)))
+}
+
+/// [`faces_intersect_with`] taking the planes of `f` and `g` (corners in the faces' order) from
+/// `plane_f` and `plane_g`, asked only where needed (computed, or precomputed by the caller: the
+/// same values either way).
+#[inline(always)]
+fn faces_intersect_by<O: Orient>(
+    o: O,
+    pos: &[P],
+    f: [u32; 3],
+    g: [u32; 3],
+    plane_f: impl Fn() -> Plane,
+    plane_g: impl Fn() -> Plane,
+) -> bool {
+    let p = |i: u32| pos[i as usize];
     // non-degenerate faces: at most one match per corner, so at most 3 pairs
     let mut shared = [(0usize, 0usize); 3];
     let mut count = 0;
@@ -377,11 +414,11 @@ fn faces_intersect_with<O: Orient>(o: O, pos: &[P], f: [u32; 3], g: [u32; 3]) ->
         }
     }
     match count {
-        0 => triangle_triangle_with(o, f.map(p), g.map(p)),
+        0 => triangle_triangle_planes(o, &plane_f(), &plane_g()),
         1 => {
             let (i, j) = shared[0];
-            segment_triangle_with(o, p(f[(i + 1) % 3]), p(f[(i + 2) % 3]), g.map(p))
-                || segment_triangle_with(o, p(g[(j + 1) % 3]), p(g[(j + 2) % 3]), f.map(p))
+            segment_triangle_plane(o, p(f[(i + 1) % 3]), p(f[(i + 2) % 3]), &plane_g())
+                || segment_triangle_plane(o, p(g[(j + 1) % 3]), p(g[(j + 2) % 3]), &plane_f())
         }
         2 => {
             let (u, w) = (p(f[shared[0].0]), p(f[shared[1].0]));
@@ -439,6 +476,17 @@ pub(crate) fn faces_intersect_in(filter: bool, pos: &[P], f: [u32; 3], g: [u32; 
         faces_intersect_with(Filtered, pos, f, g)
     } else {
         faces_intersect_with(Robust, pos, f, g)
+    }
+}
+
+/// [`faces_intersect_in`] with the planes of `f` and `g` precomputed by the caller
+/// (`Plane::of` of their corners in face order; same result).
+#[inline]
+pub(crate) fn faces_intersect_in_planes(filter: bool, pos: &[P], f: [u32; 3], g: [u32; 3], pf: &Plane, pg: &Plane) -> bool {
+    if filter {
+        faces_intersect_by(Filtered, pos, f, g, || *pf, || *pg)
+    } else {
+        faces_intersect_by(Robust, pos, f, g, || *pf, || *pg)
     }
 }
 

@@ -78,6 +78,8 @@ impl Variant {
 struct Narrow<'a> {
     mode: SiMode,
     prepared: &'a [meshlab::Prepared],
+    /// Exact mode: each variant's plane, corners in its order.
+    planes: &'a [exact::Plane],
     filter: bool,
     pos: &'a [[f64; 3]],
 }
@@ -89,7 +91,9 @@ impl Narrow<'_> {
     fn test(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]) -> bool {
         match self.mode {
             SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &self.prepared[v], &self.prepared[w]),
-            SiMode::Exact => exact::faces_intersect_in(self.filter, self.pos, f0, f1),
+            SiMode::Exact => {
+                exact::faces_intersect_in_planes(self.filter, self.pos, f0, f1, &self.planes[v], &self.planes[w])
+            }
         }
     }
 }
@@ -308,12 +312,16 @@ pub fn intersecting_faces(
             .collect(),
         SiMode::Exact => Vec::new(),
     };
+    let planes: Vec<exact::Plane> = match mode {
+        SiMode::Meshlab => Vec::new(),
+        SiMode::Exact => variants.iter().map(|v| exact::Plane::of(v.tri.map(|k| pos[k as usize]))).collect(),
+    };
     let filter = mode == SiMode::Exact && exact::filter_applies(pos);
     let overlaps = match mode {
         SiMode::Meshlab => Overlap::Strict,
         SiMode::Exact => Overlap::Inclusive,
     };
-    let narrow = Narrow { mode, prepared: &prepared, filter, pos };
+    let narrow = Narrow { mode, prepared: &prepared, planes: &planes, filter, pos };
     let mut st = State {
         full: variants.iter().map(|v| v.all).collect(),
         variants,
