@@ -260,20 +260,27 @@ fn scan<const STRICT: bool, const AVX: bool>(
     // the entries of the box of rank r: at[at_start[r]..at_start[r + 1]] (for settling it)
     let mut at: Vec<u32> = Vec::with_capacity(ne);
     let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
-    for (r, &i) in id.iter().enumerate() {
-        let b = &boxes[i as usize];
-        let (s0, s1) = range(b);
-        let key = f32_down(b.min[axis]);
-        at_start.push(at.len() as u32);
-        for s in s0..=s1 {
-            let p = fill[s] as usize;
-            fill[s] += 1;
-            at.push(p as u32);
-            e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-            e.key[p] = key;
-            for k in 0..3 {
-                e.lo[k][p] = b.min[k];
-                e.hi[k][p] = b.max[k];
+    {
+        // all of length `ne`, so that one check of `p` covers the eight stores
+        let (rank, key_of) = (&mut e.rank[..ne], &mut e.key[..ne]);
+        let [lo0, lo1, lo2] = &mut e.lo;
+        let [hi0, hi1, hi2] = &mut e.hi;
+        let (lo0, lo1, lo2) = (&mut lo0[..ne], &mut lo1[..ne], &mut lo2[..ne]);
+        let (hi0, hi1, hi2) = (&mut hi0[..ne], &mut hi1[..ne], &mut hi2[..ne]);
+        for (r, &i) in id.iter().enumerate() {
+            let b = &boxes[i as usize];
+            let (s0, s1) = range(b);
+            let key = f32_down(b.min[axis]);
+            at_start.push(at.len() as u32);
+            for s in s0..=s1 {
+                let p = fill[s] as usize;
+                fill[s] += 1;
+                at.push(p as u32);
+                assert!(p < ne);
+                rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+                key_of[p] = key;
+                (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
+                (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
             }
         }
     }
