@@ -73,6 +73,93 @@ impl Variant {
     }
 }
 
+/// The narrow-phase test of a search: meshlab mode on the prepared records, exact mode on the
+/// positions.
+struct Narrow<'a> {
+    mode: SiMode,
+    prepared: &'a [meshlab::Prepared],
+    /// Exact mode: each variant's plane, corners in its order.
+    planes: &'a [exact::Plane],
+    filter: bool,
+    pos: &'a [[f64; 3]],
+}
+
+impl Narrow<'_> {
+    /// Variant `v` (corners `f0`, the lower-indexed face) against `w` (`f1`). Kept out of line
+    /// so that the broad phase's visitor, which skips most pairs before it, stays small.
+    #[inline(never)]
+    fn test(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]) -> bool {
+        match self.mode {
+            SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &self.prepared[v], &self.prepared[w]),
+            SiMode::Exact => {
+                exact::faces_intersect_in_planes(self.filter, self.pos, f0, f1, &self.planes[v], &self.planes[w])
+            }
+        }
+    }
+}
+
+/// The verdicts of a search so far and its test budget.
+struct State<'a> {
+    variants: Vec<Variant>,
+    /// Cached `fully_hit` per variant, refreshed only when a test hits.
+    full: Vec<bool>,
+    order: &'a [u32],
+    tests: u64,
+    max_pairs: u64,
+    exceeded: bool,
+}
+
+impl State<'_> {
+    /// Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the budget
+    /// is spent.
+    #[inline(always)]
+    fn one(&mut self, narrow: &Narrow, v: usize, w: usize) -> bool {
+        if self.variants[v].min >= self.variants[w].max || (self.full[v] && self.full[w]) {
+            return true;
+        }
+        if self.tests >= self.max_pairs {
+            self.exceeded = true;
+            return false;
+        }
+        self.tests += 1;
+        if narrow.test(v, w, self.variants[v].tri, self.variants[w].tri) {
+            self.hit(v, w);
+        }
+        true
+    }
+
+    /// Records that `v` (lower) and `w` intersect.
+    #[inline(never)]
+    fn hit(&mut self, v: usize, w: usize) {
+        let (min_v, max_w) = (self.variants[v].min, self.variants[w].max);
+        self.variants[v].below = self.variants[v].below.max(max_w);
+        self.variants[w].above = self.variants[w].above.min(min_v);
+        self.full[v] = self.variants[v].fully_hit(self.order);
+        self.full[w] = self.variants[w].fully_hit(self.order);
+    }
+
+    /// The visit of two boxes with their variant ranges `va`, `vb` (several variants in one).
+    #[inline(never)]
+    fn groups(&mut self, narrow: &Narrow, va: std::ops::Range<usize>, vb: std::ops::Range<usize>) -> Step {
+        for x in va.clone() {
+            for y in vb.clone() {
+                if !self.one(narrow, x, y) || !self.one(narrow, y, x) {
+                    return Step {
+                        stop: true,
+                        ..Step::CONTINUE
+                    };
+                }
+            }
+        }
+        let settled = |r: std::ops::Range<usize>| self.full[r].iter().all(|&f| f);
+        Step {
+            settled_first: settled(va),
+            settled_second: settled(vb),
+            stop: false,
+        }
+    }
+}
+
 /// Faces of `mesh` in at least one intersecting pair under `mode`, as [`super::self_intersections`]
 /// finds them, with at most `max_pairs` narrow-phase tests. Indices must be in range and
 /// coordinates finite (`Mesh::validate`).
@@ -122,53 +209,69 @@ pub fn intersecting_faces(
         group_of_face[f] = g;
     }
     drop(slots);
-    let mut fill: Vec<u32> = Vec::with_capacity(group_len.len() + 1);
-    let mut acc = 0u32;
-    for &l in &group_len {
-        fill.push(acc);
-        acc += l;
-    }
-    let mut order = vec![0u32; nf];
-    for (f, &g) in group_of_face.iter().enumerate() {
-        order[fill[g as usize] as usize] = f as u32;
-        fill[g as usize] += 1;
-    }
-    drop(group_of_face);
-    let mut run = 0usize;
-    for &l in &group_len {
-        let end = run + l as usize;
-        if l > 1 {
-            order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
+    let (order, mut variants, group_start) = if group_key.len() == nf {
+        // Every face its own group (no two faces on one vertex set), the common case: groups are
+        // the faces in order, one variant each (what the general path below builds then).
+        drop(group_of_face);
+        let variants: Vec<Variant> = faces
+            .iter()
+            .enumerate()
+            .map(|(f, &tri)| {
+                let f = f as u32;
+                Variant { tri, first: f, end: f + 1, min: f, max: f, below: 0, above: u32::MAX, all: false }
+            })
+            .collect();
+        ((0..nf as u32).collect::<Vec<u32>>(), variants, (0..=nf as u32).collect::<Vec<u32>>())
+    } else {
+        let mut fill: Vec<u32> = Vec::with_capacity(group_len.len() + 1);
+        let mut acc = 0u32;
+        for &l in &group_len {
+            fill.push(acc);
+            acc += l;
         }
-        run = end;
-    }
-    let mut variants: Vec<Variant> = Vec::new();
-    // group g = variants[group_start[g]..group_start[g + 1]]
-    let mut group_start: Vec<u32> = Vec::new();
-    let mut i = 0;
-    while i < nf {
-        let t = faces[order[i] as usize];
-        let mut j = i + 1;
-        while j < nf && faces[order[j] as usize] == t {
-            j += 1;
+        let mut order = vec![0u32; nf];
+        for (f, &g) in group_of_face.iter().enumerate() {
+            order[fill[g as usize] as usize] = f as u32;
+            fill[g as usize] += 1;
         }
-        if i == 0 || sorted_key(faces[order[i - 1] as usize]) != sorted_key(t) {
-            group_start.push(variants.len() as u32);
+        drop(group_of_face);
+        let mut run = 0usize;
+        for &l in &group_len {
+            let end = run + l as usize;
+            if l > 1 {
+                order[run..end].sort_unstable_by_key(|&f| (packed(faces[f as usize]), f));
+            }
+            run = end;
         }
-        variants.push(Variant {
-            tri: t,
-            first: i as u32,
-            end: j as u32,
-            min: order[i],
-            max: order[j - 1],
-            below: 0,
-            above: u32::MAX,
-            all: false,
-        });
-        i = j;
-    }
-    let groups = group_start.len();
-    group_start.push(variants.len() as u32);
+        let mut variants: Vec<Variant> = Vec::new();
+        // group g = variants[group_start[g]..group_start[g + 1]]
+        let mut group_start: Vec<u32> = Vec::new();
+        let mut i = 0;
+        while i < nf {
+            let t = faces[order[i] as usize];
+            let mut j = i + 1;
+            while j < nf && faces[order[j] as usize] == t {
+                j += 1;
+            }
+            if i == 0 || sorted_key(faces[order[i - 1] as usize]) != sorted_key(t) {
+                group_start.push(variants.len() as u32);
+            }
+            variants.push(Variant {
+                tri: t,
+                first: i as u32,
+                end: j as u32,
+                min: order[i],
+                max: order[j - 1],
+                below: 0,
+                above: u32::MAX,
+                all: false,
+            });
+            i = j;
+        }
+        group_start.push(variants.len() as u32);
+        (order, variants, group_start)
+    };
+    let groups = group_start.len() - 1;
 
     // Group-internal verdicts, and the groups that enter the broad phase.
     let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
@@ -209,77 +312,50 @@ pub fn intersecting_faces(
             .collect(),
         SiMode::Exact => Vec::new(),
     };
-    let filter = mode == SiMode::Exact && exact::filter_applies(pos);
-    let test = |v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]| match mode {
-        SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &prepared[v], &prepared[w]),
-        SiMode::Exact => exact::faces_intersect_in(filter, pos, f0, f1),
+    let planes: Vec<exact::Plane> = match mode {
+        SiMode::Meshlab => Vec::new(),
+        SiMode::Exact => variants.iter().map(|v| exact::Plane::of(v.tri.map(|k| pos[k as usize]))).collect(),
     };
+    let filter = mode == SiMode::Exact && exact::filter_applies(pos);
     let overlaps = match mode {
         SiMode::Meshlab => Overlap::Strict,
         SiMode::Exact => Overlap::Inclusive,
     };
-    let mut tests = 0u64;
-    let mut exceeded = false;
-    // Cached `fully_hit` per variant, refreshed only when a test hits.
-    let mut full: Vec<bool> = variants.iter().map(|v| v.all).collect();
+    let narrow = Narrow { mode, prepared: &prepared, planes: &planes, filter, pos };
+    let mut st = State {
+        full: variants.iter().map(|v| v.all).collect(),
+        variants,
+        order: &order,
+        tests: 0,
+        max_pairs,
+        exceeded: false,
+    };
     // each box's variants, one lookup instead of its group's and then the group's range
     let box_variants: Vec<[u32; 2]> = group_of_box
         .iter()
         .map(|&g| [group_start[g as usize], group_start[g as usize + 1]])
         .collect();
+    let stop = Step {
+        stop: true,
+        ..Step::CONTINUE
+    };
     broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
         let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
-        let (va, vb) = (a0 as usize..a1 as usize, b0 as usize..b1 as usize);
-        // Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the
-        // budget is spent.
-        let mut one = |v: usize, w: usize| -> bool {
-            if variants[v].min >= variants[w].max || (full[v] && full[w]) {
-                return true;
-            }
-            if tests >= max_pairs {
-                exceeded = true;
-                return false;
-            }
-            tests += 1;
-            if test(v, w, variants[v].tri, variants[w].tri) {
-                let (min_v, max_w) = (variants[v].min, variants[w].max);
-                variants[v].below = variants[v].below.max(max_w);
-                variants[w].above = variants[w].above.min(min_v);
-                full[v] = variants[v].fully_hit(&order);
-                full[w] = variants[w].fully_hit(&order);
-            }
-            true
-        };
-        let stop = Step {
-            stop: true,
-            ..Step::CONTINUE
-        };
-        if va.len() == 1 && vb.len() == 1 {
-            // one variant each, the common case
-            let (x, y) = (va.start, vb.start);
-            if !one(x, y) || !one(y, x) {
+        if a1 - a0 == 1 && b1 - b0 == 1 {
+            // one variant each, the common case: inline
+            let (x, y) = (a0 as usize, b0 as usize);
+            if !st.one(&narrow, x, y) || !st.one(&narrow, y, x) {
                 return stop;
             }
             return Step {
-                settled_first: full[x],
-                settled_second: full[y],
+                settled_first: st.full[x],
+                settled_second: st.full[y],
                 stop: false,
             };
         }
-        for x in va.clone() {
-            for y in vb.clone() {
-                if !one(x, y) || !one(y, x) {
-                    return stop;
-                }
-            }
-        }
-        let settled = |r: std::ops::Range<usize>| full[r].iter().all(|&f| f);
-        Step {
-            settled_first: settled(va),
-            settled_second: settled(vb),
-            stop: false,
-        }
+        st.groups(&narrow, a0 as usize..a1 as usize, b0 as usize..b1 as usize)
     });
+    let State { variants, tests, exceeded, .. } = st;
 
     let mut hit = vec![false; nf];
     for v in &variants {

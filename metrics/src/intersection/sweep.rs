@@ -87,6 +87,49 @@ fn next_open(nxt: &mut [u32], mut k: u32) -> u32 {
     k
 }
 
+/// Box indices ascending by `(key[i], i)`: a sort of the packed 64-bit pairs for few boxes, else
+/// a stable least-significant-digit radix sort of the indices by key (three passes of 11, 11
+/// and 10 bits), which gives the same order: ties stay in index order.
+fn sweep_order(key: &[u32]) -> Vec<u32> {
+    let n = key.len();
+    if n < RADIX_FROM {
+        let mut k: Vec<u64> = key.iter().enumerate().map(|(i, &x)| (x as u64) << 32 | i as u64).collect();
+        k.sort_unstable();
+        return k.iter().map(|&k| k as u32).collect();
+    }
+    let (mut id, mut id2): (Vec<u32>, Vec<u32>) = ((0..n as u32).collect(), vec![0; n]);
+    let (mut k, mut k2) = (key.to_vec(), vec![0u32; n]);
+    let mut count = vec![0u32; 1 << 11];
+    for (shift, bits) in [(0u32, 11u32), (11, 11), (22, 10)] {
+        let mask = (1u32 << bits) - 1;
+        let count = &mut count[..1 << bits];
+        count.fill(0);
+        for &x in &k {
+            count[(x >> shift & mask) as usize] += 1;
+        }
+        if count.iter().any(|&c| c as usize == n) {
+            continue; // one digit for all: the pass would keep the order
+        }
+        let mut acc = 0;
+        for c in count.iter_mut() {
+            (*c, acc) = (acc, acc + *c);
+        }
+        for (&x, &i) in k.iter().zip(&id) {
+            let d = (x >> shift & mask) as usize;
+            let p = count[d] as usize;
+            count[d] += 1;
+            k2[p] = x;
+            id2[p] = i;
+        }
+        std::mem::swap(&mut k, &mut k2);
+        std::mem::swap(&mut id, &mut id2);
+    }
+    id
+}
+
+/// Boxes from which [`sweep_order`] sorts by radix.
+const RADIX_FROM: usize = 2048;
+
 /// Strip width in mean box extents (tuning knob; measured by instruction counts on the corpus).
 const STRIP_MEANS: f64 = 1.0;
 
@@ -195,14 +238,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let strips = Strips::choose(boxes, a1);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
     // `rank` numbers boxes in that order; `id[rank]` is the box.
-    let mut keys: Vec<u64> = boxes
-        .iter()
-        .enumerate()
-        .map(|(i, b)| (ordered_bits(f32_down(b.min[axis])) as u64) << 32 | i as u64)
-        .collect();
-    keys.sort_unstable();
-    let id: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
-    drop(keys);
+    let id = sweep_order(&boxes.iter().map(|b| ordered_bits(f32_down(b.min[axis]))).collect::<Vec<u32>>());
     let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
     // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
     // PAD sentinels (key +inf, empty box) that end every block scan inside the strip.
@@ -221,53 +257,45 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let ne = strip_start[sc] as usize;
     let mut e = Entries::new(ne);
     let mut fill = strip_start.clone();
-    for (r, &i) in id.iter().enumerate() {
-        let b = &boxes[i as usize];
-        let (s0, s1) = range(b);
-        let key = f32_down(b.min[axis]);
-        for s in s0..=s1 {
-            let p = fill[s] as usize;
-            fill[s] += 1;
-            e.rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-            e.key[p] = key;
-            for k in 0..3 {
-                e.lo[k][p] = b.min[k];
-                e.hi[k][p] = b.max[k];
+    // the entries of the box of rank r: at[at_start[r]..at_start[r + 1]] (for settling it)
+    let mut at: Vec<u32> = Vec::with_capacity(ne);
+    let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
+    {
+        // all of length `ne`, so that one check of `p` covers the eight stores
+        let (rank, key_of) = (&mut e.rank[..ne], &mut e.key[..ne]);
+        let [lo0, lo1, lo2] = &mut e.lo;
+        let [hi0, hi1, hi2] = &mut e.hi;
+        let (lo0, lo1, lo2) = (&mut lo0[..ne], &mut lo1[..ne], &mut lo2[..ne]);
+        let (hi0, hi1, hi2) = (&mut hi0[..ne], &mut hi1[..ne], &mut hi2[..ne]);
+        for (r, &i) in id.iter().enumerate() {
+            let b = &boxes[i as usize];
+            let (s0, s1) = range(b);
+            let key = f32_down(b.min[axis]);
+            at_start.push(at.len() as u32);
+            for s in s0..=s1 {
+                let p = fill[s] as usize;
+                fill[s] += 1;
+                at.push(p as u32);
+                assert!(p < ne);
+                rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+                key_of[p] = key;
+                (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
+                (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
             }
         }
     }
     drop(fill);
+    at_start.push(at.len() as u32);
     // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
-    // entry.
+    // entry. `e.open[p]` says the same as a lane mask for the block scan of settled rows.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
     for p in 0..ne {
         if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
             nxt[p] = p as u32 + 1;
+            e.open[p] = 0;
         }
     }
     let mut buf = vec![0u32; n + PAD];
-    // Visits one overlapping pair of ranks; false = stop.
-    let mut pair = |ri: u32, rj: u32, done: &mut Vec<bool>, nxt: &mut Vec<u32>, e: &Entries| -> bool {
-        let (bi, bj) = (id[ri as usize], id[rj as usize]);
-        let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
-        if done[a as usize] && done[b as usize] {
-            return true;
-        }
-        let st = visit(a, b);
-        for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
-            if flag && !done[x as usize] {
-                done[x as usize] = true;
-                // its entries: one per strip of its range, found by rank (strips are in rank order)
-                let (s0, s1) = range(&boxes[x as usize]);
-                for s in s0..=s1 {
-                    let (first, len) = (strip_start[s] as usize, strip_len[s] as usize);
-                    let p = first + e.rank[first..first + len].partition_point(|&q| q & !STARTS < rx);
-                    nxt[p] = p as u32 + 1;
-                }
-            }
-        }
-        !st.stop
-    };
     for s in 0..sc {
         let first = strip_start[s] as usize;
         let last = first + strip_len[s] as usize;
@@ -281,48 +309,55 @@ fn scan<const STRICT: bool, const AVX: bool>(
             let h = -f32_down(-row.max[axis]);
             // a pair is reported in the strip where the later-starting box starts
             let own = e.rank[i] & STARTS != 0;
-            if done[id[ri as usize] as usize] {
-                // only open partners can matter
-                let mut j = next_open(&mut nxt, i as u32 + 1) as usize;
-                while j < last && e.key[j] <= h {
-                    let rj = e.rank[j] & !STARTS;
-                    if (own || e.rank[j] & STARTS != 0)
-                        && e.overlaps::<STRICT>(j, row)
-                        && !pair(ri, rj, &mut done, &mut nxt, &e)
-                    {
-                        return;
-                    }
-                    j = next_open(&mut nxt, j as u32 + 1) as usize;
-                }
-                continue;
-            }
+            let bi = id[ri as usize];
+            let row_done = done[bi as usize];
             // Branch-free compaction (survivors are few and unpredictable) of the blocks'
-            // overlapping entries into `buf`, visited once the row is scanned.
-            let rv = RowLanes::of::<AVX>(row, h);
+            // overlapping entries into `buf`, visited once the row is scanned. A settled row
+            // only needs open partners: its blocks start at open entries (settled runs skipped
+            // through `nxt`) and mask settled lanes out, so once everything is settled a row
+            // costs O(1). A visit can settle only the row's box and the partner's, whose one
+            // entry in this strip is behind the scan, so scanning before visiting sees the
+            // entries a lazy scan would.
+            let rv = RowLanes::of::<AVX>(row, h, own, row_done);
             let mut cnt = 0;
-            let mut j = i + 1;
+            let mut j = if row_done { next_open(&mut nxt, i as u32 + 1) as usize } else { i + 1 };
             loop {
-                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv, own);
-                let m = pass & !end;
-                // one bounds check per block: `c & 3` stays inside `dst`
-                let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &e.rank[j..j + PAD]);
-                let mut c = 0;
-                for k in 0..PAD {
-                    dst[c & 3] = ranks[k] & !STARTS;
-                    c += (m >> k) as usize & 1;
-                }
-                cnt += c;
+                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv);
+                cnt += compact::<AVX>(&mut buf, cnt, &e.rank, j, pass & !end);
                 if end != 0 {
                     break;
                 }
-                j += PAD;
+                j = if row_done { next_open(&mut nxt, (j + PAD) as u32) as usize } else { j + PAD };
             }
             for &rj in &buf[..cnt] {
-                if !pair(ri, rj, &mut done, &mut nxt, &e) {
+                let bj = id[rj as usize];
+                let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
+                if done[a as usize] && done[b as usize] {
+                    continue;
+                }
+                let st = visit(a, b);
+                if st.settled_first || st.settled_second {
+                    for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
+                        if flag && !done[x as usize] {
+                            done[x as usize] = true;
+                            settle(&mut e, &mut nxt, &at[at_start[rx as usize] as usize..at_start[rx as usize + 1] as usize]);
+                        }
+                    }
+                }
+                if st.stop {
                     return;
                 }
             }
         }
+    }
+}
+
+/// Marks a box's entries `at` (one per strip of its range) settled.
+#[inline(never)]
+fn settle(e: &mut Entries, nxt: &mut [u32], at: &[u32]) {
+    for &p in at {
+        nxt[p as usize] = p + 1;
+        e.open[p as usize] = 0;
     }
 }
 
@@ -342,6 +377,8 @@ struct Entries {
     lo: [Vec<f64>; 3],
     /// Box maximum per axis (`-inf` for a sentinel).
     hi: [Vec<f64>; 3],
+    /// `u32::MAX` while the entry's box is open (and for a sentinel), 0 once it is settled.
+    open: Vec<u32>,
 }
 
 impl Entries {
@@ -351,11 +388,13 @@ impl Entries {
             key: vec![f32::INFINITY; len],
             lo: std::array::from_fn(|_| vec![f64::INFINITY; len]),
             hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
+            open: vec![u32::MAX; len],
         }
     }
 
     /// The caller's box test ([`Box3::overlaps_strict`] or [`Box3::overlaps_inclusive`]) of
-    /// entry `j` against `row`, on the entry's copy of its box.
+    /// entry `j` against `row`, on the entry's copy of its box (the portable block scan).
+    #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
     fn overlaps<const STRICT: bool>(&self, j: usize, row: &Box3) -> bool {
         let before = |a: f64, b: f64| if STRICT { a < b } else { a <= b };
@@ -381,12 +420,18 @@ struct RowLanes {
     row: Box3,
     #[cfg(not(target_arch = "x86_64"))]
     h: f32,
+    /// Lanes that pass whether or not their entry starts in the strip: all (15) when the row's
+    /// own entry starts there, else none.
+    own: u32,
+    /// Lanes that pass whether or not their entry is open: none (0) for a settled row, else all.
+    any: u32,
 }
 
 impl RowLanes {
     /// `AVX` only when the caller runs with AVX enabled.
     #[inline(always)]
-    fn of<const AVX: bool>(row: &Box3, h: f32) -> RowLanes {
+    fn of<const AVX: bool>(row: &Box3, h: f32, own: bool, settled: bool) -> RowLanes {
+        let (own, any) = (if own { 15 } else { 0 }, if settled { 0 } else { 15 });
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::*;
@@ -400,6 +445,8 @@ impl RowLanes {
                         lo4: row.min.map(|x| _mm256_set1_pd(x)),
                         hi4: row.max.map(|x| _mm256_set1_pd(x)),
                         h: _mm_set1_ps(h),
+                        own,
+                        any,
                     }
                 } else {
                     RowLanes {
@@ -408,12 +455,14 @@ impl RowLanes {
                         lo4: [_mm256_setzero_pd(); 3],
                         hi4: [_mm256_setzero_pd(); 3],
                         h: _mm_set1_ps(h),
+                        own,
+                        any,
                     }
                 }
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        RowLanes { row: *row, h }
+        RowLanes { row: *row, h, own, any }
     }
 }
 
@@ -421,18 +470,18 @@ impl RowLanes {
 const PAD: usize = 4;
 
 /// Entries `j..j + 4` of a strip against a row: bit `k` of the first mask says entry `j + k`
-/// passes the exact box test (strict if `STRICT`, else inclusive) and starts in the strip or
-/// `own` is set, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
+/// passes the exact box test (strict if `STRICT`, else inclusive), starts in the strip or the
+/// row's lanes say `own`, and is open or the row's lanes say `any`, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
 /// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
 /// the strip's end, so that the block ends within its sentinels.
 #[inline(always)]
-fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes, own: bool) -> (u32, u32) {
+fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes) -> (u32, u32) {
     assert!(j + PAD <= e.key.len());
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of the x86_64 baseline and the AVX branch runs only when the caller
-        // has checked for AVX (`AVX`); the eight arrays have the length of `key`, so every load
+        // has checked for AVX (`AVX`); the nine arrays have the length of `key`, so every load
         // reads four 32-bit, two or four 64-bit values inside its array (asserted above).
         unsafe {
             let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(e.key.as_ptr().add(j)), r.h));
@@ -450,12 +499,11 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
             } else {
                 half(0) | half(2) << 2
             };
-            let starts = if own {
-                15
-            } else {
-                _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(e.rank.as_ptr().add(j).cast())))
-            };
-            ((pass & starts) as u32, end as u32)
+            // both loaded on every block (no branch on the row's flags)
+            let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
+            let starts = lanes(&e.rank) | r.own;
+            let open = lanes(&e.open) | r.any;
+            (pass as u32 & starts & open, end as u32)
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -463,12 +511,72 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
         let (mut pass, mut end) = (0, 0);
         for k in j..j + PAD {
             end |= ((e.key[k] > r.h) as u32) << (k - j);
-            let ok = (own || e.rank[k] & STARTS != 0) && e.overlaps::<STRICT>(k, &r.row);
+            let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
+                && (r.any != 0 || e.open[k] != 0)
+                && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
         (pass, end)
     }
 }
+
+/// Appends the ranks of the entries `j..j + 4` whose bit is set in `m` (< 16) to `buf` at
+/// `cnt`, in order; returns how many. Writes four values at `cnt` whatever `m` (the buffer has
+/// `PAD` spare). With AVX (so SSSE3) one byte shuffle by a table, else a branch-free loop.
+#[inline(always)]
+fn compact<const AVX: bool>(buf: &mut [u32], cnt: usize, rank: &[u32], j: usize, m: u32) -> usize {
+    assert!(cnt + PAD <= buf.len() && j + PAD <= rank.len() && m < 16);
+    #[cfg(target_arch = "x86_64")]
+    if AVX {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller runs with AVX enabled (`AVX`), which includes SSSE3; the load reads
+        // and the store writes four u32 inside their slices (asserted above); `m` indexes the
+        // 16-entry tables.
+        unsafe {
+            let v = _mm_and_si128(_mm_loadu_si128(rank.as_ptr().add(j).cast()), _mm_set1_epi32(!STARTS as i32));
+            let s = _mm_loadu_si128(COMPACT.0[m as usize].as_ptr().cast());
+            _mm_storeu_si128(buf.as_mut_ptr().add(cnt).cast(), _mm_shuffle_epi8(v, s));
+        }
+        return COMPACT_LEN[m as usize] as usize;
+    }
+    // `c & 3` stays inside `dst`
+    let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &rank[j..j + PAD]);
+    let mut c = 0;
+    for k in 0..PAD {
+        dst[c & 3] = ranks[k] & !STARTS;
+        c += (m >> k) as usize & 1;
+    }
+    c
+}
+
+/// Byte shuffles moving the set lanes of a four-bit mask to the front, in order (`0x80`: zero).
+#[repr(align(16))]
+struct Shuffles([[u8; 16]; 16]);
+
+const COMPACT: Shuffles = {
+    let mut t = [[0x80u8; 16]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut out = 0;
+        let mut lane = 0;
+        while lane < 4 {
+            if m >> lane & 1 != 0 {
+                let mut b = 0;
+                while b < 4 {
+                    t[m][4 * out + b] = (4 * lane + b) as u8;
+                    b += 1;
+                }
+                out += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    Shuffles(t)
+};
+
+/// Set bits of a four-bit mask.
+const COMPACT_LEN: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 #[cfg(test)]
 mod tests {
@@ -590,6 +698,43 @@ mod tests {
                     .filter(|&(i, j)| ov.test(&boxes[i as usize], &boxes[j as usize]))
                     .collect();
                 assert_eq!(got, want, "{ov:?}, settled {settle}");
+            }
+        }
+    }
+
+    #[test]
+    fn radix_sweep_order_equals_the_packed_sort() {
+        let mut s = 9u64;
+        for (n, spread) in [(2047usize, 1u64 << 32), (2048, 1 << 32), (5000, 1 << 32), (9000, 7), (3000, 1 << 12), (4096, 1)] {
+            let key: Vec<u32> = (0..n)
+                .map(|_| {
+                    s = crate::sampling::mix64(s);
+                    (s % spread) as u32
+                })
+                .collect();
+            let mut want: Vec<u64> = key.iter().enumerate().map(|(i, &x)| (x as u64) << 32 | i as u64).collect();
+            want.sort_unstable();
+            let want: Vec<u32> = want.iter().map(|&k| k as u32).collect();
+            assert_eq!(sweep_order(&key), want, "{n} keys below {spread}");
+        }
+    }
+
+    #[test]
+    fn compaction_tables_keep_lanes_in_order() {
+        let rank = [7u32 | STARTS, 8, 9 | STARTS, 10, u32::MAX, u32::MAX, u32::MAX, u32::MAX];
+        for m in 0..16u32 {
+            let want: Vec<u32> = (0..4).filter(|&k| m >> k & 1 != 0).map(|k| rank[k] & !STARTS).collect();
+            for avx in [false, true] {
+                if avx && !cfg!(target_arch = "x86_64") {
+                    continue;
+                }
+                #[cfg(target_arch = "x86_64")]
+                if avx && !std::arch::is_x86_feature_detected!("avx") {
+                    continue;
+                }
+                let mut buf = vec![0u32; 2 + PAD];
+                let n = if avx { compact::<true>(&mut buf, 2, &rank, 0, m) } else { compact::<false>(&mut buf, 2, &rank, 0, m) };
+                assert_eq!(&buf[2..2 + n], &want[..], "mask {m:04b}, avx {avx}");
             }
         }
     }
