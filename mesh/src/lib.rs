@@ -9,5 +9,6 @@ pub mod io;
 mod mesh;
 pub mod perturb;
 pub mod prep;
+pub mod sortkey;
 
 pub use crate::mesh::{triangle_area, Aabb, Geometry, Mesh, PointCloud, QuantizedMesh};

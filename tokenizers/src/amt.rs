@@ -14,6 +14,7 @@
 use mesh::fasthash::FastMap as HashMap;
 
 use mesh::prep::reference::amt::{amt_reference, sort_zyx_faces_ascending};
+use mesh::sortkey::{field4, pack4};
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
@@ -50,15 +51,18 @@ pub fn strip_order(input: &QuantizedMesh) -> Result<StripOrder, EncodeError> {
     sort_zyx_faces_ascending(&mut mesh);
     let faces = &mesh.faces;
     // Edge index: every (unordered) corner pair of every face with the remaining corner, sorted so
-    // that for an edge the candidates come in ascending third-vertex order.
-    let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(faces.len() * 3);
+    // that for an edge the candidates come in ascending third-vertex order. Entries are the tuples
+    // (a, b, c, face) packed into one u128 each (same order, compared in two instructions).
+    let mut edges: Vec<u128> = Vec::with_capacity(faces.len() * 3);
     for (fi, f) in faces.iter().enumerate() {
         let fi = fi as u32;
-        edges.push((f[0], f[1], f[2], fi));
-        edges.push((f[0], f[2], f[1], fi));
-        edges.push((f[1], f[2], f[0], fi));
+        edges.push(pack4(f[0], f[1], f[2], fi));
+        edges.push(pack4(f[0], f[2], f[1], fi));
+        edges.push(pack4(f[1], f[2], f[0], fi));
     }
     edges.sort_unstable();
+    // The (a, b) part of an entry.
+    let edge_of = |e: u128| (e >> 64) as u64;
     let mut visited = vec![false; faces.len()];
     let mut sequence: Vec<Option<u32>> = Vec::with_capacity(faces.len() + 8);
     let mut face_order = Vec::with_capacity(faces.len());
@@ -78,14 +82,15 @@ pub fn strip_order(input: &QuantizedMesh) -> Result<StripOrder, EncodeError> {
             [Some(a), Some(b)] => (a.min(b), a.max(b)),
             _ => unreachable!("an open strip always ends in two vertices"),
         };
-        let lo = edges.partition_point(|e| (e.0, e.1) < (a, b));
+        let ab = (a as u64) << 32 | b as u64;
+        let lo = edges.partition_point(|&e| edge_of(e) < ab);
         let found = edges[lo..]
             .iter()
-            .take_while(|e| (e.0, e.1) == (a, b))
-            .find(|e| !visited[e.3 as usize])
-            .copied();
+            .take_while(|&&e| edge_of(e) == ab)
+            .find(|&&e| !visited[field4(e, 3) as usize])
+            .map(|&e| (field4(e, 2), field4(e, 3)));
         match found {
-            Some((_, _, c, fi)) => {
+            Some((c, fi)) => {
                 visited[fi as usize] = true;
                 face_order.push(fi);
                 sequence.push(Some(c));

@@ -44,7 +44,18 @@ pub fn vertex_key(q: [u32; 3]) -> (u32, u32, u32, u32) {
 /// Steps 4–6 on an already quantised mesh (idempotent; the identity on [`deepmesh_reference`]
 /// output). Face indices must be in range.
 pub fn order(m: &QuantizedMesh) -> (QuantizedMesh, CleanReport) {
+    if mesh::sortkey::coords_below(&m.vertices, 9) {
+        return order_mesh_by(m, packed_vertex_key);
+    }
     order_mesh_by(m, vertex_key)
+}
+
+/// [`vertex_key`] packed into one integer for coordinates below 2^9 (the 512-level grid): the
+/// block key (at most 15·16 + 15·4 + 15 = 315, 9 bits) above y, x, z (9 bits each), so it sorts
+/// exactly as the tuple.
+fn packed_vertex_key(q: [u32; 3]) -> u64 {
+    let (kb, y, x, z) = vertex_key(q);
+    (kb as u64) << 27 | (y as u64) << 18 | (x as u64) << 9 | z as u64
 }
 
 /// Steps 1–3: grid coordinates (x, y, z order) of every position.

@@ -31,11 +31,7 @@ impl Naive {
 
 /// Applies the naive ordering (module docs, steps 1–3) to a copy of `m`.
 pub fn meshgpt_order(m: &QuantizedMesh) -> QuantizedMesh {
-    let mut order: Vec<u32> = (0..m.vertices.len() as u32).collect();
-    order.sort_by_key(|&i| {
-        let v = m.vertices[i as usize];
-        (v[2], v[1], v[0])
-    });
+    let order = mesh::sortkey::zyx_order(&m.vertices);
     let mut rank = vec![0u32; m.vertices.len()];
     for (new, &old) in order.iter().enumerate() {
         rank[old as usize] = new as u32;
@@ -51,12 +47,33 @@ pub fn meshgpt_order(m: &QuantizedMesh) -> QuantizedMesh {
             r
         })
         .collect();
-    faces.sort_by_key(|f| {
+    sort_by_sorted_corners(&mut faces);
+    QuantizedMesh { levels: m.levels, vertices, faces }
+}
+
+/// Sorts faces by (sorted corners, face): the key holds the face itself, so any sort of it gives
+/// the same order. Packed into one `u128` (sorted corners, then the face, 21 bits per index) when
+/// every index is below `2^21`, with the key computed once per face rather than per comparison.
+fn sort_by_sorted_corners(faces: &mut [[u32; 3]]) {
+    let key = |f: &[u32; 3]| {
         let mut s = *f;
         s.sort_unstable();
         (s, *f)
-    });
-    QuantizedMesh { levels: m.levels, vertices, faces }
+    };
+    if !faces.iter().flatten().all(|&i| i < 1 << 21) {
+        faces.sort_by_key(key);
+        return;
+    }
+    let pack = |t: [u32; 3]| (t[0] as u128) << 42 | (t[1] as u128) << 21 | t[2] as u128;
+    let mut keys: Vec<u128> = faces.iter().map(|f| {
+        let (s, f) = key(f);
+        pack(s) << 63 | pack(f)
+    }).collect();
+    keys.sort_unstable();
+    const M: u128 = (1 << 21) - 1;
+    for (f, k) in faces.iter_mut().zip(keys) {
+        *f = [(k >> 42 & M) as u32, (k >> 21 & M) as u32, (k & M) as u32];
+    }
 }
 
 impl Tokenizer for Naive {

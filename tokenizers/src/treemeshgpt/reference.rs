@@ -30,6 +30,8 @@
 //! used here. All 30 goldens and the corpus figures (678 ok / 822 rejected) agree; on this data a
 //! correctly rounded `v as f32` agrees too, while skipping the f32 step breaks two corpus goldens.
 
+use std::fmt::Write as _;
+
 use mesh::prep::{CleanReport, PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
@@ -127,12 +129,18 @@ pub fn assimp_f32(v: f64) -> f32 {
         0.000000000000001,
     ];
     let a = v.abs();
-    let text = if a != 0.0 && a < 1e-4 { format!("{a:e}") } else { format!("{a}") };
+    // The text is written into a stack buffer (this runs for every coordinate of every mesh; a
+    // `String` per number was a visible share of the preparation); the longest f64 written
+    // without an exponent has 309 digits.
+    let mut buf = TextBuf { bytes: [0; 512], len: 0 };
+    let written = if a != 0.0 && a < 1e-4 { write!(buf, "{a:e}") } else { write!(buf, "{a}") };
+    written.expect("an f64 fits the buffer");
+    let text = std::str::from_utf8(&buf.bytes[..buf.len]).expect("formatted numbers are ASCII");
     let (mantissa, exponent) = match text.split_once('e') {
-        Some((m, e)) => (m.to_string(), e.parse::<i32>().unwrap_or(0)),
-        None => (text.clone(), 0),
+        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+        None => (text, 0),
     };
-    let (int, frac) = mantissa.split_once('.').unwrap_or((&mantissa, ""));
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
     let int: u64 = int.parse().unwrap_or(0); // assimp gives 0 on overflow too
     let mut f = int as f32;
     if !frac.is_empty() {
@@ -147,6 +155,21 @@ pub fn assimp_f32(v: f64) -> f32 {
         -f
     } else {
         f
+    }
+}
+
+/// A fixed buffer [`assimp_f32`] formats a number into.
+struct TextBuf {
+    bytes: [u8; 512],
+    len: usize,
+}
+
+impl std::fmt::Write for TextBuf {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
     }
 }
 
@@ -229,6 +252,46 @@ mod tests {
         assert_eq!(assimp_f32(-19.449999), -19.449999f32);
         assert_eq!(assimp_f32(0.0), 0.0);
         assert_eq!(assimp_f32(250.0), 250.0);
+    }
+
+    /// The reader as first written, with a `String` per number: the buffer version must agree.
+    fn assimp_f32_with_strings(v: f64) -> f32 {
+        let a = v.abs();
+        let text = if a != 0.0 && a < 1e-4 { format!("{a:e}") } else { format!("{a}") };
+        let (mantissa, exponent) = match text.split_once('e') {
+            Some((m, e)) => (m.to_string(), e.parse::<i32>().unwrap_or(0)),
+            None => (text.clone(), 0),
+        };
+        let (int, frac) = mantissa.split_once('.').unwrap_or((&mantissa, ""));
+        let mut f = int.parse::<u64>().unwrap_or(0) as f32;
+        if !frac.is_empty() {
+            let digits = &frac[..frac.len().min(15)];
+            let scale = format!("0.{}1", "0".repeat(digits.len() - 1)).parse::<f64>().unwrap();
+            f += (digits.parse::<u64>().unwrap_or(0) as f64 * scale) as f32;
+        }
+        if exponent != 0 {
+            f *= 10f32.powf(exponent as f32);
+        }
+        if v.is_sign_negative() {
+            -f
+        } else {
+            f
+        }
+    }
+
+    #[test]
+    fn buffered_reader_equals_the_string_reader() {
+        let mut seed = 5u64;
+        let mut vals = vec![0.0, -0.0, 1.0, -1.5, 1e-4, 9.99e-5, 1e-300, 5e-324, 1e20, 1.8e19, 1e300, f64::MAX, -f64::MAX, 123456.789];
+        for _ in 0..3000 {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            vals.push(f64::from_bits(seed >> 1));
+            vals.push((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+            vals.push(((seed >> 20) % 2_000_000) as f64 / 1000.0 - 1000.0);
+        }
+        for v in vals.into_iter().filter(|v| v.is_finite()) {
+            assert_eq!(assimp_f32(v).to_bits(), assimp_f32_with_strings(v).to_bits(), "{v:e}");
+        }
     }
 
     #[test]

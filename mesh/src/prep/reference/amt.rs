@@ -19,7 +19,7 @@ use crate::fasthash::FastMap as HashMap;
 
 use crate::prep::quantize::amt_quantize;
 use crate::prep::{clean, normalize, CleanReport, PrepError, Prepared};
-use crate::{Mesh, QuantizedMesh};
+use crate::{sortkey, Mesh, QuantizedMesh};
 
 /// Grid levels of AMT (`n_discrete_size`).
 pub const AMT_LEVELS: u32 = 128;
@@ -103,11 +103,7 @@ pub fn amt_reference(mesh: &Mesh) -> Result<Prepared, PrepError> {
 /// faces remapped with their indices sorted ascending, faces sorted lexicographically.
 /// Vertices with equal coordinates keep their relative order.
 pub fn sort_zyx_faces_ascending(q: &mut QuantizedMesh) {
-    let mut order: Vec<u32> = (0..q.vertices.len() as u32).collect();
-    order.sort_by_key(|&i| {
-        let v = q.vertices[i as usize];
-        (v[2], v[1], v[0])
-    });
+    let order = sortkey::zyx_order(&q.vertices);
     let mut rank = vec![0u32; q.vertices.len()];
     for (new, &old) in order.iter().enumerate() {
         rank[old as usize] = new as u32;
@@ -117,7 +113,7 @@ pub fn sort_zyx_faces_ascending(q: &mut QuantizedMesh) {
         *f = f.map(|i| rank[i as usize]);
         f.sort_unstable();
     }
-    q.faces.sort_unstable();
+    sortkey::sort_triples(&mut q.faces);
 }
 
 #[cfg(test)]

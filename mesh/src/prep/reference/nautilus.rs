@@ -20,7 +20,7 @@
 //! corpus, so the choice is not observable there.
 
 use crate::prep::{clean, normalize, quantize, CleanReport, PrepError, Prepared};
-use crate::{Mesh, QuantizedMesh};
+use crate::{sortkey, Mesh, QuantizedMesh};
 
 /// Grid levels of both references (7 bits).
 pub const NAUTILUS_LEVELS: u32 = 128;
@@ -39,6 +39,19 @@ pub enum VertexOrder {
 }
 
 impl VertexOrder {
+    /// [`VertexOrder::key`] packed into one integer for coordinates below 2^10 (5-bit blocks,
+    /// 10-bit coordinates, most significant first): the same order, cheaper to compare.
+    fn packed_key(self, q: [u32; 3]) -> u64 {
+        let yxz = (q[1] as u64) << 20 | (q[0] as u64) << 10 | q[2] as u64;
+        match self {
+            VertexOrder::Yxz => yxz,
+            VertexOrder::BlockFirstYxz => {
+                let b = BPT_ORDER_BLOCK;
+                ((q[1] / b) as u64) << 45 | ((q[0] / b) as u64) << 40 | ((q[2] / b) as u64) << 35 | yxz
+            }
+        }
+    }
+
     fn key(self, q: [u32; 3]) -> [u32; 6] {
         match self {
             VertexOrder::Yxz => [0, 0, 0, q[1], q[0], q[2]],
@@ -99,6 +112,9 @@ fn reference_prep(mesh: &Mesh, order: VertexOrder) -> Result<Prepared, PrepError
 /// by sorted triple, drop unreferenced vertices. Idempotent: applied to its own output it returns
 /// the same mesh. Face indices must be in range.
 pub fn order_mesh(m: &QuantizedMesh, order: VertexOrder) -> (QuantizedMesh, CleanReport) {
+    if sortkey::coords_below(&m.vertices, 10) {
+        return order_mesh_by(m, |q| order.packed_key(q));
+    }
     order_mesh_by(m, |q| order.key(q))
 }
 
@@ -117,11 +133,13 @@ pub fn order_mesh_by<K: Ord>(m: &QuantizedMesh, key: impl Fn([u32; 3]) -> K) -> 
     let mut report = CleanReport::default();
     // Weld and sort in one pass: sorting by the full key puts equal grid points next to each
     // other, and the welded list is in sorted order either way (as `np.unique` + `lexsort`).
-    let mut perm: Vec<u32> = (0..m.vertices.len() as u32).collect();
-    perm.sort_unstable_by_key(|&i| (key(m.vertices[i as usize]), i));
+    // Keys computed once per vertex, not per comparison; (key, index) pairs are distinct, so the
+    // order is the one sorting indices by that pair gives.
+    let mut perm: Vec<(K, u32)> = m.vertices.iter().enumerate().map(|(i, &q)| (key(q), i as u32)).collect();
+    perm.sort_unstable();
     let mut rank = vec![0u32; perm.len()];
     let mut vertices: Vec<[u32; 3]> = Vec::with_capacity(perm.len());
-    for &old in &perm {
+    for &(_, old) in &perm {
         let q = m.vertices[old as usize];
         if vertices.last() != Some(&q) {
             vertices.push(q);
@@ -138,18 +156,19 @@ pub fn order_mesh_by<K: Ord>(m: &QuantizedMesh, key: impl Fn([u32; 3]) -> K) -> 
         let m = (0..3).min_by_key(|&k| f[k]).unwrap_or(0);
         f.rotate_left(m);
     }
-    // Stable sort by sorted triple: ties broken by the original position, keys computed once.
-    let mut keyed: Vec<([u32; 3], u32)> = faces
+    // Stable sort by sorted triple: ties broken by the original position, keys computed once and
+    // packed (triple, position) into one u128.
+    let mut keyed: Vec<u128> = faces
         .iter()
         .enumerate()
         .map(|(i, f)| {
             let mut k = *f;
             k.sort_unstable();
-            (k, i as u32)
+            sortkey::pack4(k[0], k[1], k[2], i as u32)
         })
         .collect();
     keyed.sort_unstable();
-    let faces: Vec<[u32; 3]> = keyed.iter().map(|&(_, i)| faces[i as usize]).collect();
+    let faces: Vec<[u32; 3]> = keyed.iter().map(|&k| faces[sortkey::field4(k, 3) as usize]).collect();
 
     let mut out = QuantizedMesh { levels: m.levels, vertices, faces };
     report.vertices_unreferenced = clean::drop_unreferenced_vertices(&mut out);
