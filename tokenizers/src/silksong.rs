@@ -268,15 +268,20 @@ fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
             }
         }
     }
-    let mut edges = mesh::fasthash::FastSet::default();
+    // The distinct undirected edges, by sorting packed (a, b) pairs (a hash set before; only
+    // the count of lost ones is kept, so the order cannot matter).
+    let mut edges: Vec<u64> = Vec::with_capacity(3 * mesh.faces.len());
     for f in &mesh.faces {
         for j in 0..3 {
             let (a, b) = (f[j].min(f[(j + 1) % 3]), f[j].max(f[(j + 1) % 3]));
-            edges.insert((a, b));
+            edges.push(u64::from(a) << 32 | u64::from(b));
         }
     }
+    edges.sort_unstable();
+    edges.dedup();
     edges
         .into_iter()
+        .map(|e| ((e >> 32) as u32, e as u32))
         .filter(
             |&(a, b)| match (layer_of[a as usize], layer_of[b as usize]) {
                 (Some(x), Some(y)) => (x - y).abs() >= 2,
@@ -680,8 +685,16 @@ fn compress_outlayer(rows: &[Vec<bool>], n: usize) -> Vec<Vec<u32>> {
         .collect()
 }
 
-/// `b_list_to_window` of a pattern index 0..26.
+/// `b_list_to_window` of a pattern index 0..26, looked up in a table made once (the decoder asks
+/// for one window per between-layer token, and [`pattern_window_of`] allocates its subset lists).
 fn pattern_window(comb: u32) -> [bool; OUT_WINDOW] {
+    static WINDOWS: std::sync::LazyLock<Vec<[bool; OUT_WINDOW]>> =
+        std::sync::LazyLock::new(|| (0..SITUATIONS).map(pattern_window_of).collect());
+    WINDOWS[comb as usize]
+}
+
+/// `b_list_to_window` of a pattern index 0..26, computed.
+fn pattern_window_of(comb: u32) -> [bool; OUT_WINDOW] {
     let mut w = [false; OUT_WINDOW];
     let set = |w: &mut [bool; OUT_WINDOW], a: usize, b: usize| {
         for x in w.iter_mut().take(b).skip(a) {

@@ -87,14 +87,22 @@ pub struct TreeSequence {
 /// Welds equal grid points, drops faces with a repeated corner, sorts vertices by (z, y, x) —
 /// the reference's steps before Open3D, applied to any input (idempotent on reference output).
 fn canonical_vertices(input: &QuantizedMesh) -> QuantizedMesh {
-    let mut distinct: Vec<[u32; 3]> = input.vertices.clone();
-    distinct.sort_unstable_by_key(|v| (v[2], v[1], v[0]));
-    distinct.dedup();
-    let id: HashMap<[u32; 3], u32> = distinct.iter().enumerate().map(|(i, v)| (*v, i as u32)).collect();
+    // Sorting the vertex indices by (z, y, x) once gives both the distinct points in order and
+    // each vertex's id (a hash map from point to id before).
+    let order = mesh::sortkey::zyx_order(&input.vertices);
+    let mut id = vec![0u32; input.vertices.len()];
+    let mut distinct: Vec<[u32; 3]> = Vec::with_capacity(input.vertices.len());
+    for &i in &order {
+        let v = input.vertices[i as usize];
+        if distinct.last() != Some(&v) {
+            distinct.push(v);
+        }
+        id[i as usize] = distinct.len() as u32 - 1;
+    }
     let faces = input
         .faces
         .iter()
-        .map(|f| f.map(|i| id[&input.vertices[i as usize]]))
+        .map(|f| f.map(|i| id[i as usize]))
         .filter(|t| t[0] != t[1] && t[0] != t[2] && t[1] != t[2])
         .collect();
     QuantizedMesh { levels: input.levels, vertices: distinct, faces }

@@ -187,13 +187,17 @@ pub fn treemeshgpt_reference(mesh: &Mesh) -> Result<Prepared, PrepError> {
     let q = treemeshgpt_quantize(mesh)?;
     let mut report = CleanReport::default();
     // Steps 4 + 6: one id per distinct grid point, ids in (z, y, x) order.
-    let mut distinct: Vec<[u32; 3]> = q.iter().flatten().copied().collect();
-    let referenced = distinct.len();
-    distinct.sort_unstable_by_key(|v| (v[2], v[1], v[0]));
-    distinct.dedup();
+    // Points as packed (z, y, x) keys (coordinates are at most 127 here): sorted and searched as
+    // single integers, the same order as the (z, y, x) tuples.
+    let zyx = |v: [u32; 3]| u64::from(v[2]) << 42 | u64::from(v[1]) << 21 | u64::from(v[0]);
+    let mut keys: Vec<u64> = q.iter().flatten().map(|&v| zyx(v)).collect();
+    let referenced = keys.len();
+    keys.sort_unstable();
+    keys.dedup();
+    const M: u64 = (1 << 21) - 1;
+    let distinct: Vec<[u32; 3]> = keys.iter().map(|&k| [(k & M) as u32, (k >> 21 & M) as u32, (k >> 42) as u32]).collect();
     report.vertices_merged = referenced - distinct.len();
-    let id_of =
-        |v: [u32; 3]| distinct.binary_search_by_key(&(v[2], v[1], v[0]), |w| (w[2], w[1], w[0])).unwrap() as u32;
+    let id_of = |v: [u32; 3]| keys.binary_search(&zyx(v)).unwrap() as u32;
     // Step 5.
     let mut faces = Vec::with_capacity(mesh.faces.len());
     for f in &mesh.faces {
