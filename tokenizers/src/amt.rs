@@ -18,7 +18,7 @@ use mesh::sortkey::{field4, pack4};
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, Token, Tokenizer};
+use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
 
 /// The AMT tokenizer (no options apply).
 #[derive(Clone, Debug, Default)]
@@ -30,6 +30,10 @@ impl Amt {
         Box::new(Amt)
     }
 }
+
+/// [`SharedSteps`] of the tokenizers on AMT's reference pipeline ([`amt_reference`]): `amt` and
+/// `amt-comp`. Their encoders sort the mesh themselves ([`strip_order`]), so no encode order.
+pub(crate) const AMT_STEPS: SharedSteps = SharedSteps { reference: Some("amt_reference"), encode_order: None };
 
 /// A strip-ordered mesh: `mesh` is sorted by AMT's rules, `sequence` lists vertex ids in strip
 /// order with `None` for `&`, and `face_order[k]` is the index (into `mesh.faces`) of the k-th face
@@ -50,19 +54,33 @@ pub fn strip_order(input: &QuantizedMesh) -> Result<StripOrder, EncodeError> {
     let mut mesh = input.clone();
     sort_zyx_faces_ascending(&mut mesh);
     let faces = &mesh.faces;
-    // Edge index: every (unordered) corner pair of every face with the remaining corner, sorted so
-    // that for an edge the candidates come in ascending third-vertex order. Entries are the tuples
-    // (a, b, c, face) packed into one u128 each (same order, compared in two instructions).
-    let mut edges: Vec<u128> = Vec::with_capacity(faces.len() * 3);
+    // Edge index: every corner pair (a, b) of every face (a ≤ b: indices are ascending) with the
+    // remaining corner c, so that for an edge the candidates come in ascending (c, face) order.
+    // Bucketed by a (a counting sort; most buckets hold a handful of entries), each bucket sorted
+    // by (b, c, face) packed into one u128: the order of the (a, b, c, face) tuples, without
+    // sorting three entries per face as a whole.
+    let nv = mesh.vertices.len();
+    let mut bucket = vec![0u32; nv + 1];
+    for f in faces {
+        bucket[f[0] as usize + 1] += 2;
+        bucket[f[1] as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        bucket[v + 1] += bucket[v];
+    }
+    let mut fill = bucket.clone();
+    let mut edges: Vec<u128> = vec![0; 3 * faces.len()];
     for (fi, f) in faces.iter().enumerate() {
         let fi = fi as u32;
-        edges.push(pack4(f[0], f[1], f[2], fi));
-        edges.push(pack4(f[0], f[2], f[1], fi));
-        edges.push(pack4(f[1], f[2], f[0], fi));
+        for (a, b, c) in [(f[0], f[1], f[2]), (f[0], f[2], f[1]), (f[1], f[2], f[0])] {
+            let at = &mut fill[a as usize];
+            edges[*at as usize] = pack4(0, b, c, fi);
+            *at += 1;
+        }
     }
-    edges.sort_unstable();
-    // The (a, b) part of an entry.
-    let edge_of = |e: u128| (e >> 64) as u64;
+    for v in 0..nv {
+        edges[bucket[v] as usize..bucket[v + 1] as usize].sort_unstable();
+    }
     let mut visited = vec![false; faces.len()];
     let mut sequence: Vec<Option<u32>> = Vec::with_capacity(faces.len() + 8);
     let mut face_order = Vec::with_capacity(faces.len());
@@ -82,11 +100,11 @@ pub fn strip_order(input: &QuantizedMesh) -> Result<StripOrder, EncodeError> {
             [Some(a), Some(b)] => (a.min(b), a.max(b)),
             _ => unreachable!("an open strip always ends in two vertices"),
         };
-        let ab = (a as u64) << 32 | b as u64;
-        let lo = edges.partition_point(|&e| edge_of(e) < ab);
-        let found = edges[lo..]
+        let of_a = &edges[bucket[a as usize] as usize..bucket[a as usize + 1] as usize];
+        let lo = of_a.partition_point(|&e| field4(e, 1) < b);
+        let found = of_a[lo..]
             .iter()
-            .take_while(|&&e| edge_of(e) == ab)
+            .take_while(|&&e| field4(e, 1) == b)
             .find(|&&e| !visited[field4(e, 3) as usize])
             .map(|&e| (field4(e, 2), field4(e, 3)));
         match found {
@@ -148,6 +166,9 @@ impl Tokenizer for Amt {
     }
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         amt_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        AMT_STEPS
     }
     /// Sorts by AMT's rules and serialises (module docs). `Encoding::mesh` is the sorted mesh with
     /// its faces in strip order and indices ascending. Any grid size works; `&` = `levels`.

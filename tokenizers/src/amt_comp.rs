@@ -21,9 +21,9 @@
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::amt::{flush_strip, strip_order, Welder};
+use crate::amt::{flush_strip, strip_order, Welder, AMT_STEPS};
 use crate::coords::{self, CENTRE_U_BASE, CODE_END, LEVELS, U_SIZE, V_BASE};
-use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, Token, Tokenizer};
+use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
 
 /// AMT strip order with u/v coordinate compression (module docs).
 #[derive(Clone, Debug, Default)]
@@ -46,6 +46,9 @@ impl Tokenizer for AmtComp {
     /// AMT's own preprocessing (the ordering under test is AMT's).
     fn prepare_reference(&self, mesh: &Mesh) -> Result<Prepared, PrepError> {
         mesh::prep::reference::amt::amt_reference(mesh)
+    }
+    fn shared_steps(&self) -> SharedSteps {
+        AMT_STEPS
     }
     /// Fails with [`EncodeError::Levels`] unless `mesh.levels == 128`.
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
