@@ -34,10 +34,11 @@ pub struct ReportContext<'a> {
     pub corpus_source: &'a str,
 }
 
-/// The eval options of a record's eval part (its options block: samples, seed, SI mode, weld and
-/// the pair options that differ from the default), `None` without an eval part.
-pub fn eval_options(record: &Record) -> Result<Option<EvalOptions>, String> {
-    let Some(block) = record.options.get("eval").filter(|v| !v.is_null()) else { return Ok(None) };
+/// The eval options of a record's eval part, read off its options block (`record.options`, as
+/// [`crate::run::options_json`] writes it: samples, seed, SI mode, weld and the pair options that
+/// differ from the default), `None` without an eval part.
+pub fn eval_options(options: &serde_json::Value) -> Result<Option<EvalOptions>, String> {
+    let Some(block) = options.get("eval").filter(|v| !v.is_null()) else { return Ok(None) };
     let mut pair = serde_json::to_value(PairOptions::default()).expect("serialisable");
     let fields = pair.as_object_mut().expect("a struct");
     for (key, value) in block.as_object().ok_or("options.eval is not an object")? {
@@ -51,9 +52,10 @@ pub fn eval_options(record: &Record) -> Result<Option<EvalOptions>, String> {
     Ok(Some(opts))
 }
 
-/// The peer-protocol options of a record's eval part, `None` when it ran no peer protocol.
-pub fn preset_options(record: &Record) -> Result<Option<PresetOptions>, String> {
-    let Some(block) = record.options.get("eval").filter(|v| !v.is_null()) else { return Ok(None) };
+/// The peer-protocol options of a record's eval part (its options block), `None` when it ran no
+/// peer protocol.
+pub fn preset_options(options: &serde_json::Value) -> Result<Option<PresetOptions>, String> {
+    let Some(block) = options.get("eval").filter(|v| !v.is_null()) else { return Ok(None) };
     let Some(names) = block.get("peer_protocols").and_then(|v| v.as_array()) else { return Ok(None) };
     let protocols = names.iter().map(|n| n.as_str().ok_or("a peer protocol that is not a name")?.parse()).collect::<Result<Vec<_>, String>>()?;
     let aggregation = match block.get("peer_report_aggregation").and_then(|v| v.as_str()) {
@@ -104,7 +106,7 @@ pub fn write_paper_reports(record: &Record, rows: &PartRows, run_dir: &Path, ctx
     }
     let gt_source = format!("{} (suite {}; predictions named relative to its run folder {})", record.corpus.name, record.suite.name, run_dir.display());
     let pair_metrics = record.options["eval"].get("pair_metrics").and_then(|v| v.as_bool()).unwrap_or(true);
-    if let Some(opts) = eval_options(record).map_err(anyhow::Error::msg)?.filter(|_| pair_metrics) {
+    if let Some(opts) = eval_options(&record.options).map_err(anyhow::Error::msg)?.filter(|_| pair_metrics) {
         let opts = EvalOptions { paper_rows: true, ..opts };
         let summaries = crate::eval::summary::summarize(&rows.eval, opts.seed, None);
         let noise = crate::eval::summary::noise_floor(&rows.eval, opts.seed);
@@ -121,7 +123,7 @@ pub fn write_paper_reports(record: &Record, rows: &PartRows, run_dir: &Path, ctx
         crate::eval::report::write_all(&report, &dir)?;
         written.push(dir);
     }
-    if let Some(popts) = preset_options(record).map_err(anyhow::Error::msg)? {
+    if let Some(popts) = preset_options(&record.options).map_err(anyhow::Error::msg)? {
         let plan = Plan { methods: methods(record), ..Plan::default() };
         let identity = |s: &str| s.to_string();
         let run = PresetRun { plan: &plan, opts: &popts, unpaired: &[], gt_source: &gt_source, command: ctx.command, fix: &identity };
@@ -134,6 +136,44 @@ pub fn write_paper_reports(record: &Record, rows: &PartRows, run_dir: &Path, ctx
 
 #[cfg(test)]
 mod tests {
+    use metrics::pair::{AlignMode, NormFrame, PairOptions};
+
+    use crate::eval::pairing::Plan;
+    use crate::eval::protocols::PresetOptions;
+    use crate::eval::rows::EvalOptions;
+
+    /// What a run writes into its record's options block reads back as the options it ran with.
+    #[test]
+    fn eval_and_preset_options_survive_the_records_options_block() {
+        let pair = PairOptions {
+            samples: 777,
+            repeats: 3,
+            si_mode: metrics::intersection::SiMode::Exact,
+            weld: metrics::topology::WeldMode::Pymeshlab,
+            align: AlignMode::Search,
+            norm_frame: NormFrame::Gt,
+            ..PairOptions::default()
+        };
+        let mut opts = EvalOptions { pair, seed: 9, ..EvalOptions::default() };
+        opts.load.npz_key = Some("vertices".into());
+        let popts = PresetOptions {
+            protocols: vec![metrics::protocol::Protocol::Bpt, metrics::protocol::Protocol::FreeMesh],
+            samples: Some(2048),
+            seed: 9,
+            aggregation: metrics::protocol::preset::Aggregation::Peer,
+            load: opts.load.clone(),
+            dump: None,
+        };
+        for peer in [None, Some(popts.clone())] {
+            let suite = crate::run::plan_suite("c", "c", Vec::new(), Plan::default(), opts.clone(), peer.clone());
+            let block = crate::run::options_json(&suite);
+            assert_eq!(super::eval_options(&block).unwrap(), Some(opts.clone()));
+            assert_eq!(super::preset_options(&block).unwrap(), peer);
+        }
+        let defaults = crate::run::plan_suite("c", "c", Vec::new(), Plan::default(), EvalOptions::default(), None);
+        assert_eq!(super::eval_options(&crate::run::options_json(&defaults)).unwrap(), Some(EvalOptions::default()));
+    }
+
     #[test]
     fn the_report_folders_are_run_folder_entries() {
         for d in [super::TABLE1_DIR, super::EVAL_DIR, super::PROTOCOLS_DIR] {

@@ -9,6 +9,7 @@
 //! per-mesh locality profiles, is pooled per group into `locality.csv` beside them
 //! ([`write_locality`]).
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -19,7 +20,7 @@ use tokenizers::Options;
 
 use crate::eval::protocols::ProtocolRow;
 use crate::eval::rows::PairRow;
-use crate::metric_registry::{columns, peer_protocol, Extract, PeerValue, Part};
+use crate::metric_registry::{columns, peer_protocol, ColumnDef, Extract, PeerValue, Part};
 use crate::record::{is_rejected, peer_group, read_rows, Layout, MeshRow, Record, RecordError};
 use crate::spec::Protocol;
 use crate::table1::measure::Measured;
@@ -174,16 +175,28 @@ pub fn merge_locality(dirs: &[&Path], groups: &[String], out: &Path) -> Result<(
     Ok(())
 }
 
+/// Where each column of a layout sits in a row, looked up once per run folder.
+struct ColumnIndex {
+    numeric: HashMap<String, usize>,
+    text: HashMap<String, usize>,
+}
+
+impl ColumnIndex {
+    fn of(layout: &Layout) -> ColumnIndex {
+        let index = |names: &[String]| names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect();
+        ColumnIndex { numeric: index(&layout.numeric), text: index(&layout.text) }
+    }
+}
+
 /// The values of a row by column name.
 struct Cells<'a> {
-    layout: &'a Layout,
+    index: &'a ColumnIndex,
     row: &'a MeshRow,
 }
 
 impl Cells<'_> {
     fn num(&self, name: &str) -> Option<f64> {
-        let i = self.layout.numeric.iter().position(|c| c == name)?;
-        self.row.values[i]
+        self.row.values[*self.index.numeric.get(name)?]
     }
     fn count(&self, name: &str) -> Option<usize> {
         self.num(name).map(|v| v as usize)
@@ -192,7 +205,7 @@ impl Cells<'_> {
         self.num(name).map(|v| v != 0.0)
     }
     fn text(&self, name: &str) -> String {
-        self.layout.text.iter().position(|c| c == name).map(|i| self.row.text[i].clone()).unwrap_or_default()
+        self.index.text.get(name).map(|&i| self.row.text[i].clone()).unwrap_or_default()
     }
 }
 
@@ -286,8 +299,13 @@ fn pair_row(c: &Cells) -> PairRow {
     }
 }
 
-fn peer_row(c: &Cells, protocol: PeerProtocol, method: usize) -> ProtocolRow {
-    let own: Vec<_> = columns(Part::Peer).into_iter().filter(|d| peer_protocol(d.name) == Some(protocol)).collect();
+/// The registry's columns of `protocol`, in declaration order.
+fn protocol_columns(protocol: PeerProtocol) -> Vec<ColumnDef> {
+    columns(Part::Peer).into_iter().filter(|d| peer_protocol(d.name) == Some(protocol)).collect()
+}
+
+/// A peer row; `own` = [`protocol_columns`] of `protocol`.
+fn peer_row(c: &Cells, protocol: PeerProtocol, own: &[ColumnDef], method: usize) -> ProtocolRow {
     let status = &c.row.status;
     let result = if status == "ok" {
         // The protocol's metrics in its declared order; one it did not compute (TS without an
@@ -361,14 +379,16 @@ pub fn read_part_rows(dir: &Path) -> Result<(Record, PartRows), RecordError> {
         .collect();
     let mut eval_rows: Vec<Vec<PairRow>> = vec![Vec::new(); methods.len()];
     let mut peer_rows: Vec<Vec<Vec<ProtocolRow>>> = vec![vec![Vec::new(); methods.len()]; peer_protocols.len()];
+    let peer_columns: Vec<Vec<ColumnDef>> = peer_protocols.iter().map(|p| protocol_columns(*p)).collect();
+    let index = ColumnIndex::of(&layout);
     for row in read_rows(dir, &layout)? {
         let row = row?;
-        let cells = Cells { layout: &layout, row: &row };
+        let cells = Cells { index: &index, row: &row };
         if let Some((_, c, combo)) = t1_groups.iter().find(|g| g.0 == row.group) {
             let (name, protocol) = table1[*c].combos[*combo].clone();
             table1[*c].rows.push(table1_row(&cells, &name, protocol));
         } else if let Some((_, p, m)) = peer_groups.iter().find(|g| g.0 == row.group) {
-            peer_rows[*p][*m].push(peer_row(&cells, peer_protocols[*p], *m));
+            peer_rows[*p][*m].push(peer_row(&cells, peer_protocols[*p], &peer_columns[*p], *m));
         } else if let Some(m) = methods.iter().position(|m| *m == row.group).filter(|_| pair_metrics) {
             eval_rows[m].push(pair_row(&cells));
         } else {
@@ -480,7 +500,7 @@ mod tests {
                 layout.row(0, "a.obj", &r.method, r.status.clone(), &text, &values)
             })
             .collect();
-        let back: Vec<PairRow> = through_rows_csv(&layout, written).iter().map(|row| super::pair_row(&Cells { layout: &layout, row })).collect();
+        let back: Vec<PairRow> = through_rows_csv(&layout, written).iter().map(|row| super::pair_row(&Cells { index: &ColumnIndex::of(&layout), row })).collect();
         assert_eq!(back.len(), 2);
         for (a, b) in rows.iter().zip(&back) {
             assert_eq!(format!("{a:?}"), format!("{b:?}"));
@@ -529,14 +549,14 @@ mod tests {
             })
             .collect();
         let back: Vec<Table1Row> =
-            through_rows_csv(&layout, written).iter().map(|row| table1_row(&Cells { layout: &layout, row }, "amt", Protocol::Common)).collect();
+            through_rows_csv(&layout, written).iter().map(|row| table1_row(&Cells { index: &ColumnIndex::of(&layout), row }, "amt", Protocol::Common)).collect();
         assert_eq!(back, rows);
     }
 
     #[test]
     fn peer_rows_survive_the_record_rows() {
         let p = PeerProtocol::FreeMesh;
-        let own: Vec<_> = columns(Part::Peer).into_iter().filter(|c| peer_protocol(c.name) == Some(p)).collect();
+        let own = protocol_columns(p);
         let layout = Layout {
             text: text_columns(Part::Peer).iter().map(|c| c.name.to_string()).collect(),
             numeric: own.iter().map(|c| c.name.to_string()).collect(),
@@ -568,7 +588,7 @@ mod tests {
                 layout.row(0, "a.obj", "m/freemesh", status, &text, &values)
             })
             .collect();
-        let back: Vec<ProtocolRow> = through_rows_csv(&layout, written).iter().map(|row| peer_row(&Cells { layout: &layout, row }, p, 1)).collect();
+        let back: Vec<ProtocolRow> = through_rows_csv(&layout, written).iter().map(|row| peer_row(&Cells { index: &ColumnIndex::of(&layout), row }, p, &protocol_columns(p), 1)).collect();
         assert_eq!(format!("{back:?}"), format!("{rows:?}"));
     }
 
