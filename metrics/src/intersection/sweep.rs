@@ -17,6 +17,12 @@
 //! runs through forward links with path halving, so 20k mutually crossing faces cost O(n) once
 //! each is known to intersect (the BVH gets the same from its per-node open counts).
 //!
+//! Threads (from [`PARALLEL_FROM`] entries, when the rayon pool has more than one): the calling
+//! thread searches the first strips while other threads list the candidates of the later ones
+//! from the initial verdicts; the lists are then visited in strip order with the same skipping of
+//! pairs of settled boxes, so the visits and their order are the serial search's whatever the
+//! number of threads (only the box tests of the later strips run elsewhere).
+//!
 //! Compared with the obvhs BVH2 of [`super::bvh`] on the 5,776-face corpus mesh: no tree build
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
 //! sequential scan instead of a node-pair stack.
@@ -201,6 +207,18 @@ pub fn for_each_open_pair(
     settled: &[bool],
     visit: impl FnMut(u32, u32) -> Step,
 ) {
+    open_pairs_from(boxes, ov, settled, PARALLEL_FROM, visit)
+}
+
+/// [`for_each_open_pair`] listing candidates on other threads from `parallel_from` entries (the
+/// tests lower it).
+fn open_pairs_from(
+    boxes: &[Box3],
+    ov: Overlap,
+    settled: &[bool],
+    parallel_from: usize,
+    visit: impl FnMut(u32, u32) -> Step,
+) {
     // One copy of the scan per test, so the comparison is fixed inside the block loop, and per
     // instruction set: with AVX a block is one four-wide f64 comparison per bound and the row's
     // six bounds stay in registers (SSE2 spills them). Same comparisons, so the same pairs.
@@ -209,28 +227,34 @@ pub fn for_each_open_pair(
         // SAFETY: the CPU supports AVX (checked just above).
         unsafe {
             return match ov {
-                Overlap::Strict => scan_avx::<true>(boxes, settled, visit),
-                Overlap::Inclusive => scan_avx::<false>(boxes, settled, visit),
+                Overlap::Strict => scan_avx::<true>(boxes, settled, parallel_from, visit),
+                Overlap::Inclusive => scan_avx::<false>(boxes, settled, parallel_from, visit),
             };
         }
     }
     match ov {
-        Overlap::Strict => scan::<true, false>(boxes, settled, visit),
-        Overlap::Inclusive => scan::<false, false>(boxes, settled, visit),
+        Overlap::Strict => scan::<true, false>(boxes, settled, parallel_from, visit),
+        Overlap::Inclusive => scan::<false, false>(boxes, settled, parallel_from, visit),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn scan_avx<const STRICT: bool>(boxes: &[Box3], settled: &[bool], visit: impl FnMut(u32, u32) -> Step) {
-    scan::<STRICT, true>(boxes, settled, visit)
+unsafe fn scan_avx<const STRICT: bool>(
+    boxes: &[Box3],
+    settled: &[bool],
+    parallel_from: usize,
+    visit: impl FnMut(u32, u32) -> Step,
+) {
+    scan::<STRICT, true>(boxes, settled, parallel_from, visit)
 }
 
 #[inline(always)]
 fn scan<const STRICT: bool, const AVX: bool>(
     boxes: &[Box3],
     settled: &[bool],
-    mut visit: impl FnMut(u32, u32) -> Step,
+    parallel_from: usize,
+    visit: impl FnMut(u32, u32) -> Step,
 ) {
     let n = boxes.len();
     let Some(mut done) = super::open_flags(n, settled) else { return };
@@ -287,77 +311,310 @@ fn scan<const STRICT: bool, const AVX: bool>(
     drop(fill);
     at_start.push(at.len() as u32);
     // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
-    // entry. `e.open[p]` says the same as a lane mask for the block scan of settled rows.
+    // entry. `open[p]` says the same as a lane mask for the block scan of settled rows.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
+    let mut open = vec![u32::MAX; ne];
     for p in 0..ne {
         if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
             nxt[p] = p as u32 + 1;
-            e.open[p] = 0;
+            open[p] = 0;
         }
     }
+    let grid = Grid { e: &e, strip_start: &strip_start, strip_len: &strip_len, axis };
+    let mut pairs = Pairs { id: &id, at: &at, at_start: &at_start, visit };
     let mut buf = vec![0u32; n + PAD];
-    for s in 0..sc {
-        let first = strip_start[s] as usize;
-        let last = first + strip_len[s] as usize;
-        for i in first..last {
-            let ri = e.rank[i] & !STARTS;
-            // the entry's own copy of the box: consecutive rows, no fetch through `id`
-            let row = &Box3 {
-                min: [e.lo[0][i], e.lo[1][i], e.lo[2][i]],
-                max: [e.hi[0][i], e.hi[1][i], e.hi[2][i]],
-            };
-            let h = -f32_down(-row.max[axis]);
-            // a pair is reported in the strip where the later-starting box starts
-            let own = e.rank[i] & STARTS != 0;
-            let bi = id[ri as usize];
-            let row_done = done[bi as usize];
-            // Branch-free compaction (survivors are few and unpredictable) of the blocks'
-            // overlapping entries into `buf`, visited once the row is scanned. A settled row
-            // only needs open partners: its blocks start at open entries (settled runs skipped
-            // through `nxt`) and mask settled lanes out, so once everything is settled a row
-            // costs O(1). A visit can settle only the row's box and the partner's, whose one
-            // entry in this strip is behind the scan, so scanning before visiting sees the
-            // entries a lazy scan would.
-            let rv = RowLanes::of::<AVX>(row, h, own, row_done);
-            let mut cnt = 0;
-            let mut j = if row_done { next_open(&mut nxt, i as u32 + 1) as usize } else { i + 1 };
-            loop {
-                let (pass, end) = block::<STRICT, AVX>(&e, j, &rv);
-                cnt += compact::<AVX>(&mut buf, cnt, &e.rank, j, pass & !end);
-                if end != 0 {
-                    break;
-                }
-                j = if row_done { next_open(&mut nxt, (j + PAD) as u32) as usize } else { j + PAD };
-            }
-            for &rj in &buf[..cnt] {
-                let bj = id[rj as usize];
-                let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
-                if done[a as usize] && done[b as usize] {
-                    continue;
-                }
-                let st = visit(a, b);
-                if st.settled_first || st.settled_second {
-                    for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
-                        if flag && !done[x as usize] {
-                            done[x as usize] = true;
-                            settle(&mut e, &mut nxt, &at[at_start[rx as usize] as usize..at_start[rx as usize + 1] as usize]);
-                        }
-                    }
-                }
-                if st.stop {
-                    return;
+    let threads = rayon::current_num_threads();
+    if ne < parallel_from || threads < 2 || sc < 2 {
+        grid.search::<STRICT, AVX, _>(0..sc, &mut done, &mut open, &mut nxt, &mut buf, &mut pairs);
+        return;
+    }
+    // Threads: the first strips are searched here as above while other threads list the
+    // candidates of the later strips (the same rows and blocks, from the initial verdicts: no
+    // pair that the search here would visit is missing, and the extra ones are pairs of two
+    // settled boxes, which `Pairs::one` skips). The lists are then visited here in strip order,
+    // so the visits, their order and the budget's cut are the serial search's.
+    let cuts = grid.chunks(threads.min(MAX_CHUNKS));
+    let open0 = open.clone();
+    let done0 = done.clone();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut lists: Vec<Option<Vec<u64>>> = vec![None; cuts.len() - 2];
+    let stopped = rayon::in_place_scope(|scope| {
+        for (k, slot) in lists.iter_mut().enumerate() {
+            let (grid, open0, done0, id, cancel) = (&grid, &open0, &done0, &id, &cancel);
+            let strips = cuts[k + 1]..cuts[k + 2];
+            scope.spawn(move |_| *slot = grid.list_on::<STRICT, AVX>(strips, open0, done0, id, cancel));
+        }
+        let stopped = !grid.search_on::<STRICT, AVX, _>(0..cuts[1], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs);
+        if stopped {
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        stopped
+    });
+    if stopped {
+        return;
+    }
+    for (k, list) in lists.iter().enumerate() {
+        let go = match list {
+            Some(list) => list
+                .iter()
+                .all(|&p| pairs.one(&mut done, &mut open, &mut nxt, (p >> 32) as u32, p as u32)),
+            // the list outgrew its cap (boxes that all overlap): this part searched here, where
+            // settled boxes are skipped
+            None => grid.search::<STRICT, AVX, _>(cuts[k + 1]..cuts[k + 2], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs),
+        };
+        if !go {
+            return;
+        }
+    }
+}
+
+/// Entry count from which [`for_each_open_pair`] lists candidates on other threads (tuning
+/// knob: about 16k faces; below it the thread hand-off costs more than it saves).
+const PARALLEL_FROM: usize = 32_768;
+
+/// Most parts the strips are cut into for threads.
+const MAX_CHUNKS: usize = 8;
+
+/// The share of the entries the calling thread searches itself, relative to one other thread's
+/// (tuning knob): it also runs every visit, of its own part and of the other threads' lists.
+const OWN_SHARE: f64 = 1.0;
+
+/// A list of more candidates than this many per entry of its part is abandoned (the part is
+/// searched serially, skipping settled boxes), so that threads never cost more than O(entries)
+/// memory beyond the serial search.
+const LIST_CAP_PER_ENTRY: usize = 4;
+
+/// The filled strips of a search, read-only (shared with the threads that list candidates).
+struct Grid<'a> {
+    e: &'a Entries,
+    strip_start: &'a [u32],
+    strip_len: &'a [u32],
+    axis: usize,
+}
+
+/// The visits of a search: box ids by sweep rank, each rank's entries (for settling), the visitor.
+struct Pairs<'a, V> {
+    id: &'a [u32],
+    at: &'a [u32],
+    at_start: &'a [u32],
+    visit: V,
+}
+
+impl<V: FnMut(u32, u32) -> Step> Pairs<'_, V> {
+    /// Visits the candidate of sweep ranks `ri` (the row) and `rj` unless both boxes are
+    /// settled, and settles what the visit says; false = stop.
+    #[inline(always)]
+    fn one(&mut self, done: &mut [bool], open: &mut [u32], nxt: &mut [u32], ri: u32, rj: u32) -> bool {
+        let (bi, bj) = (self.id[ri as usize], self.id[rj as usize]);
+        let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
+        if done[a as usize] && done[b as usize] {
+            return true;
+        }
+        let st = (self.visit)(a, b);
+        if st.settled_first || st.settled_second {
+            for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
+                if flag && !done[x as usize] {
+                    done[x as usize] = true;
+                    let at = &self.at[self.at_start[rx as usize] as usize..self.at_start[rx as usize + 1] as usize];
+                    settle(open, nxt, at);
                 }
             }
         }
+        !st.stop
+    }
+}
+
+impl Grid<'_> {
+    /// Strip cuts `0 = c[0] < c[1] < … = count` into at most `parts` parts for threads: the
+    /// first (the calling thread's) with [`OWN_SHARE`] of another part's entries.
+    fn chunks(&self, parts: usize) -> Vec<usize> {
+        let sc = self.strip_len.len();
+        let parts = parts.min(sc).max(2);
+        let total = self.strip_start[sc] as f64;
+        let unit = total / (OWN_SHARE + (parts - 1) as f64);
+        let mut cuts = vec![0];
+        for k in 1..parts {
+            let want = unit * (OWN_SHARE + (k - 1) as f64);
+            let s = self.strip_start.partition_point(|&x| (x as f64) < want).clamp(cuts[k - 1] + 1, sc - (parts - k));
+            cuts.push(s);
+        }
+        cuts.push(sc);
+        cuts
+    }
+
+    /// The block scan of row entry `i`: the ranks of its candidates into `buf` (returns how
+    /// many). A settled row (`row_done`) only needs open partners: with `nxt` its blocks start at
+    /// open entries (settled runs skipped), and `open` masks settled lanes out.
+    #[inline(always)]
+    fn row<const STRICT: bool, const AVX: bool>(
+        &self,
+        i: usize,
+        row_done: bool,
+        open: &[u32],
+        mut nxt: Option<&mut [u32]>,
+        buf: &mut [u32],
+    ) -> usize {
+        let e = self.e;
+        // the entry's own copy of the box: consecutive rows, no fetch through `id`
+        let row = &Box3 {
+            min: [e.lo[0][i], e.lo[1][i], e.lo[2][i]],
+            max: [e.hi[0][i], e.hi[1][i], e.hi[2][i]],
+        };
+        let h = -f32_down(-row.max[self.axis]);
+        // a pair is reported in the strip where the later-starting box starts
+        let own = e.rank[i] & STARTS != 0;
+        // Branch-free compaction (survivors are few and unpredictable) of the blocks'
+        // overlapping entries into `buf`, visited once the row is scanned. A visit can settle
+        // only the row's box and the partner's, whose one entry in this strip is behind the
+        // scan, so scanning before visiting sees the entries a lazy scan would.
+        let rv = RowLanes::of::<AVX>(row, h, own, row_done);
+        let mut step = |k: u32| match (row_done, nxt.as_deref_mut()) {
+            (true, Some(nxt)) => next_open(nxt, k) as usize,
+            _ => k as usize,
+        };
+        let mut cnt = 0;
+        let mut j = step(i as u32 + 1);
+        loop {
+            let (pass, end) = block::<STRICT, AVX>(e, open, j, &rv);
+            cnt += compact::<AVX>(buf, cnt, &e.rank, j, pass & !end);
+            if end != 0 {
+                return cnt;
+            }
+            j = step((j + PAD) as u32);
+        }
+    }
+
+    /// [`Grid::search`] inside a closure (the scope of the threads), which is not compiled with
+    /// the caller's instruction set: `AVX` only when the CPU has AVX (checked by the caller).
+    fn search_on<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32) -> Step>(
+        &self,
+        strips: std::ops::Range<usize>,
+        done: &mut [bool],
+        open: &mut [u32],
+        nxt: &mut [u32],
+        buf: &mut [u32],
+        pairs: &mut Pairs<'_, V>,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if AVX {
+            #[target_feature(enable = "avx")]
+            unsafe fn search_avx<const STRICT: bool, V: FnMut(u32, u32) -> Step>(
+                g: &Grid,
+                strips: std::ops::Range<usize>,
+                done: &mut [bool],
+                open: &mut [u32],
+                nxt: &mut [u32],
+                buf: &mut [u32],
+                pairs: &mut Pairs<'_, V>,
+            ) -> bool {
+                g.search::<STRICT, true, V>(strips, done, open, nxt, buf, pairs)
+            }
+            // SAFETY: `AVX` is set only after the CPU was found to support AVX
+            // (`open_pairs_from`).
+            return unsafe { search_avx::<STRICT, V>(self, strips, done, open, nxt, buf, pairs) };
+        }
+        self.search::<STRICT, false, V>(strips, done, open, nxt, buf, pairs)
+    }
+
+    /// The serial search of `strips`, visiting each row's candidates after its scan; false =
+    /// a visit said stop. Inlined into the caller so that it is compiled with the caller's
+    /// instruction set (AVX).
+    #[inline(always)]
+    fn search<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32) -> Step>(
+        &self,
+        strips: std::ops::Range<usize>,
+        done: &mut [bool],
+        open: &mut [u32],
+        nxt: &mut [u32],
+        buf: &mut [u32],
+        pairs: &mut Pairs<'_, V>,
+    ) -> bool {
+        for s in strips {
+            let first = self.strip_start[s] as usize;
+            for i in first..first + self.strip_len[s] as usize {
+                let ri = self.e.rank[i] & !STARTS;
+                let row_done = done[pairs.id[ri as usize] as usize];
+                let cnt = self.row::<STRICT, AVX>(i, row_done, open, Some(&mut *nxt), buf);
+                for &rj in &buf[..cnt] {
+                    if !pairs.one(done, open, nxt, ri, rj) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// [`Grid::list`] on a thread of its own: `AVX` only when the CPU has AVX (checked by the
+    /// caller of the search), as on the calling thread.
+    fn list_on<const STRICT: bool, const AVX: bool>(
+        &self,
+        strips: std::ops::Range<usize>,
+        open0: &[u32],
+        done0: &[bool],
+        id: &[u32],
+        cancel: &std::sync::atomic::AtomicBool,
+    ) -> Option<Vec<u64>> {
+        #[cfg(target_arch = "x86_64")]
+        if AVX {
+            #[target_feature(enable = "avx")]
+            unsafe fn list_avx<const STRICT: bool>(
+                g: &Grid,
+                strips: std::ops::Range<usize>,
+                open0: &[u32],
+                done0: &[bool],
+                id: &[u32],
+                cancel: &std::sync::atomic::AtomicBool,
+            ) -> Option<Vec<u64>> {
+                g.list::<STRICT, true>(strips, open0, done0, id, cancel)
+            }
+            // SAFETY: `AVX` is set only after the CPU was found to support AVX
+            // (`open_pairs_from`); a new thread runs on the same CPU features.
+            return unsafe { list_avx::<STRICT>(self, strips, open0, done0, id, cancel) };
+        }
+        self.list::<STRICT, false>(strips, open0, done0, id, cancel)
+    }
+
+    /// The candidates of `strips` from the initial verdicts, as (row rank, partner rank) packed
+    /// in a u64, in the order [`Grid::search`] meets them; `None` when cancelled or past
+    /// [`LIST_CAP_PER_ENTRY`].
+    #[inline(always)]
+    fn list<const STRICT: bool, const AVX: bool>(
+        &self,
+        strips: std::ops::Range<usize>,
+        open0: &[u32],
+        done0: &[bool],
+        id: &[u32],
+        cancel: &std::sync::atomic::AtomicBool,
+    ) -> Option<Vec<u64>> {
+        let (first, end) = (self.strip_start[strips.start] as usize, self.strip_start[strips.end] as usize);
+        let cap = LIST_CAP_PER_ENTRY * (end - first) + 1024;
+        let mut out: Vec<u64> = Vec::new();
+        let mut buf = vec![0u32; id.len() + PAD];
+        for s in strips {
+            if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                return None;
+            }
+            let first = self.strip_start[s] as usize;
+            for i in first..first + self.strip_len[s] as usize {
+                let ri = self.e.rank[i] & !STARTS;
+                let cnt = self.row::<STRICT, AVX>(i, done0[id[ri as usize] as usize], open0, None, &mut buf);
+                out.extend(buf[..cnt].iter().map(|&rj| (ri as u64) << 32 | rj as u64));
+            }
+            if out.len() > cap {
+                return None;
+            }
+        }
+        Some(out)
     }
 }
 
 /// Marks a box's entries `at` (one per strip of its range) settled.
 #[inline(never)]
-fn settle(e: &mut Entries, nxt: &mut [u32], at: &[u32]) {
+fn settle(open: &mut [u32], nxt: &mut [u32], at: &[u32]) {
     for &p in at {
         nxt[p as usize] = p + 1;
-        e.open[p as usize] = 0;
+        open[p as usize] = 0;
     }
 }
 
@@ -377,8 +634,6 @@ struct Entries {
     lo: [Vec<f64>; 3],
     /// Box maximum per axis (`-inf` for a sentinel).
     hi: [Vec<f64>; 3],
-    /// `u32::MAX` while the entry's box is open (and for a sentinel), 0 once it is settled.
-    open: Vec<u32>,
 }
 
 impl Entries {
@@ -388,7 +643,6 @@ impl Entries {
             key: vec![f32::INFINITY; len],
             lo: std::array::from_fn(|_| vec![f64::INFINITY; len]),
             hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
-            open: vec![u32::MAX; len],
         }
     }
 
@@ -475,8 +729,8 @@ const PAD: usize = 4;
 /// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
 /// the strip's end, so that the block ends within its sentinels.
 #[inline(always)]
-fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLanes) -> (u32, u32) {
-    assert!(j + PAD <= e.key.len());
+fn block<const STRICT: bool, const AVX: bool>(e: &Entries, open: &[u32], j: usize, r: &RowLanes) -> (u32, u32) {
+    assert!(j + PAD <= e.key.len() && open.len() == e.key.len());
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
@@ -502,7 +756,7 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
             // both loaded on every block (no branch on the row's flags)
             let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
             let starts = lanes(&e.rank) | r.own;
-            let open = lanes(&e.open) | r.any;
+            let open = lanes(open) | r.any;
             (pass as u32 & starts & open, end as u32)
         }
     }
@@ -512,7 +766,7 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, j: usize, r: &RowLane
         for k in j..j + PAD {
             end |= ((e.key[k] > r.h) as u32) << (k - j);
             let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
-                && (r.any != 0 || e.open[k] != 0)
+                && (r.any != 0 || open[k] != 0)
                 && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
@@ -735,6 +989,48 @@ mod tests {
                 let mut buf = vec![0u32; 2 + PAD];
                 let n = if avx { compact::<true>(&mut buf, 2, &rank, 0, m) } else { compact::<false>(&mut buf, 2, &rank, 0, m) };
                 assert_eq!(&buf[2..2 + n], &want[..], "mask {m:04b}, avx {avx}");
+            }
+        }
+    }
+
+    #[test]
+    fn threads_visit_what_the_serial_search_visits() {
+        // The threaded search, forced on small inputs (threshold 0) in pools of 1–3 threads,
+        // against the serial one: the same visits in the same order, with visits that settle
+        // boxes, initially settled boxes, a stop, and dense boxes whose lists outgrow their cap.
+        let mut s = 11u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (n, size) in [(3000usize, 0.03), (600, 0.3), (9, 0.5)] {
+            let boxes: Vec<Box3> = (0..n)
+                .map(|_| {
+                    let c = [next(), next(), next()];
+                    let h = [next() * size, next() * size, next() * size];
+                    Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
+                })
+                .collect();
+            for ov in [Overlap::Strict, Overlap::Inclusive] {
+                for (pre, stop_at) in [(false, usize::MAX), (true, usize::MAX), (false, 700)] {
+                    let settled: Vec<bool> = if pre { (0..n).map(|i| i % 4 == 0).collect() } else { Vec::new() };
+                    let run = |from: usize| {
+                        let mut seen = Vec::new();
+                        open_pairs_from(&boxes, ov, &settled, from, |a, b| {
+                            seen.push((a, b));
+                            let h = crate::sampling::mix64((a as u64) << 32 | b as u64);
+                            Step { settled_first: h % 5 == 0, settled_second: h % 7 == 0, stop: seen.len() >= stop_at }
+                        });
+                        seen
+                    };
+                    let serial = run(usize::MAX);
+                    assert!(serial.len() > 10, "{n} boxes: {} visits", serial.len());
+                    for threads in 1..=3 {
+                        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                        let threaded = pool.install(|| run(0));
+                        assert_eq!(threaded, serial, "{n} boxes, {ov:?}, settled {pre}, stop {stop_at}, {threads} threads");
+                    }
+                }
             }
         }
     }
