@@ -32,6 +32,10 @@ use super::{exact, meshlab, Box3, BroadPhase, Overlap, SiMode, Step};
 /// minute of single-thread work at the worst measured rate).
 pub const DEFAULT_MAX_PAIRS: u64 = 200_000_000;
 
+/// Variants from which meshlab mode prepares its records on threads (when the rayon pool has
+/// more than one; tuning knob, as the sweep's own threshold).
+const PARALLEL_FROM: usize = 16_384;
+
 /// Per-face verdicts of [`intersecting_faces`].
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct FaceHits {
@@ -305,11 +309,14 @@ pub fn intersecting_faces(
         .map(|&g| variants[group_start[g as usize] as usize].all)
         .collect();
 
+    let prepare = |v: &Variant| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]);
     let prepared: Vec<meshlab::Prepared> = match mode {
-        SiMode::Meshlab => variants
-            .iter()
-            .map(|v| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]))
-            .collect(),
+        // each record on its own, so threads give the same records (in the same order)
+        SiMode::Meshlab if variants.len() >= PARALLEL_FROM && rayon::current_num_threads() > 1 => {
+            use rayon::prelude::*;
+            variants.par_iter().with_min_len(4096).map(prepare).collect()
+        }
+        SiMode::Meshlab => variants.iter().map(prepare).collect(),
         SiMode::Exact => Vec::new(),
     };
     let planes: Vec<exact::Plane> = match mode {

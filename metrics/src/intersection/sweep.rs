@@ -259,10 +259,14 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let n = boxes.len();
     let Some(mut done) = super::open_flags(n, settled) else { return };
     let (axis, a1) = sweep_axes(boxes);
-    let strips = Strips::choose(boxes, a1);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
     // `rank` numbers boxes in that order; `id[rank]` is the box.
-    let id = sweep_order(&boxes.iter().map(|b| ordered_bits(f32_down(b.min[axis]))).collect::<Vec<u32>>());
+    let order = || sweep_order(&boxes.iter().map(|b| ordered_bits(f32_down(b.min[axis]))).collect::<Vec<u32>>());
+    let (strips, id) = if 2 * n >= parallel_from && rayon::current_num_threads() > 1 {
+        rayon::join(|| Strips::choose(boxes, a1), order)
+    } else {
+        (Strips::choose(boxes, a1), order())
+    };
     let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
     // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
     // PAD sentinels (key +inf, empty box) that end every block scan inside the strip.
@@ -444,14 +448,14 @@ impl Grid<'_> {
 
     /// The block scan of row entry `i`: the ranks of its candidates into `buf` (returns how
     /// many). A settled row (`row_done`) only needs open partners: with `nxt` its blocks start at
-    /// open entries (settled runs skipped), and `open` masks settled lanes out.
+    /// open entries (settled runs skipped), and `open` masks settled lanes out (`LINKS`: `nxt` is the search's links, else unused).
     #[inline(always)]
-    fn row<const STRICT: bool, const AVX: bool>(
+    fn row<const STRICT: bool, const AVX: bool, const LINKS: bool>(
         &self,
         i: usize,
         row_done: bool,
         open: &[u32],
-        mut nxt: Option<&mut [u32]>,
+        nxt: &mut [u32],
         buf: &mut [u32],
     ) -> usize {
         let e = self.e;
@@ -468,10 +472,8 @@ impl Grid<'_> {
         // only the row's box and the partner's, whose one entry in this strip is behind the
         // scan, so scanning before visiting sees the entries a lazy scan would.
         let rv = RowLanes::of::<AVX>(row, h, own, row_done);
-        let mut step = |k: u32| match (row_done, nxt.as_deref_mut()) {
-            (true, Some(nxt)) => next_open(nxt, k) as usize,
-            _ => k as usize,
-        };
+        let skip = LINKS && row_done;
+        let mut step = |k: u32| if skip { next_open(nxt, k) as usize } else { k as usize };
         let mut cnt = 0;
         let mut j = step(i as u32 + 1);
         loop {
@@ -534,7 +536,7 @@ impl Grid<'_> {
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
                 let row_done = done[pairs.id[ri as usize] as usize];
-                let cnt = self.row::<STRICT, AVX>(i, row_done, open, Some(&mut *nxt), buf);
+                let cnt = self.row::<STRICT, AVX, true>(i, row_done, open, nxt, buf);
                 for &rj in &buf[..cnt] {
                     if !pairs.one(done, open, nxt, ri, rj) {
                         return false;
@@ -598,7 +600,7 @@ impl Grid<'_> {
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
-                let cnt = self.row::<STRICT, AVX>(i, done0[id[ri as usize] as usize], open0, None, &mut buf);
+                let cnt = self.row::<STRICT, AVX, false>(i, done0[id[ri as usize] as usize], open0, &mut [], &mut buf);
                 out.extend(buf[..cnt].iter().map(|&rj| (ri as u64) << 32 | rj as u64));
             }
             if out.len() > cap {
