@@ -472,13 +472,14 @@ impl Grid<'_> {
         // only the row's box and the partner's, whose one entry in this strip is behind the
         // scan, so scanning before visiting sees the entries a lazy scan would.
         let rv = RowLanes::of::<AVX>(row, h, own, row_done);
+        let v = View::of(e, open);
         let skip = LINKS && row_done;
         let mut step = |k: u32| if skip { next_open(nxt, k) as usize } else { k as usize };
         let mut cnt = 0;
         let mut j = step(i as u32 + 1);
         loop {
-            let (pass, end) = block::<STRICT, AVX>(e, open, j, &rv);
-            cnt += compact::<AVX>(buf, cnt, &e.rank, j, pass & !end);
+            let (pass, end) = block::<STRICT, AVX>(&v, j, &rv);
+            cnt += compact::<AVX>(buf, cnt, v.rank, j, pass & !end);
             if end != 0 {
                 return cnt;
             }
@@ -647,6 +648,33 @@ impl Entries {
             hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
         }
     }
+}
+
+/// The arrays of a row's block scan as slices of one length `len`: held in registers through
+/// the scan (reached through [`Entries`], the nine base pointers are reloaded on every block,
+/// since the compaction's stores might alias them as far as the compiler knows).
+struct View<'a> {
+    len: usize,
+    rank: &'a [u32],
+    key: &'a [f32],
+    lo: [&'a [f64]; 3],
+    hi: [&'a [f64]; 3],
+    open: &'a [u32],
+}
+
+impl<'a> View<'a> {
+    #[inline(always)]
+    fn of(e: &'a Entries, open: &'a [u32]) -> View<'a> {
+        let len = e.key.len();
+        View {
+            len,
+            rank: &e.rank[..len],
+            key: &e.key[..len],
+            lo: [&e.lo[0][..len], &e.lo[1][..len], &e.lo[2][..len]],
+            hi: [&e.hi[0][..len], &e.hi[1][..len], &e.hi[2][..len]],
+            open: &open[..len],
+        }
+    }
 
     /// The caller's box test ([`Box3::overlaps_strict`] or [`Box3::overlaps_inclusive`]) of
     /// entry `j` against `row`, on the entry's copy of its box (the portable block scan).
@@ -731,14 +759,14 @@ const PAD: usize = 4;
 /// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
 /// the strip's end, so that the block ends within its sentinels.
 #[inline(always)]
-fn block<const STRICT: bool, const AVX: bool>(e: &Entries, open: &[u32], j: usize, r: &RowLanes) -> (u32, u32) {
-    assert!(j + PAD <= e.key.len() && open.len() == e.key.len());
+fn block<const STRICT: bool, const AVX: bool>(e: &View, j: usize, r: &RowLanes) -> (u32, u32) {
+    assert!(j + PAD <= e.len);
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of the x86_64 baseline and the AVX branch runs only when the caller
-        // has checked for AVX (`AVX`); the nine arrays have the length of `key`, so every load
-        // reads four 32-bit, two or four 64-bit values inside its array (asserted above).
+        // has checked for AVX (`AVX`); the nine arrays have length `e.len` (`View::of`), so every
+        // load reads four 32-bit, two or four 64-bit values inside its array (asserted above).
         unsafe {
             let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(e.key.as_ptr().add(j)), r.h));
             let half = |o: usize| {
@@ -758,7 +786,7 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, open: &[u32], j: usiz
             // both loaded on every block (no branch on the row's flags)
             let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
             let starts = lanes(&e.rank) | r.own;
-            let open = lanes(open) | r.any;
+            let open = lanes(e.open) | r.any;
             (pass as u32 & starts & open, end as u32)
         }
     }
@@ -768,7 +796,7 @@ fn block<const STRICT: bool, const AVX: bool>(e: &Entries, open: &[u32], j: usiz
         for k in j..j + PAD {
             end |= ((e.key[k] > r.h) as u32) << (k - j);
             let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
-                && (r.any != 0 || open[k] != 0)
+                && (r.any != 0 || e.open[k] != 0)
                 && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
