@@ -23,6 +23,10 @@
 //!   boxes are all settled.
 //! * A **candidate-pair budget** bounds the narrow-phase tests per mesh; past it the search stops
 //!   and says so, with the faces found so far (a lower bound).
+//! * **Threads** (large meshes, [`super::sweep`]): the threads that list the sweep's later
+//!   candidates also run, ahead, the tests of the pairs of one variant each (`Narrow::pretest`);
+//!   the search still decides, in its own order and state, which tests it needs and counts, and
+//!   takes a result run ahead instead of running the test (tests are pure, so it is the same).
 
 use mesh::Mesh;
 
@@ -57,23 +61,20 @@ struct Variant {
     end: u32,
     min: u32,
     max: u32,
-    /// Members with an index below this are hit.
-    below: u32,
-    /// Members with an index above this are hit.
-    above: u32,
     /// Every member is hit (group-internal rule).
     all: bool,
 }
 
 impl Variant {
-    fn fully_hit(&self, order: &[u32]) -> bool {
-        if self.all || self.below > self.max || self.above < self.min || self.below > self.above {
+    /// Every member hit, given the variant's hit thresholds (see [`State::bounds`]).
+    fn fully_hit(&self, [below, above]: [u32; 2], order: &[u32]) -> bool {
+        if self.all || below > self.max || above < self.min || below > above {
             return true;
         }
         // any member m with below <= m <= above left open?
         let members = &order[self.first as usize..self.end as usize];
-        let k = members.partition_point(|&m| m < self.below);
-        !(k < members.len() && members[k] <= self.above)
+        let k = members.partition_point(|&m| m < below);
+        !(k < members.len() && members[k] <= above)
     }
 }
 
@@ -102,9 +103,26 @@ impl Narrow<'_> {
     }
 }
 
+impl Narrow<'_> {
+    /// The two tests [`State::one`] may run on boxes of one variant each, `x` and `y`, run ahead
+    /// (by the sweep's threads, [`super::sweep::for_each_open_pair_pretested`]): bit 0 the test of
+    /// `x` before `y`, bit 1 of `y` before `x`, each only if the face order allows it, and bit 7
+    /// set. Tests are pure, so a result run ahead is the result the search would get; which tests
+    /// the search counts and runs is still decided by its own state.
+    fn pretest(&self, variants: &[Variant], x: usize, y: usize) -> u8 {
+        let (vx, vy) = (&variants[x], &variants[y]);
+        let xy = vx.min < vy.max && self.test(x, y, vx.tri, vy.tri);
+        let yx = vy.min < vx.max && self.test(y, x, vy.tri, vx.tri);
+        0x80 | xy as u8 | (yx as u8) << 1
+    }
+}
+
 /// The verdicts of a search so far and its test budget.
 struct State<'a> {
-    variants: Vec<Variant>,
+    /// Read-only during the search (shared with the sweep's threads for their pre-tests).
+    variants: &'a [Variant],
+    /// Per variant: members with an index below the first value, or above the second, are hit.
+    bounds: Vec<[u32; 2]>,
     /// Cached `fully_hit` per variant, refreshed only when a test hits.
     full: Vec<bool>,
     order: &'a [u32],
@@ -114,10 +132,10 @@ struct State<'a> {
 }
 
 impl State<'_> {
-    /// Tests variant `v` (as the lower-indexed face) against `w` when needed; false = the budget
-    /// is spent.
+    /// Tests variant `v` (as the lower-indexed face) against `w` when needed (`known`: the
+    /// test's result if it was run ahead, see [`Narrow::pretest`]); false = the budget is spent.
     #[inline(always)]
-    fn one(&mut self, narrow: &Narrow, v: usize, w: usize) -> bool {
+    fn one(&mut self, narrow: &Narrow, v: usize, w: usize, known: Option<bool>) -> bool {
         if self.variants[v].min >= self.variants[w].max || (self.full[v] && self.full[w]) {
             return true;
         }
@@ -126,7 +144,11 @@ impl State<'_> {
             return false;
         }
         self.tests += 1;
-        if narrow.test(v, w, self.variants[v].tri, self.variants[w].tri) {
+        let hit = match known {
+            Some(h) => h,
+            None => narrow.test(v, w, self.variants[v].tri, self.variants[w].tri),
+        };
+        if hit {
             self.hit(v, w);
         }
         true
@@ -136,10 +158,10 @@ impl State<'_> {
     #[inline(never)]
     fn hit(&mut self, v: usize, w: usize) {
         let (min_v, max_w) = (self.variants[v].min, self.variants[w].max);
-        self.variants[v].below = self.variants[v].below.max(max_w);
-        self.variants[w].above = self.variants[w].above.min(min_v);
-        self.full[v] = self.variants[v].fully_hit(self.order);
-        self.full[w] = self.variants[w].fully_hit(self.order);
+        self.bounds[v][0] = self.bounds[v][0].max(max_w);
+        self.bounds[w][1] = self.bounds[w][1].min(min_v);
+        self.full[v] = self.variants[v].fully_hit(self.bounds[v], self.order);
+        self.full[w] = self.variants[w].fully_hit(self.bounds[w], self.order);
     }
 
     /// The visit of two boxes with their variant ranges `va`, `vb` (several variants in one).
@@ -147,7 +169,7 @@ impl State<'_> {
     fn groups(&mut self, narrow: &Narrow, va: std::ops::Range<usize>, vb: std::ops::Range<usize>) -> Step {
         for x in va.clone() {
             for y in vb.clone() {
-                if !self.one(narrow, x, y) || !self.one(narrow, y, x) {
+                if !self.one(narrow, x, y, None) || !self.one(narrow, y, x, None) {
                     return Step {
                         stop: true,
                         ..Step::CONTINUE
@@ -173,6 +195,11 @@ pub fn intersecting_faces(
     broad: BroadPhase,
     max_pairs: u64,
 ) -> FaceHits {
+    search(mesh, mode, broad, max_pairs, super::sweep::PARALLEL_FROM)
+}
+
+/// [`intersecting_faces`] with the sweep's thread threshold `parallel_from` (the tests lower it).
+fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel_from: usize) -> FaceHits {
     let nf = mesh.faces.len();
     let pos = &mesh.positions;
     let faces = &mesh.faces;
@@ -222,7 +249,7 @@ pub fn intersecting_faces(
             .enumerate()
             .map(|(f, &tri)| {
                 let f = f as u32;
-                Variant { tri, first: f, end: f + 1, min: f, max: f, below: 0, above: u32::MAX, all: false }
+                Variant { tri, first: f, end: f + 1, min: f, max: f, all: false }
             })
             .collect();
         ((0..nf as u32).collect::<Vec<u32>>(), variants, (0..=nf as u32).collect::<Vec<u32>>())
@@ -266,8 +293,6 @@ pub fn intersecting_faces(
                 end: j as u32,
                 min: order[i],
                 max: order[j - 1],
-                below: 0,
-                above: u32::MAX,
                 all: false,
             });
             i = j;
@@ -331,7 +356,8 @@ pub fn intersecting_faces(
     let narrow = Narrow { mode, prepared: &prepared, planes: &planes, filter, pos };
     let mut st = State {
         full: variants.iter().map(|v| v.all).collect(),
-        variants,
+        bounds: vec![[0, u32::MAX]; variants.len()],
+        variants: &variants,
         order: &order,
         tests: 0,
         max_pairs,
@@ -346,28 +372,45 @@ pub fn intersecting_faces(
         stop: true,
         ..Step::CONTINUE
     };
-    broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| {
+    // box pairs of one variant each: the variants, else None (the general visit)
+    let single = |bi: u32, bj: u32| {
         let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
-        if a1 - a0 == 1 && b1 - b0 == 1 {
-            // one variant each, the common case: inline
-            let (x, y) = (a0 as usize, b0 as usize);
-            if !st.one(&narrow, x, y) || !st.one(&narrow, y, x) {
-                return stop;
-            }
-            return Step {
-                settled_first: st.full[x],
-                settled_second: st.full[y],
-                stop: false,
-            };
+        (a1 - a0 == 1 && b1 - b0 == 1).then_some((a0 as usize, b0 as usize))
+    };
+    let mut visit = |bi: u32, bj: u32, pre: u8| {
+        let Some((x, y)) = single(bi, bj) else {
+            let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
+            return st.groups(&narrow, a0 as usize..a1 as usize, b0 as usize..b1 as usize);
+        };
+        // one variant each, the common case: inline (two copies, so that the serial search's
+        // has no pre-test to look at)
+        let go = if pre == 0 {
+            st.one(&narrow, x, y, None) && st.one(&narrow, y, x, None)
+        } else {
+            st.one(&narrow, x, y, Some(pre & 1 != 0)) && st.one(&narrow, y, x, Some(pre & 2 != 0))
+        };
+        if !go {
+            return stop;
         }
-        st.groups(&narrow, a0 as usize..a1 as usize, b0 as usize..b1 as usize)
-    });
-    let State { variants, tests, exceeded, .. } = st;
+        Step {
+            settled_first: st.full[x],
+            settled_second: st.full[y],
+            stop: false,
+        }
+    };
+    match broad {
+        BroadPhase::Sweep => {
+            let pre = |bi: u32, bj: u32| single(bi, bj).map_or(0, |(x, y)| narrow.pretest(&variants, x, y));
+            super::sweep::open_pairs_from(&boxes, overlaps, &settled, parallel_from, &pre, visit)
+        }
+        _ => broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| visit(bi, bj, 0)),
+    }
+    let State { bounds, tests, exceeded, .. } = st;
 
     let mut hit = vec![false; nf];
-    for v in &variants {
+    for (v, &[below, above]) in variants.iter().zip(&bounds) {
         for &f in &order[v.first as usize..v.end as usize] {
-            hit[f as usize] = v.all || f < v.below || f > v.above;
+            hit[f as usize] = v.all || f < below || f > above;
         }
     }
     FaceHits {
@@ -375,5 +418,55 @@ pub fn intersecting_faces(
         hit,
         candidate_pairs: tests,
         budget_exceeded: exceeded,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threads_give_the_serial_verdicts() {
+        // Random triangles in a cube on a small vertex pool (shared vertices, shared edges, some
+        // repeated faces), searched with the sweep's threads forced on (threshold 0) in pools of
+        // 1-3 threads against the serial search: the same verdicts, test counts and budget cuts.
+        let mut s = 3u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            s >> 11
+        };
+        // a jittered 40×40×40 grid with faces on neighbouring grid points, sparse (about one face
+        // per ten points): small boxes, few candidates each (so the threads' lists stay under
+        // their cap), some crossing
+        let mut jitter = || (next() % 1000) as f64 / 1000.0 * 0.02;
+        let positions: Vec<[f64; 3]> =
+            (0..64_000).map(|i| [i % 40, i / 40 % 40, i / 1600].map(|k| 0.025 * k as f64 + jitter())).collect();
+        let steps = [1u64, 40, 41, 1600, 1601, 1640];
+        let mut faces: Vec<[u32; 3]> = Vec::new();
+        while faces.len() < 6000 {
+            let a = next() % 64_000;
+            let (b, c) = ((a + steps[(next() % 6) as usize]) % 64_000, (a + steps[(next() % 6) as usize]) % 64_000);
+            if b != c {
+                faces.push([a as u32, b as u32, c as u32]);
+                if faces.len() % 97 == 0 {
+                    faces.push([c as u32, a as u32, b as u32]);
+                }
+            }
+        }
+        let mesh = Mesh::new(positions, faces);
+        for mode in [SiMode::Meshlab, SiMode::Exact] {
+            // no budget, and one that cuts the search in the threads' part
+            let all = search(&mesh, mode, BroadPhase::Sweep, u64::MAX, usize::MAX).candidate_pairs;
+            for max_pairs in [u64::MAX, all * 3 / 4] {
+                let serial = search(&mesh, mode, BroadPhase::Sweep, max_pairs, usize::MAX);
+                assert!(serial.faces > 10 && serial.candidate_pairs > 100, "{mode:?}: {} faces", serial.faces);
+                assert_eq!(serial.budget_exceeded, max_pairs != u64::MAX);
+                for threads in 1..=3 {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                    let threaded = pool.install(|| search(&mesh, mode, BroadPhase::Sweep, max_pairs, 0));
+                    assert_eq!(threaded, serial, "{mode:?}, budget {max_pairs}, {threads} threads");
+                }
+            }
+        }
     }
 }

@@ -205,19 +205,34 @@ pub fn for_each_open_pair(
     boxes: &[Box3],
     ov: Overlap,
     settled: &[bool],
-    visit: impl FnMut(u32, u32) -> Step,
+    mut visit: impl FnMut(u32, u32) -> Step,
 ) {
-    open_pairs_from(boxes, ov, settled, PARALLEL_FROM, visit)
+    open_pairs_from(boxes, ov, settled, PARALLEL_FROM, &|_, _| 0, |a, b, _| visit(a, b))
 }
 
-/// [`for_each_open_pair`] listing candidates on other threads from `parallel_from` entries (the
-/// tests lower it).
-fn open_pairs_from(
+/// [`for_each_open_pair`] with a pre-test: `pre(i, j)` is a pure function of the pair (any value
+/// but 0 means the visitor can use it instead of computing it; it must not depend on what visits
+/// did), which the threads listing candidates (see the module docs) run for their pairs, so that
+/// work leaves the calling thread; `visit(i, j, p)` gets its value, or 0 when it was not run.
+pub fn for_each_open_pair_pretested(
+    boxes: &[Box3],
+    ov: Overlap,
+    settled: &[bool],
+    pre: &(impl Fn(u32, u32) -> u8 + Sync),
+    visit: impl FnMut(u32, u32, u8) -> Step,
+) {
+    open_pairs_from(boxes, ov, settled, PARALLEL_FROM, pre, visit)
+}
+
+/// [`for_each_open_pair_pretested`] listing candidates on other threads from `parallel_from`
+/// entries (the tests lower it).
+pub(super) fn open_pairs_from(
     boxes: &[Box3],
     ov: Overlap,
     settled: &[bool],
     parallel_from: usize,
-    visit: impl FnMut(u32, u32) -> Step,
+    pre: &(impl Fn(u32, u32) -> u8 + Sync),
+    visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
     // One copy of the scan per test, so the comparison is fixed inside the block loop, and per
     // instruction set: with AVX a block is one four-wide f64 comparison per bound and the row's
@@ -227,14 +242,14 @@ fn open_pairs_from(
         // SAFETY: the CPU supports AVX (checked just above).
         unsafe {
             return match ov {
-                Overlap::Strict => scan_avx::<true>(boxes, settled, parallel_from, visit),
-                Overlap::Inclusive => scan_avx::<false>(boxes, settled, parallel_from, visit),
+                Overlap::Strict => scan_avx::<true>(boxes, settled, parallel_from, pre, visit),
+                Overlap::Inclusive => scan_avx::<false>(boxes, settled, parallel_from, pre, visit),
             };
         }
     }
     match ov {
-        Overlap::Strict => scan::<true, false>(boxes, settled, parallel_from, visit),
-        Overlap::Inclusive => scan::<false, false>(boxes, settled, parallel_from, visit),
+        Overlap::Strict => scan::<true, false>(boxes, settled, parallel_from, pre, visit),
+        Overlap::Inclusive => scan::<false, false>(boxes, settled, parallel_from, pre, visit),
     }
 }
 
@@ -244,9 +259,10 @@ unsafe fn scan_avx<const STRICT: bool>(
     boxes: &[Box3],
     settled: &[bool],
     parallel_from: usize,
-    visit: impl FnMut(u32, u32) -> Step,
+    pre: &(impl Fn(u32, u32) -> u8 + Sync),
+    visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
-    scan::<STRICT, true>(boxes, settled, parallel_from, visit)
+    scan::<STRICT, true>(boxes, settled, parallel_from, pre, visit)
 }
 
 #[inline(always)]
@@ -254,7 +270,8 @@ fn scan<const STRICT: bool, const AVX: bool>(
     boxes: &[Box3],
     settled: &[bool],
     parallel_from: usize,
-    visit: impl FnMut(u32, u32) -> Step,
+    pre: &(impl Fn(u32, u32) -> u8 + Sync),
+    visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
     let n = boxes.len();
     let Some(mut done) = super::open_flags(n, settled) else { return };
@@ -341,12 +358,12 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let open0 = open.clone();
     let done0 = done.clone();
     let cancel = std::sync::atomic::AtomicBool::new(false);
-    let mut lists: Vec<Option<Vec<u64>>> = vec![None; cuts.len() - 2];
+    let mut lists: Vec<Option<(Vec<u64>, Vec<u8>)>> = vec![None; cuts.len() - 2];
     let stopped = rayon::in_place_scope(|scope| {
         for (k, slot) in lists.iter_mut().enumerate() {
             let (grid, open0, done0, id, cancel) = (&grid, &open0, &done0, &id, &cancel);
             let strips = cuts[k + 1]..cuts[k + 2];
-            scope.spawn(move |_| *slot = grid.list_on::<STRICT, AVX>(strips, open0, done0, id, cancel));
+            scope.spawn(move |_| *slot = grid.list_on::<STRICT, AVX>(strips, open0, done0, id, pre, cancel));
         }
         let stopped = !grid.search_on::<STRICT, AVX, _>(0..cuts[1], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs);
         if stopped {
@@ -359,9 +376,10 @@ fn scan<const STRICT: bool, const AVX: bool>(
     }
     for (k, list) in lists.iter().enumerate() {
         let go = match list {
-            Some(list) => list
+            Some((list, hints)) => list
                 .iter()
-                .all(|&p| pairs.one(&mut done, &mut open, &mut nxt, (p >> 32) as u32, p as u32)),
+                .zip(hints)
+                .all(|(&p, &h)| pairs.one(&mut done, &mut open, &mut nxt, (p >> 32) as u32, p as u32, h)),
             // the list outgrew its cap (boxes that all overlap): this part searched here, where
             // settled boxes are skipped
             None => grid.search::<STRICT, AVX, _>(cuts[k + 1]..cuts[k + 2], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs),
@@ -374,7 +392,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
 
 /// Entry count from which [`for_each_open_pair`] lists candidates on other threads (tuning
 /// knob: about 16k faces; below it the thread hand-off costs more than it saves).
-const PARALLEL_FROM: usize = 32_768;
+pub(super) const PARALLEL_FROM: usize = 32_768;
 
 /// Most parts the strips are cut into for threads.
 const MAX_CHUNKS: usize = 8;
@@ -404,17 +422,17 @@ struct Pairs<'a, V> {
     visit: V,
 }
 
-impl<V: FnMut(u32, u32) -> Step> Pairs<'_, V> {
-    /// Visits the candidate of sweep ranks `ri` (the row) and `rj` unless both boxes are
-    /// settled, and settles what the visit says; false = stop.
+impl<V: FnMut(u32, u32, u8) -> Step> Pairs<'_, V> {
+    /// Visits the candidate of sweep ranks `ri` (the row) and `rj` (with its pre-test `hint`, 0
+    /// if none) unless both boxes are settled, and settles what the visit says; false = stop.
     #[inline(always)]
-    fn one(&mut self, done: &mut [bool], open: &mut [u32], nxt: &mut [u32], ri: u32, rj: u32) -> bool {
+    fn one(&mut self, done: &mut [bool], open: &mut [u32], nxt: &mut [u32], ri: u32, rj: u32, hint: u8) -> bool {
         let (bi, bj) = (self.id[ri as usize], self.id[rj as usize]);
         let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
         if done[a as usize] && done[b as usize] {
             return true;
         }
-        let st = (self.visit)(a, b);
+        let st = (self.visit)(a, b, hint);
         if st.settled_first || st.settled_second {
             for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
                 if flag && !done[x as usize] {
@@ -489,7 +507,7 @@ impl Grid<'_> {
 
     /// [`Grid::search`] inside a closure (the scope of the threads), which is not compiled with
     /// the caller's instruction set: `AVX` only when the CPU has AVX (checked by the caller).
-    fn search_on<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32) -> Step>(
+    fn search_on<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32, u8) -> Step>(
         &self,
         strips: std::ops::Range<usize>,
         done: &mut [bool],
@@ -501,7 +519,7 @@ impl Grid<'_> {
         #[cfg(target_arch = "x86_64")]
         if AVX {
             #[target_feature(enable = "avx")]
-            unsafe fn search_avx<const STRICT: bool, V: FnMut(u32, u32) -> Step>(
+            unsafe fn search_avx<const STRICT: bool, V: FnMut(u32, u32, u8) -> Step>(
                 g: &Grid,
                 strips: std::ops::Range<usize>,
                 done: &mut [bool],
@@ -523,7 +541,7 @@ impl Grid<'_> {
     /// a visit said stop. Inlined into the caller so that it is compiled with the caller's
     /// instruction set (AVX).
     #[inline(always)]
-    fn search<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32) -> Step>(
+    fn search<const STRICT: bool, const AVX: bool, V: FnMut(u32, u32, u8) -> Step>(
         &self,
         strips: std::ops::Range<usize>,
         done: &mut [bool],
@@ -539,7 +557,7 @@ impl Grid<'_> {
                 let row_done = done[pairs.id[ri as usize] as usize];
                 let cnt = self.row::<STRICT, AVX, true>(i, row_done, open, nxt, buf);
                 for &rj in &buf[..cnt] {
-                    if !pairs.one(done, open, nxt, ri, rj) {
+                    if !pairs.one(done, open, nxt, ri, rj, 0) {
                         return false;
                     }
                 }
@@ -556,8 +574,9 @@ impl Grid<'_> {
         open0: &[u32],
         done0: &[bool],
         id: &[u32],
+        pre: &(impl Fn(u32, u32) -> u8 + Sync),
         cancel: &std::sync::atomic::AtomicBool,
-    ) -> Option<Vec<u64>> {
+    ) -> Option<(Vec<u64>, Vec<u8>)> {
         #[cfg(target_arch = "x86_64")]
         if AVX {
             #[target_feature(enable = "avx")]
@@ -567,19 +586,21 @@ impl Grid<'_> {
                 open0: &[u32],
                 done0: &[bool],
                 id: &[u32],
+                pre: &(impl Fn(u32, u32) -> u8 + Sync),
                 cancel: &std::sync::atomic::AtomicBool,
-            ) -> Option<Vec<u64>> {
-                g.list::<STRICT, true>(strips, open0, done0, id, cancel)
+            ) -> Option<(Vec<u64>, Vec<u8>)> {
+                g.list::<STRICT, true>(strips, open0, done0, id, pre, cancel)
             }
             // SAFETY: `AVX` is set only after the CPU was found to support AVX
             // (`open_pairs_from`); a new thread runs on the same CPU features.
-            return unsafe { list_avx::<STRICT>(self, strips, open0, done0, id, cancel) };
+            return unsafe { list_avx::<STRICT>(self, strips, open0, done0, id, pre, cancel) };
         }
-        self.list::<STRICT, false>(strips, open0, done0, id, cancel)
+        self.list::<STRICT, false>(strips, open0, done0, id, pre, cancel)
     }
 
     /// The candidates of `strips` from the initial verdicts, as (row rank, partner rank) packed
-    /// in a u64, in the order [`Grid::search`] meets them; `None` when cancelled or past
+    /// in a u64, in the order [`Grid::search`] meets them, with their pre-tests (0 for a pair of
+    /// two initially settled boxes, which no visit needs); `None` when cancelled or past
     /// [`LIST_CAP_PER_ENTRY`].
     #[inline(always)]
     fn list<const STRICT: bool, const AVX: bool>(
@@ -588,11 +609,12 @@ impl Grid<'_> {
         open0: &[u32],
         done0: &[bool],
         id: &[u32],
+        pre: &(impl Fn(u32, u32) -> u8 + Sync),
         cancel: &std::sync::atomic::AtomicBool,
-    ) -> Option<Vec<u64>> {
+    ) -> Option<(Vec<u64>, Vec<u8>)> {
         let (first, end) = (self.strip_start[strips.start] as usize, self.strip_start[strips.end] as usize);
         let cap = LIST_CAP_PER_ENTRY * (end - first) + 1024;
-        let mut out: Vec<u64> = Vec::new();
+        let (mut out, mut hints): (Vec<u64>, Vec<u8>) = (Vec::new(), Vec::new());
         let mut buf = vec![0u32; id.len() + PAD];
         for s in strips {
             if cancel.load(std::sync::atomic::Ordering::Relaxed) {
@@ -601,14 +623,20 @@ impl Grid<'_> {
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
-                let cnt = self.row::<STRICT, AVX, false>(i, done0[id[ri as usize] as usize], open0, &mut [], &mut buf);
-                out.extend(buf[..cnt].iter().map(|&rj| (ri as u64) << 32 | rj as u64));
-            }
-            if out.len() > cap {
-                return None;
+                let bi = id[ri as usize];
+                let cnt = self.row::<STRICT, AVX, false>(i, done0[bi as usize], open0, &mut [], &mut buf);
+                if out.len() + cnt > cap {
+                    return None;
+                }
+                for &rj in &buf[..cnt] {
+                    let bj = id[rj as usize];
+                    let (a, b) = if bi < bj { (bi, bj) } else { (bj, bi) };
+                    out.push((ri as u64) << 32 | rj as u64);
+                    hints.push(if done0[a as usize] && done0[b as usize] { 0 } else { pre(a, b) });
+                }
             }
         }
-        Some(out)
+        Some((out, hints))
     }
 }
 
@@ -1046,7 +1074,10 @@ mod tests {
                     let settled: Vec<bool> = if pre { (0..n).map(|i| i % 4 == 0).collect() } else { Vec::new() };
                     let run = |from: usize| {
                         let mut seen = Vec::new();
-                        open_pairs_from(&boxes, ov, &settled, from, |a, b| {
+                        let pre = |a: u32, b: u32| 1 + (crate::sampling::mix64((a as u64) << 32 | b as u64) % 200) as u8;
+                        open_pairs_from(&boxes, ov, &settled, from, &pre, |a, b, p| {
+                            // a pre-test given is the pre-test of the pair (threads run them)
+                            assert!(p == 0 || p == pre(a, b), "pre-test of ({a}, {b})");
                             seen.push((a, b));
                             let h = crate::sampling::mix64((a as u64) << 32 | b as u64);
                             Step { settled_first: h % 5 == 0, settled_second: h % 7 == 0, stop: seen.len() >= stop_at }
