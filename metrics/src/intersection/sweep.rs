@@ -27,6 +27,8 @@
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
 //! sequential scan instead of a node-pair stack.
 
+use std::cell::Cell;
+
 use super::{Box3, Overlap, Step};
 
 /// Largest f32 `<= x`.
@@ -54,15 +56,17 @@ fn ordered_bits(x: f32) -> u32 {
 /// The axes along which box centres have the largest and second-largest variance.
 fn sweep_axes(boxes: &[Box3]) -> (usize, usize) {
     let n = boxes.len() as f64;
-    let var = [0, 1, 2].map(|k| {
-        let mut s = 0.0;
-        let mut s2 = 0.0;
-        for b in boxes {
+    // one pass for the three axes (each axis' sums in box order, as three passes would add them)
+    let (mut s, mut s2) = ([0.0f64; 3], [0.0f64; 3]);
+    for b in boxes {
+        for k in 0..3 {
             let c = 0.5 * (b.min[k] + b.max[k]);
-            s += c;
-            s2 += c * c;
+            s[k] += c;
+            s2[k] += c * c;
         }
-        let v = s2 / n - (s / n) * (s / n);
+    }
+    let var = [0, 1, 2].map(|k| {
+        let v = s2[k] / n - (s[k] / n) * (s[k] / n);
         if v.is_nan() {
             0.0
         } else {
@@ -278,7 +282,9 @@ fn scan<const STRICT: bool, const AVX: bool>(
     let (axis, a1) = sweep_axes(boxes);
     // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
     // `rank` numbers boxes in that order; `id[rank]` is the box.
-    let order = || sweep_order(&boxes.iter().map(|b| ordered_bits(f32_down(b.min[axis]))).collect::<Vec<u32>>());
+    // each box's key once (the sort and the entries both need it)
+    let down: Vec<f32> = boxes.iter().map(|b| f32_down(b.min[axis])).collect();
+    let order = || sweep_order(&down.iter().map(|&x| ordered_bits(x)).collect::<Vec<u32>>());
     let (strips, id) = if 2 * n >= parallel_from && rayon::current_num_threads() > 1 {
         rayon::join(|| Strips::choose(boxes, a1), order)
     } else {
@@ -315,7 +321,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
         for (r, &i) in id.iter().enumerate() {
             let b = &boxes[i as usize];
             let (s0, s1) = range(b);
-            let key = f32_down(b.min[axis]);
+            let key = down[i as usize];
             at_start.push(at.len() as u32);
             for s in s0..=s1 {
                 let p = fill[s] as usize;
@@ -335,10 +341,12 @@ fn scan<const STRICT: bool, const AVX: bool>(
     // entry. `open[p]` says the same as a lane mask for the block scan of settled rows.
     let mut nxt: Vec<u32> = (0..=ne as u32).collect();
     let mut open = vec![u32::MAX; ne];
-    for p in 0..ne {
-        if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
-            nxt[p] = p as u32 + 1;
-            open[p] = 0;
+    if done.contains(&true) {
+        for p in 0..ne {
+            if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
+                nxt[p] = p as u32 + 1;
+                open[p] = 0;
+            }
         }
     }
     let grid = Grid { e: &e, strip_start: &strip_start, strip_len: &strip_len, axis };
@@ -379,7 +387,10 @@ fn scan<const STRICT: bool, const AVX: bool>(
             Some((list, hints)) => list
                 .iter()
                 .zip(hints)
-                .all(|(&p, &h)| pairs.one(&mut done, &mut open, &mut nxt, (p >> 32) as u32, p as u32, h)),
+                .all(|(&p, &h)| {
+                    let ri = (p >> 32) as u32;
+                    pairs.one(&mut done, cells(&mut open), &mut nxt, ri, id[ri as usize], p as u32, h)
+                }),
             // the list outgrew its cap (boxes that all overlap): this part searched here, where
             // settled boxes are skipped
             None => grid.search::<STRICT, AVX, _>(cuts[k + 1]..cuts[k + 2], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs),
@@ -423,11 +434,12 @@ struct Pairs<'a, V> {
 }
 
 impl<V: FnMut(u32, u32, u8) -> Step> Pairs<'_, V> {
-    /// Visits the candidate of sweep ranks `ri` (the row) and `rj` (with its pre-test `hint`, 0
-    /// if none) unless both boxes are settled, and settles what the visit says; false = stop.
+    /// Visits the candidate of sweep ranks `ri` (the row, box `bi`) and `rj` (with its pre-test
+    /// `hint`, 0 if none) unless both boxes are settled, and settles what the visit says; false = stop.
     #[inline(always)]
-    fn one(&mut self, done: &mut [bool], open: &mut [u32], nxt: &mut [u32], ri: u32, rj: u32, hint: u8) -> bool {
-        let (bi, bj) = (self.id[ri as usize], self.id[rj as usize]);
+    #[allow(clippy::too_many_arguments)]
+    fn one(&mut self, done: &mut [bool], open: &[Cell<u32>], nxt: &mut [u32], ri: u32, bi: u32, rj: u32, hint: u8) -> bool {
+        let bj = self.id[rj as usize];
         let ((a, ra), (b, rb)) = if bi < bj { ((bi, ri), (bj, rj)) } else { ((bj, rj), (bi, ri)) };
         if done[a as usize] && done[b as usize] {
             return true;
@@ -470,9 +482,9 @@ impl Grid<'_> {
     #[inline(always)]
     fn row<const STRICT: bool, const AVX: bool, const LINKS: bool>(
         &self,
+        v: &View,
         i: usize,
         row_done: bool,
-        open: &[u32],
         nxt: &mut [u32],
         buf: &mut [u32],
     ) -> usize {
@@ -490,13 +502,12 @@ impl Grid<'_> {
         // only the row's box and the partner's, whose one entry in this strip is behind the
         // scan, so scanning before visiting sees the entries a lazy scan would.
         let rv = RowLanes::of::<AVX>(row, h, own, row_done);
-        let v = View::of(e, open);
         let skip = LINKS && row_done;
         let mut step = |k: u32| if skip { next_open(nxt, k) as usize } else { k as usize };
         let mut cnt = 0;
         let mut j = step(i as u32 + 1);
         loop {
-            let (pass, end) = block::<STRICT, AVX>(&v, j, &rv);
+            let (pass, end) = block::<STRICT, AVX>(v, j, &rv);
             cnt += compact::<AVX>(buf, cnt, v.rank, j, pass & !end);
             if end != 0 {
                 return cnt;
@@ -550,14 +561,17 @@ impl Grid<'_> {
         buf: &mut [u32],
         pairs: &mut Pairs<'_, V>,
     ) -> bool {
+        let open = cells(open);
+        let v = View::of(self.e, open);
         for s in strips {
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
-                let row_done = done[pairs.id[ri as usize] as usize];
-                let cnt = self.row::<STRICT, AVX, true>(i, row_done, open, nxt, buf);
+                let bi = pairs.id[ri as usize];
+                let row_done = done[bi as usize];
+                let cnt = self.row::<STRICT, AVX, true>(&v, i, row_done, nxt, buf);
                 for &rj in &buf[..cnt] {
-                    if !pairs.one(done, open, nxt, ri, rj, 0) {
+                    if !pairs.one(done, open, nxt, ri, bi, rj, 0) {
                         return false;
                     }
                 }
@@ -616,6 +630,9 @@ impl Grid<'_> {
         let cap = LIST_CAP_PER_ENTRY * (end - first) + 1024;
         let (mut out, mut hints): (Vec<u64>, Vec<u8>) = (Vec::new(), Vec::new());
         let mut buf = vec![0u32; id.len() + PAD];
+        // the thread's own copy: the flags are read through cells, as the search's are
+        let mut open = open0.to_vec();
+        let v = View::of(self.e, cells(&mut open));
         for s in strips {
             if cancel.load(std::sync::atomic::Ordering::Relaxed) {
                 return None;
@@ -624,7 +641,7 @@ impl Grid<'_> {
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
                 let bi = id[ri as usize];
-                let cnt = self.row::<STRICT, AVX, false>(i, done0[bi as usize], open0, &mut [], &mut buf);
+                let cnt = self.row::<STRICT, AVX, false>(&v, i, done0[bi as usize], &mut [], &mut buf);
                 if out.len() + cnt > cap {
                     return None;
                 }
@@ -640,12 +657,18 @@ impl Grid<'_> {
     }
 }
 
+/// `open` as cells, so that a search's [`View`] can hold it while visits clear flags.
+#[inline(always)]
+fn cells(open: &mut [u32]) -> &[Cell<u32>] {
+    Cell::from_mut(open).as_slice_of_cells()
+}
+
 /// Marks a box's entries `at` (one per strip of its range) settled.
 #[inline(never)]
-fn settle(open: &mut [u32], nxt: &mut [u32], at: &[u32]) {
+fn settle(open: &[Cell<u32>], nxt: &mut [u32], at: &[u32]) {
     for &p in at {
         nxt[p as usize] = p + 1;
-        open[p as usize] = 0;
+        open[p as usize].set(0);
     }
 }
 
@@ -678,21 +701,23 @@ impl Entries {
     }
 }
 
-/// The arrays of a row's block scan as slices of one length `len`: held in registers through
-/// the scan (reached through [`Entries`], the nine base pointers are reloaded on every block,
-/// since the compaction's stores might alias them as far as the compiler knows).
+/// The arrays of a search's block scans as slices of one length `len`, made once per search:
+/// held in registers through a row's scan (reached through [`Entries`], the nine base pointers
+/// are reloaded on every block, since the compaction's stores might alias them as far as the
+/// compiler knows).
 struct View<'a> {
     len: usize,
     rank: &'a [u32],
     key: &'a [f32],
     lo: [&'a [f64]; 3],
     hi: [&'a [f64]; 3],
-    open: &'a [u32],
+    /// The open flags (see `scan`), as cells: visits clear them between the rows of one view.
+    open: &'a [Cell<u32>],
 }
 
 impl<'a> View<'a> {
     #[inline(always)]
-    fn of(e: &'a Entries, open: &'a [u32]) -> View<'a> {
+    fn of(e: &'a Entries, open: &'a [Cell<u32>]) -> View<'a> {
         let len = e.key.len();
         View {
             len,
@@ -814,7 +839,8 @@ fn block<const STRICT: bool, const AVX: bool>(e: &View, j: usize, r: &RowLanes) 
             // both loaded on every block (no branch on the row's flags)
             let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
             let starts = lanes(&e.rank) | r.own;
-            let open = lanes(e.open) | r.any;
+            // `Cell<u32>` has the layout of `u32`, and nothing writes the cells during the load
+            let open = _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(e.open.as_ptr().add(j).cast()))) as u32 | r.any;
             (pass as u32 & starts & open, end as u32)
         }
     }
@@ -824,7 +850,7 @@ fn block<const STRICT: bool, const AVX: bool>(e: &View, j: usize, r: &RowLanes) 
         for k in j..j + PAD {
             end |= ((e.key[k] > r.h) as u32) << (k - j);
             let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
-                && (r.any != 0 || e.open[k] != 0)
+                && (r.any != 0 || e.open[k].get() != 0)
                 && e.overlaps::<STRICT>(k, &r.row);
             pass |= (ok as u32) << (k - j);
         }
