@@ -282,7 +282,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     let tmp = std::env::temp_dir().join(format!("meshbench-bench-eval-{}", std::process::id()));
     std::fs::create_dir_all(&tmp)?;
     println!(
-        "\n## Per mesh, single thread — median (min–max) in ms\n\nmeshbench warm: {} runs in this process after one warm-up; meshbench fresh: the first call in each of {} fresh processes (`--threads 1`); \
+        "\n## Per mesh, single thread — median (min–max) in ms\n\nmeshbench warm: {} runs in this process after one warm-up (self-intersection searches of more than ~16k faces on the pool's {cores} threads, the same results: metrics::intersection::sweep); meshbench fresh: the first call in each of {} fresh processes (`--threads 1`, all single thread); \
          PyMeshLab: the first call of its filter in each of {} fresh processes (metrics.md §2.8: later calls in one process give wrong counts); \
          trimesh+scipy: {} runs in one process. CD/HD = normalise + sample 1,024 each + CD + HD vs the vertex-noise copy. \
          Ratios: Python median / meshbench median, fresh vs fresh for PyMeshLab, warm vs warm for trimesh+scipy.\n",
