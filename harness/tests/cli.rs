@@ -278,7 +278,10 @@ fn bench_eval_locates_the_python_script_at_run_time() {
     assert!(!rows.is_empty());
     assert!(rows.iter().any(|r| r["work"] == "self_intersection_exact" && r["meshbench_fresh_ms"]["median"].is_number()), "exact mode is timed, warm and fresh");
     for r in rows {
-        assert!(["self_intersection", "self_intersection_exact", "topology", "cd_hd"].contains(&r["work"].as_str().unwrap()));
+        let work = r["work"].as_str().unwrap();
+        assert!(["self_intersection", "self_intersection_threads", "self_intersection_exact", "topology", "cd_hd"].contains(&work));
+        // every row says its thread count: one, except the threaded search's row (all cores)
+        assert_eq!(r["threads"].as_u64().unwrap() > 1, work == "self_intersection_threads", "{r}");
         assert!(r["python_ms"].is_null() && r["ratio"].is_null(), "{r}");
         for k in ["min", "median", "max"] {
             assert!(r["meshbench_ms"][k].is_number(), "{r}");

@@ -5,7 +5,9 @@
 //!   the same welded meshes): self-intersection (meshlab mode, the per-face search `check` runs,
 //!   and exact mode, which has no Python reference in the pinned tools), topology (weld + analysis),
 //!   sampling + CD + HD of the mesh against its vertex-noise copy — on a ~5.8k-face corpus mesh
-//!   and on 50k–100k-face meshes made by midpoint subdivision in code;
+//!   and on 50k–100k-face meshes made by midpoint subdivision in code; all on one thread, and
+//!   meshlab-mode self-intersection once more on all cores for meshes large enough that its
+//!   search uses them ([`metrics::intersection::sweep::PARALLEL_FROM`] faces or more);
 //! * the same three over the whole corpus on a 1-thread pool and on all cores (throughput);
 //! * `eval` end to end on 500 pairs (100 ground truths × the 5 perturbation kinds; fewer when the
 //!   corpus is smaller, said so), reports included;
@@ -18,7 +20,8 @@
 //!   of the working directory or a parent; skipped with a message saying which is missing.
 //! * `--json FILE`: `{"machine": {...}, "rows": [{"work", "mesh", "faces", "meshbench_ms":
 //!   {"min", "median", "max"}, "python_ms": {...} | null, "ratio"}]}` with `work` one of
-//!   `self_intersection`, `self_intersection_exact`, `topology`, `cd_hd`; `meshbench_ms` is the warm figure and `ratio` is
+//!   `self_intersection`, `self_intersection_exact`, `topology`, `cd_hd` (one thread) and
+//!   `self_intersection_threads` (all cores, with a `threads` field); `meshbench_ms` is the warm figure and `ratio` is
 //!   python median / meshbench median; each row also carries `meshbench_fresh_ms` (first call in
 //!   fresh processes, or null) and `ratio_like_for_like` (fresh vs fresh for PyMeshLab, whose
 //!   figure is a first call; warm vs warm for trimesh+scipy), the ratio the tables print.
@@ -102,9 +105,25 @@ struct PerMesh {
     si_exact: Stats,
     topo: Stats,
     cdhd: Stats,
+    /// meshlab-mode self-intersection on the caller's pool (all cores), for meshes whose search
+    /// uses threads.
+    si_threads: Option<Stats>,
 }
 
+/// Times one mesh's work on a 1-thread pool, and the threaded self-intersection search on the
+/// caller's pool when the mesh is large enough to use it.
 fn time_case(c: &Case, runs: u32) -> PerMesh {
+    let threaded = c.mesh.faces.len() >= metrics::intersection::sweep::PARALLEL_FROM && rayon::current_num_threads() > 1;
+    let si_threads = threaded.then(|| {
+        times(runs, || {
+            std::hint::black_box(si_faces(&c.mesh, SiMode::Meshlab));
+        })
+    });
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("thread pool");
+    PerMesh { si_threads, ..one.install(|| time_case_one_thread(c, runs)) }
+}
+
+fn time_case_one_thread(c: &Case, runs: u32) -> PerMesh {
     let opts = CdHdOptions::default();
     let mut faces = 0;
     let si = times(runs, || faces = std::hint::black_box(si_faces(&c.mesh, SiMode::Meshlab)));
@@ -117,7 +136,7 @@ fn time_case(c: &Case, runs: u32) -> PerMesh {
     let cdhd = times(runs, || {
         std::hint::black_box(mesh_cd_hd(&c.mesh, &c.noisy, &opts, 7).ok());
     });
-    PerMesh { si, si_faces: faces, si_exact, topo, cdhd }
+    PerMesh { si, si_faces: faces, si_exact, topo, cdhd, si_threads: None }
 }
 
 /// The first call of one work in this (fresh) process, in ms (`--fresh-one`).
@@ -151,13 +170,13 @@ fn fresh_one(work: &str, mesh: &Path, pred: &Path) -> anyhow::Result<f64> {
     Ok(ms(t.elapsed()))
 }
 
-/// `n` fresh meshbench processes, each timing its first call of `work`.
-fn fresh_stats(work: &str, mesh: &Path, pred: &Path, n: u32) -> Result<Stats, String> {
+/// `n` fresh meshbench processes on `threads` threads, each timing its first call of `work`.
+fn fresh_stats(work: &str, threads: usize, mesh: &Path, pred: &Path, n: u32) -> Result<Stats, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let mut v = Vec::new();
     for _ in 0..n {
         let out = std::process::Command::new(&exe)
-            .args(["--threads", "1", "bench", "eval", "--fresh-one", work, "--fresh-mesh"])
+            .args(["--threads", &threads.to_string(), "bench", "eval", "--fresh-one", work, "--fresh-mesh"])
             .arg(mesh)
             .arg("--fresh-pred")
             .arg(pred)
@@ -282,11 +301,12 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
     let tmp = std::env::temp_dir().join(format!("meshbench-bench-eval-{}", std::process::id()));
     std::fs::create_dir_all(&tmp)?;
     println!(
-        "\n## Per mesh, single thread — median (min–max) in ms\n\nmeshbench warm: {} runs in this process after one warm-up (self-intersection searches of more than ~16k faces on the pool's {cores} threads, the same results: metrics::intersection::sweep); meshbench fresh: the first call in each of {} fresh processes (`--threads 1`, all single thread); \
+        "\n## Per mesh, single thread (and self-intersection on {cores} threads from {} faces) — median (min–max) in ms\n\nmeshbench warm: {} runs in this process after one warm-up, on a 1-thread pool; meshbench fresh: the first call in each of {} fresh processes (`--threads 1`); \
+         the rows \"self-intersection, {cores} threads\": the same search on {cores} threads (warm in this process, fresh with `--threads {cores}`), for meshes of at least {} faces, where its sweep lists later strips' candidates on other threads (the same results: metrics::intersection::sweep); \
          PyMeshLab: the first call of its filter in each of {} fresh processes (metrics.md §2.8: later calls in one process give wrong counts); \
          trimesh+scipy: {} runs in one process. CD/HD = normalise + sample 1,024 each + CD + HD vs the vertex-noise copy. \
          Ratios: Python median / meshbench median, fresh vs fresh for PyMeshLab, warm vs warm for trimesh+scipy.\n",
-        args.runs, args.fresh, args.fresh, args.runs
+        metrics::intersection::sweep::PARALLEL_FROM, args.runs, args.fresh, metrics::intersection::sweep::PARALLEL_FROM, args.fresh, args.runs
     );
     println!("| mesh | faces | work | meshbench warm | meshbench fresh | Python tool | Python | ratio |");
     println!("|---|---:|---|---:|---:|---|---:|---:|");
@@ -301,14 +321,19 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
             let v = pyr.as_ref()?.as_ref().ok()?.get(key)?.as_array()?.iter().filter_map(|x| x.as_f64()).collect::<Vec<_>>();
             (!v.is_empty()).then(|| Stats::of(v))
         };
-        for (work, label, warm, fresh_key, py_key, tool) in [
-            ("self_intersection", "self-intersection", r.si, "si", "si_runs_ms", "PyMeshLab"),
+        let threads_label = format!("self-intersection, {cores} threads");
+        let mut works = vec![
+            ("self_intersection", "self-intersection", r.si, 1, "si", "si_runs_ms", "PyMeshLab"),
             // CGAL, the reference of exact mode, has no Python package in the pinned tools.
-            ("self_intersection_exact", "self-intersection, exact mode", r.si_exact, "si-exact", "", "—"),
-            ("topology", "topology", r.topo, "topo", "topo_runs_ms", "PyMeshLab"),
-            ("cd_hd", "CD/HD", r.cdhd, "cdhd", "cdhd_runs_ms", "trimesh+scipy"),
-        ] {
-            let fresh = fresh_stats(fresh_key, &a, &b, args.fresh);
+            ("self_intersection_exact", "self-intersection, exact mode", r.si_exact, 1, "si-exact", "", "—"),
+            ("topology", "topology", r.topo, 1, "topo", "topo_runs_ms", "PyMeshLab"),
+            ("cd_hd", "CD/HD", r.cdhd, 1, "cdhd", "cdhd_runs_ms", "trimesh+scipy"),
+        ];
+        if let Some(si_threads) = r.si_threads {
+            works.insert(1, ("self_intersection_threads", threads_label.as_str(), si_threads, cores, "si", "si_runs_ms", "PyMeshLab"));
+        }
+        for (work, label, warm, threads, fresh_key, py_key, tool) in works {
+            let fresh = fresh_stats(fresh_key, threads, &a, &b, args.fresh);
             let pys = py_stats(py_key);
             let like = if tool == "PyMeshLab" { fresh.as_ref().ok().copied() } else { Some(warm) };
             let ratio = |p: Option<Stats>, ours: Option<Stats>| match (p, ours) {
@@ -326,6 +351,7 @@ pub fn bench_eval(args: &BenchEvalArgs) -> anyhow::Result<ExitCode> {
             );
             json_rows.push(serde_json::json!({
                 "work": work,
+                "threads": threads,
                 "mesh": c.label,
                 "faces": c.mesh.faces.len(),
                 "meshbench_ms": warm,

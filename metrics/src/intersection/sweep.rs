@@ -402,8 +402,10 @@ fn scan<const STRICT: bool, const AVX: bool>(
 }
 
 /// Entry count from which [`for_each_open_pair`] lists candidates on other threads (tuning
-/// knob: about 16k faces; below it the thread hand-off costs more than it saves).
-pub(super) const PARALLEL_FROM: usize = 32_768;
+/// knob: about 16k faces; below it the thread hand-off costs more than it saves). A mesh of at
+/// least this many faces always reaches it (every box makes at least one entry); `bench eval`
+/// times such meshes on the pool's threads as well as on one.
+pub const PARALLEL_FROM: usize = 32_768;
 
 /// Most parts the strips are cut into for threads.
 const MAX_CHUNKS: usize = 8;
