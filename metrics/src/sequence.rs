@@ -243,11 +243,20 @@ pub fn local_ratio_variants(enc: &Encoding, window: u32) -> Option<LocalRatioVar
 /// (the golden `local_ratio_variants` are reproduced with it); the id reading gives 0.5687.
 /// `None` as for [`local_ratio`].
 pub fn local_ratio_coord(enc: &Encoding, window: u32) -> Option<f64> {
+    local_ratio_coord_with(enc, window, &Ring::of_mesh(&enc.mesh))
+}
+
+/// [`local_ratio_coord`] with the 1-rings of `enc.mesh` already built (`ring` must be
+/// [`Ring::of_mesh`]`(&enc.mesh)`): a corpus run builds them once for this and
+/// [`sequence_locality_with`]. The ids' rings serve the grid-point reading too: the occurrences
+/// are mapped to the lowest id at their point, and that id's ring is read.
+pub fn local_ratio_coord_with(enc: &Encoding, window: u32, ring: &Ring) -> Option<f64> {
     let verts = &enc.mesh.vertices;
+    debug_assert_eq!(ring.offsets.len(), verts.len() + 1, "rings of another mesh");
     let canon = lowest_id_per_grid_point(verts);
     let occ: Vec<Occurrence> = enc.occurrences.iter().map(|o| Occurrence { vertex: canon[o.vertex as usize], ..*o }).collect();
     if starts_increase(&occ) {
-        return streaming_tok_occ(&occ, &Ring::new(&enc.mesh.faces, verts.len()), window);
+        return streaming_tok_occ(&occ, ring, window);
     }
     local_ratio_of(&occ, &enc.mesh.faces, verts.len(), &LocalRatioOptions { window, ..LocalRatioOptions::default() })
 }
@@ -419,11 +428,18 @@ pub struct SequenceLocality {
 
 /// See [`SequenceLocality`]; `window` as in [`local_ratio_variants`].
 pub fn sequence_locality(enc: &Encoding, window: u32) -> SequenceLocality {
+    sequence_locality_with(enc, window, &Ring::of_mesh(&enc.mesh))
+}
+
+/// [`sequence_locality`] with the 1-rings of `enc.mesh` already built (`ring` must be
+/// [`Ring::of_mesh`]`(&enc.mesh)`), so encodings of one mesh with the same faces, and
+/// [`local_ratio_coord_with`], can share them.
+pub fn sequence_locality_with(enc: &Encoding, window: u32, ring: &Ring) -> SequenceLocality {
     let occ = &enc.occurrences;
     let n = enc.mesh.vertices.len();
-    let ring = Ring::new(&enc.mesh.faces, n);
+    debug_assert_eq!(ring.offsets.len(), n + 1, "rings of another mesh");
     if starts_increase(occ) {
-        return streaming_locality(occ, &ring, n, window);
+        return streaming_locality(occ, ring, n, window);
     }
     // Occurrence positions per vertex, CSR: token starts and vertex slots, each ascending.
     let mut offsets = vec![0usize; n + 1];
@@ -617,13 +633,20 @@ fn finish(sum: [f64; 4], count: [usize; 4], uniq_tok: f64, uniq_vtx: f64, uniq_n
 /// members are first met rather than sorted. The passes only count, flag and take minima over a
 /// ring, and sum per occurrence (never per neighbour), so the order cannot change a figure, and
 /// deduplicating with a mark per vertex skips a sort per vertex (which was a third of the pass).
+/// They depend only on the faces and the vertex count, so one build serves every encoding whose
+/// mesh has the same faces ([`sequence_locality_with`]).
 #[derive(Clone, Debug)]
-struct Ring {
+pub struct Ring {
     offsets: Vec<u32>,
     list: Vec<u32>,
 }
 
 impl Ring {
+    /// The rings of `m`'s vertices from its faces.
+    pub fn of_mesh(m: &mesh::QuantizedMesh) -> Ring {
+        Ring::new(&m.faces, m.vertices.len())
+    }
+
     /// Counting sort of the `(corner, other corner)` pairs of `faces` (self-pairs of collapsed
     /// faces dropped), then an in-place duplicate removal per vertex.
     fn new(faces: &[[u32; 3]], n_vertices: usize) -> Ring {

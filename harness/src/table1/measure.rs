@@ -211,17 +211,51 @@ pub fn measure(tok: &dyn Tokenizer, enc: &Encoding, faces_input: usize) -> Measu
     measure_with_decoded(tok, enc, faces_input).0
 }
 
+/// The 1-rings ([`sequence::Ring`]) of the encoded meshes of one input mesh, each built once: they
+/// depend only on the encoded faces and vertex count, which several tokenizers × protocols share
+/// (the Nautilus family encodes one ordered mesh), and the id and grid-point readings of one
+/// encoding use the same rings. Holds one mesh's encodings only (a Table 1 item), so it is small.
+#[derive(Default)]
+pub struct RingCache {
+    made: Vec<(usize, Vec<[u32; 3]>, sequence::Ring)>,
+}
+
+impl RingCache {
+    /// The rings of `m`, built unless an earlier mesh had the same faces and vertex count.
+    pub fn of(&mut self, m: &QuantizedMesh) -> &sequence::Ring {
+        let n = m.vertices.len();
+        let at = match self.made.iter().position(|(k, faces, _)| *k == n && *faces == m.faces) {
+            Some(at) => at,
+            None => {
+                self.made.push((n, m.faces.clone(), sequence::Ring::of_mesh(m)));
+                self.made.len() - 1
+            }
+        };
+        &self.made[at].2
+    }
+}
+
+/// [`measure`] with the rings of `enc.mesh` taken from (or added to) `rings`: the same figures.
+pub fn measure_cached(tok: &dyn Tokenizer, enc: &Encoding, faces_input: usize, rings: &mut RingCache) -> Measured {
+    measure_with_rings(tok, enc, faces_input, rings).0
+}
+
 /// [`measure`], also returning what the round-trip decode recovered.
 pub fn measure_with_decoded(tok: &dyn Tokenizer, enc: &Encoding, faces_input: usize) -> (Measured, Decoded) {
+    measure_with_rings(tok, enc, faces_input, &mut RingCache::default())
+}
+
+fn measure_with_rings(tok: &dyn Tokenizer, enc: &Encoding, faces_input: usize, rings: &mut RingCache) -> (Measured, Decoded) {
     let (ok, dec) = round_trip(tok, enc);
     let tokens = enc.tokens.len();
-    let fused = sequence::sequence_locality(enc, DEFAULT_WINDOW);
+    let ring = rings.of(&enc.mesh);
+    let fused = sequence::sequence_locality_with(enc, DEFAULT_WINDOW, ring);
     let locality = run_lengths(fused.profile.into_iter().map(|d| d.unwrap_or(0)));
     // The coordinate reading differs from the id reading only where vertices share a grid point.
     let local_ratio_coord = if sequence::grid_points_unique(&enc.mesh) {
         fused.variants.map(|v| v.tok_occ)
     } else {
-        sequence::local_ratio_coord(enc, DEFAULT_WINDOW)
+        sequence::local_ratio_coord_with(enc, DEFAULT_WINDOW, ring)
     };
     let faces_recovered = tok.lossy_faces().then(|| same_face_multiset(&dec.mesh, &enc.mesh, tok.keeps_orientation()));
     let m = Measured {
@@ -344,6 +378,23 @@ mod tests {
                 assert_eq!(occ as usize, enc.occurrences.len(), "{name}: every occurrence profiled once");
                 assert!(m.locality.windows(2).all(|w| w[0].0 < w[1].0));
                 assert_eq!(m.fits, [true, true]);
+            }
+        }
+    }
+
+    #[test]
+    fn shared_rings_give_the_same_figures() {
+        let corpus = crate::corpus::builtin_corpus();
+        for b in corpus.iter().step_by(4) {
+            let mut rings = RingCache::default();
+            for name in tokenizers::names() {
+                let tok = by_name(name, &Options::default()).unwrap();
+                for protocol in [Protocol::Reference, Protocol::Common] {
+                    let Ok(prepared) = prepare(tok.as_ref(), &b.mesh, protocol) else { continue };
+                    let Ok(enc) = encode(tok.as_ref(), &prepared) else { continue };
+                    let alone = measure(tok.as_ref(), &enc, b.mesh.faces.len());
+                    assert_eq!(measure_cached(tok.as_ref(), &enc, b.mesh.faces.len(), &mut rings), alone, "{name} {protocol} {}", b.name);
+                }
             }
         }
     }

@@ -2,8 +2,9 @@
 //!
 //! [`run`] streams the corpus through the batch runner in chunks: each mesh is loaded once, then
 //! every selected tokenizer × protocol prepares, encodes, decodes and measures it
-//! ([`measure::measure`]), a preparation that several tokenizers declare they share being made
-//! once per mesh ([`preps`]); the chunk's per-mesh rows are kept (they are small) and its locality
+//! ([`measure::measure_cached`]), a preparation that several tokenizers declare they share being
+//! made once per mesh ([`preps`]) and the 1-rings of each distinct encoded mesh built once
+//! ([`measure::RingCache`]); the chunk's per-mesh rows are kept (they are small) and its locality
 //! profiles are folded into per-(tokenizer, protocol) histograms, so memory does not grow with the
 //! meshes' size, only with the row count. Every (mesh, tokenizer, protocol) yields exactly one
 //! [`Row`], `ok`, `rejected: <reason>` (the reference code refuses the mesh: a finding, counted in its
@@ -258,6 +259,7 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
     };
     let faces_input = mesh.faces.len();
     let mut preps = preps::MeshPreps::new(&mesh);
+    let mut rings = measure::RingCache::default();
     combos
         .iter()
         .map(|&(t, protocol)| {
@@ -270,7 +272,7 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
                 })
             });
             let result = encoded.and_then(|enc| {
-                let m = measure::measure(tok, &enc, faces_input);
+                let m = measure::measure_cached(tok, &enc, faces_input, &mut rings);
                 // A lossy reference decoder (Silksong) does not give every edge graph back
                 // either (its goldens' `roundtrip_edges_match`): a finding in the round_trip
                 // column, not a harness failure. For every other scheme a failed round trip is one.
