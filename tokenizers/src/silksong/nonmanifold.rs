@@ -196,6 +196,51 @@ impl Links {
     }
 }
 
+/// The per-vertex opposite-edge dicts of the triangles at one moment ([`NmState::face_groups`])
+/// with each dict's [`link_shape`] nodes. All three passes read these dicts: `pre` and `post`
+/// build them from the triangles, `first` from its per-vertex face lists, which list every
+/// vertex's faces in face order when `pre` split nothing, giving the same dicts. So when `pre`
+/// splits nothing the dicts and shapes made for it serve `first`, and when `first` splits nothing
+/// too (the triangles are still those of `pre`) they serve `post`: one build and one shape check
+/// per vertex instead of three.
+struct LinkDicts {
+    start: Vec<usize>,
+    entries: Vec<EdgeFace>,
+    /// Per vertex: where its link's nodes are in `nodes` and how many, when the link is one
+    /// simple cycle or path (`link_shape` is `Some`).
+    shape: Vec<Option<(u32, u8)>>,
+    nodes: Vec<u32>,
+}
+
+impl LinkDicts {
+    fn of(start: Vec<usize>, entries: Vec<EdgeFace>) -> LinkDicts {
+        let n = start.len() - 1;
+        let mut shape = Vec::with_capacity(n);
+        let mut nodes = Vec::new();
+        for v in 0..n {
+            let d = &entries[start[v]..start[v + 1]];
+            // Empty dicts are skipped by every pass; no shape needed.
+            let s = if d.is_empty() { None } else { link_shape(d) };
+            shape.push(s.map(|(_, ns, k)| {
+                let at = nodes.len() as u32;
+                nodes.extend_from_slice(&ns[..k]);
+                (at, k as u8)
+            }));
+        }
+        LinkDicts { start, entries, shape, nodes }
+    }
+    fn vertices(&self) -> usize {
+        self.start.len() - 1
+    }
+    fn dict(&self, v: usize) -> &[EdgeFace] {
+        &self.entries[self.start[v]..self.start[v + 1]]
+    }
+    /// The link's nodes in graph order when it is one simple cycle or path.
+    fn shape(&self, v: usize) -> Option<&[u32]> {
+        self.shape[v].map(|(at, k)| &self.nodes[at as usize..at as usize + k as usize])
+    }
+}
+
 /// State and counters of the non-manifold processing.
 #[derive(Clone, Debug, Default)]
 pub struct NmState {
@@ -247,9 +292,10 @@ impl NmState {
 
     /// Runs pre, first and post processing on `triangles` (modified in place).
     pub fn run(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
-        self.pre_or_post(triangles, false)?;
-        self.first(triangles)?;
-        self.pre_or_post(triangles, true)?;
+        // The dicts of `pre` while no pass has split a vertex ([`LinkDicts`]).
+        let unchanged = self.pre_or_post(triangles, false, None)?;
+        let unchanged = self.first(triangles, unchanged)?;
+        self.pre_or_post(triangles, true, unchanged)?;
         if self.triangle_cc.contains(&-1) {
             return Err("all face should find their CC".into());
         }
@@ -325,17 +371,26 @@ impl NmState {
         Ok(out)
     }
 
-    fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool) -> Result<(), String> {
-        let (start, entries) = self.face_groups(triangles);
-        for v in 0..start.len() - 1 {
-            let d = &entries[start[v]..start[v + 1]];
+    /// `pre` (`post` false) or `post`; `built` are the dicts of the triangles as they are now, if
+    /// made before. Returns the dicts when nothing was split (the triangles are unchanged).
+    fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool, built: Option<LinkDicts>) -> Result<Option<LinkDicts>, String> {
+        let dicts = match built {
+            Some(d) => d,
+            None => {
+                let (start, entries) = self.face_groups(triangles);
+                LinkDicts::of(start, entries)
+            }
+        };
+        let mut split = false;
+        for v in 0..dicts.vertices() {
+            let d = dicts.dict(v);
             if d.is_empty() {
                 continue;
             }
             // A connected link gives one class: nothing to split. Before `first` nothing else
             // happens; after it the class's face groups are united, which changes nothing when
             // they already share one root (path compression aside, which no result sees).
-            if self.link_is_one_class(d, post) {
+            if self.link_is_one_class(d, dicts.shape(v).is_some(), post) {
                 continue;
             }
             let classes = Self::one_cc(d, post)?;
@@ -349,19 +404,20 @@ impl NmState {
             }
             self.non_manifold = true;
             self.non_manifold_vertex_cnt += 1;
+            split = true;
             self.generate_new_vertex(&classes, v as u32, triangles);
             if let Some(roots) = roots {
                 self.update_face_cc(&classes, &roots);
             }
         }
-        Ok(())
+        Ok((!split).then_some(dicts))
     }
 
     /// Whether [`Self::one_cc`] would give one class and `union_f_cc` of it would unite nothing:
-    /// the link is one cycle or path (checked cheaply; other links take the general path) and,
-    /// in post, the faces' groups already have a single root.
-    fn link_is_one_class(&mut self, d: &[EdgeFace], post: bool) -> bool {
-        if link_shape(d).is_none() {
+    /// the link is one cycle or path (`simple`: [`link_shape`] is `Some`; other links take the
+    /// general path) and, in post, the faces' groups already have a single root.
+    fn link_is_one_class(&mut self, d: &[EdgeFace], simple: bool, post: bool) -> bool {
+        if !simple {
             return false;
         }
         if !post {
@@ -431,7 +487,9 @@ impl NmState {
         }
     }
 
-    fn first(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
+    /// `first`; `pre` are the dicts of `pre` when it split nothing (then they are this pass's
+    /// dicts too, [`LinkDicts`]). Returns them again when this pass splits nothing either.
+    fn first(&mut self, triangles: &mut [[u32; 3]], pre: Option<LinkDicts>) -> Result<Option<LinkDicts>, String> {
         // Each list grows once, to its final length (growing by pushes was several allocations
         // per vertex).
         let mut more = vec![0u32; self.coords.len()];
@@ -465,8 +523,15 @@ impl NmState {
                     "[NM] edge graph edges exceed limit: {n} > {NM_MAX_EDGE_GRAPH}"
                 ));
             }
-            self.edge_to_face_into(v as u32, triangles, &mut d);
-            let (nonmani, is_cycle) = self.init_edge_graph(v, &d, &mut links)?;
+            let (nonmani, is_cycle) = match &pre {
+                Some(p) => self.init_edge_graph(v, p.dict(v), p.shape(v), &mut links)?,
+                None => {
+                    self.edge_to_face_into(v as u32, triangles, &mut d);
+                    let shape = link_shape(&d);
+                    let nodes = shape.as_ref().map(|(_, nodes, n)| &nodes[..*n]);
+                    self.init_edge_graph(v, &d, nodes, &mut links)?
+                }
+            };
             if nonmani {
                 nm_verts.push(v as u32);
                 if is_cycle {
@@ -476,6 +541,8 @@ impl NmState {
                 mani_verts.push(v as u32);
             }
         }
+        // No non-manifold vertex: the loop below splits nothing and the triangles stay as they are.
+        let unchanged = if nm_verts.is_empty() { pre } else { None };
         self.non_manifold_vertex_cnt += nm_verts.len();
         if !nm_verts.is_empty() {
             self.non_manifold = true;
@@ -569,7 +636,7 @@ impl NmState {
                 next = Some(nm_verts[0]);
             }
         }
-        Ok(())
+        Ok(unchanged)
     }
 
     /// `NM_init_edge_graph` + `find_cycle_or_chain`: (non-manifold?, the link's best is a cycle?).
@@ -583,11 +650,13 @@ impl NmState {
     /// its faces.
     ///
     /// Appends the vertex's neighbour points and pure faces to `links` and closes its entry.
-    fn init_edge_graph(&mut self, v: usize, d: &[EdgeFace], links: &mut Links) -> Result<(bool, bool), String> {
-        if let Some((_, nodes, n)) = link_shape(d) {
+    ///
+    /// `shape` is the link's nodes when [`link_shape`] of `d` is `Some`.
+    fn init_edge_graph(&mut self, v: usize, d: &[EdgeFace], shape: Option<&[u32]>, links: &mut Links) -> Result<(bool, bool), String> {
+        if let Some(nodes) = shape {
             self.nm_vert[v] = Some(false);
             links.pure.extend(d.iter().map(|e| e.1));
-            links.points.extend_from_slice(&nodes[..n]);
+            links.points.extend_from_slice(nodes);
             links.close();
             return Ok((false, false));
         }
