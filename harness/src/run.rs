@@ -10,6 +10,8 @@
 //! its record's rows say.
 
 use std::collections::BTreeMap;
+
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use metrics::pair::PairOptions;
@@ -176,7 +178,16 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
     let eval = suite.kind.eval.as_ref().map(|e| EvalPlan::new(e, suite)).transpose()?;
     // Per Table 1 group, the pooled locality histogram (rows cannot hold the profiles).
     let mut locality: Vec<LocalityHistogram> = table1.as_ref().map_or(Vec::new(), |t| vec![LocalityHistogram::default(); t.groups().len()]);
-    for chunk in selected.chunks(CHUNK) {
+    // A chunk's rows go to the accumulator and the row files in mesh order.
+    let mut flush = |per_mesh: Vec<Vec<MeshRow>>| -> Result<(), RecordError> {
+        for row in per_mesh.into_iter().flatten() {
+            acc.add(&row).map_err(RecordError::Other)?;
+            failed_rows += usize::from(row.status != "ok" && !crate::record::is_rejected(&row.status));
+            sink.push(row)?;
+        }
+        Ok(())
+    };
+    let mut compute = |chunk: &[(usize, CorpusItem)]| -> Result<Vec<Vec<MeshRow>>, RecordError> {
         let mut per_mesh: Vec<Vec<MeshRow>> = vec![Vec::new(); chunk.len()];
         if let Some(t) = &table1 {
             let (rows, runs) = t.chunk(chunk, &layout, &batch);
@@ -196,12 +207,20 @@ fn run_into(suite: &Suite, opts: &RunOptions, out: &Path) -> Result<RunOutput, R
                 }
             }
         }
-        for row in per_mesh.into_iter().flatten() {
-            acc.add(&row).map_err(RecordError::Other)?;
-            failed_rows += usize::from(row.status != "ok" && !crate::record::is_rejected(&row.status));
-            sink.push(row)?;
-        }
+        Ok(per_mesh)
+    };
+    // Each chunk's rows are written while the next chunk is measured (one task of the pool writes,
+    // the others measure and take the writer's core back when it is done), so the cores do not
+    // wait for the writer between chunks. Same rows, same order; a write error still ends the run
+    // (after the chunk in flight).
+    let mut pending: Vec<Vec<MeshRow>> = Vec::new();
+    for chunk in selected.chunks(CHUNK) {
+        let previous = std::mem::take(&mut pending);
+        let (flushed, computed) = rayon::join(|| flush(previous), || compute(chunk));
+        flushed?;
+        pending = computed?;
     }
+    flush(pending)?;
     let (count, csv_sha256) = sink.finish()?;
     let locality_sha256 = match &table1 {
         Some(t) => {
@@ -278,8 +297,9 @@ impl<'a> Table1Plan<'a> {
         let runs: Vec<table1::Table1Run> = self.configs.iter().map(|c| table1::run(&items, c, batch)).collect();
         let np = t.protocols.len();
         let table1_columns = columns(Part::Table1);
+        // Rows are built on every core (in order): done on one, the others waited for it.
         let rows = chunk
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(m, (index, item))| {
                 let mut rows = Vec::new();
