@@ -434,10 +434,19 @@ pub fn write_all(run: &Table1Run, summaries: &[Summary], prov: &Provenance, dir:
     let md_path = dir.join("table1.md");
     std::fs::write(&md_path, markdown_document(run, summaries, prov)).map_err(|source| ReportError::Io { path: md_path.clone(), source })?;
     written.push(md_path);
-    written.extend(report::write_table(&rows_table(run)?, dir, "rows", &[Format::Csv, Format::Parquet])?);
-    written.extend(report::write_table(&summary_table(summaries)?, dir, "summary", &[Format::Csv])?);
-    written.extend(report::write_table(&locality_table(run)?, dir, "locality", &[Format::Csv])?);
-    written.extend(super::plots::write_plots(run, prov.corpus, dir)?);
+    // The per-row files (the largest) are written beside the rest, on two cores: every file is
+    // made from `run` alone, so none depends on another, and the list keeps its order.
+    let (rows, rest) = rayon::join(
+        || report::write_table(&rows_table(run)?, dir, "rows", &[Format::Csv, Format::Parquet]),
+        || -> Result<Vec<PathBuf>, ReportError> {
+            let mut rest = report::write_table(&summary_table(summaries)?, dir, "summary", &[Format::Csv])?;
+            rest.extend(report::write_table(&locality_table(run)?, dir, "locality", &[Format::Csv])?);
+            rest.extend(super::plots::write_plots(run, prov.corpus, dir)?);
+            Ok(rest)
+        },
+    );
+    written.extend(rows?);
+    written.extend(rest?);
     Ok(written)
 }
 
