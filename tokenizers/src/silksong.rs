@@ -565,13 +565,14 @@ fn compress_inlayer(a: &[Vec<bool>]) -> Vec<Vec<u32>> {
     let m = n.saturating_sub(1);
     (0..n)
         .map(|i| {
-            let bits: Vec<bool> = (0..m).map(|k| a[i][(i + 1 + k) % n]).collect();
-            let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits[k]) << k).sum();
+            // The row's k-th cyclic successor (read in place; a vector per row was an allocation).
+            let bits = |k: usize| a[i][(i + 1 + k) % n];
+            let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits(k)) << k).sum();
             let mut out = vec![byte + LAYER_VERTEX_LIMIT as u32];
             if 2 * IN_WINDOW < m {
                 out.extend(
                     (IN_WINDOW..m - IN_WINDOW)
-                        .filter(|&k| bits[k])
+                        .filter(|&k| bits(k))
                         .map(|k| k as u32),
                 );
             }
@@ -964,8 +965,12 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut current_layer = 0usize;
     let mut cur_verts: Vec<usize> = Vec::new();
     let mut last_verts: Vec<usize> = Vec::new();
+    // Per vertex of the layer being read (the first `n_emb`, one per `cur_verts` entry), its
+    // in-layer and between-layer tokens. The vectors stay allocated across layers, so a vertex
+    // costs no allocation.
     let mut in_embs: Vec<Vec<u32>> = Vec::new();
     let mut out_embs: Vec<Vec<u32>> = Vec::new();
+    let mut n_emb = 0usize;
     let mut prev_in: Option<Vec<Vec<bool>>> = None;
     let mut block: Option<u32> = None;
     // tokens before `done` produced their effect (a finished layer or a control token)
@@ -993,8 +998,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
             }
             if current_layer == 0 {
                 last_verts = std::mem::take(&mut cur_verts);
-                in_embs.clear();
-                out_embs.clear();
+                n_emb = 0;
                 current_layer += 1;
                 prev_in = None;
                 i += 1;
@@ -1002,15 +1006,15 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
                 continue;
             }
             let m = cur_verts.len();
-            let bad_row = in_embs.iter().any(|e| {
+            let bad_row = in_embs[..n_emb].iter().any(|e| {
                 e.is_empty() || (m > IN_WINDOW && e[1..].iter().any(|&k| k as usize >= m - 1))
             });
-            if m != in_embs.len() || bad_row {
+            if m != n_emb || bad_row {
                 stopped = true; // '[Decoding] matrix dim wrong' or an IndexError in the reference
                 break;
             }
-            let inm = decompress_inlayer(&in_embs);
-            let outm = decompress_outlayer(&out_embs, last_verts.len());
+            let inm = decompress_inlayer(&in_embs[..n_emb]);
+            let outm = decompress_outlayer(&out_embs[..n_emb], last_verts.len());
             for a in 0..m {
                 for b in a + 1..m {
                     if inm[a][b] {
@@ -1037,8 +1041,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
             ));
             prev_in = Some(inm);
             last_verts = std::mem::take(&mut cur_verts);
-            in_embs.clear();
-            out_embs.clear();
+            n_emb = 0;
             current_layer += 1;
             i += 1;
             done = i;
@@ -1080,8 +1083,14 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
         };
         out.vertices.push(v);
         cur_verts.push(out.vertices.len() - 1);
-        in_embs.push(Vec::new());
-        out_embs.push(Vec::new());
+        if n_emb == in_embs.len() {
+            in_embs.push(Vec::new());
+            out_embs.push(Vec::new());
+        } else {
+            in_embs[n_emb].clear();
+            out_embs[n_emb].clear();
+        }
+        n_emb += 1;
         i += 1;
     }
     out.invalid_tokens = usize::from(stopped && i < tokens.len());
