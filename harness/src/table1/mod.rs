@@ -23,7 +23,8 @@ pub mod preps;
 pub mod report;
 pub mod summary;
 
-use mesh::Geometry;
+use mesh::prep::Prepared;
+use mesh::{Geometry, QuantizedMesh};
 use tokenizers::{Options, Tokenizer};
 
 use crate::batch::{self, BatchOptions};
@@ -260,29 +261,46 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
     let faces_input = mesh.faces.len();
     let mut preps = preps::MeshPreps::new(&mesh);
     let mut rings = measure::RingCache::default();
-    combos
-        .iter()
-        .map(|&(t, protocol)| {
-            let tok = config.tokenizers[t].as_ref();
-            let prepared = preps.get(tok, protocol);
-            let encoded = prepared.map_err(err).and_then(|p| {
-                measure::encode_or_reject(tok, &p).map_err(|e| match e {
-                    measure::EncodeFailure::Rejected(reason) => RowError { message: reason, measured: None, rejected: true },
-                    measure::EncodeFailure::Failed(message) => err(message),
-                })
-            });
-            let result = encoded.and_then(|enc| {
-                let m = measure::measure_cached(tok, &enc, faces_input, &mut rings);
-                // A lossy reference decoder (Silksong) does not give every edge graph back
-                // either (its goldens' `roundtrip_edges_match`): a finding in the round_trip
-                // column, not a harness failure. For every other scheme a failed round trip is one.
-                if m.round_trip || tok.lossy_faces() {
-                    Ok(m)
-                } else {
-                    Err(RowError { message: measure::round_trip_error(&m), measured: Some(m), rejected: false })
+    // A combo's result is a function of its tokenizer and the mesh handed to its encoder (plus
+    // `faces_input`, the same for every combo), so a protocol whose preparation equals one already
+    // measured for the same tokenizer takes that result: naive's two protocols always agree, and
+    // on the shared corpus the Nautilus family's, Silksong's and TreeMeshGPT's do for about two
+    // meshes in three. Kept: (tokenizer, the mesh its encoder got, index of the result).
+    let mut encoded_meshes: Vec<(usize, QuantizedMesh, usize)> = Vec::new();
+    let mut out: Vec<ComboResult> = Vec::with_capacity(combos.len());
+    for (k, &(t, protocol)) in combos.iter().enumerate() {
+        let tok = config.tokenizers[t].as_ref();
+        let result = match preps.get(tok, protocol) {
+            Err(e) => Err(err(e)),
+            Ok(p) => match encoded_meshes.iter().find(|(u, m, _)| *u == t && *m == p.mesh) {
+                Some(&(_, _, i)) => out[i].1.clone(),
+                None => {
+                    if combos[k + 1..].iter().any(|&(u, _)| u == t) {
+                        encoded_meshes.push((t, p.mesh.clone(), out.len()));
+                    }
+                    encode_and_measure(tok, &p, faces_input, &mut rings)
                 }
-            });
-            (Some(faces_input), result)
-        })
-        .collect()
+            },
+        };
+        out.push((Some(faces_input), result));
+    }
+    out
+}
+
+#[allow(clippy::result_large_err)]
+/// One combo's result from its prepared mesh: encode, then measure (round trip included).
+fn encode_and_measure(tok: &dyn Tokenizer, prepared: &Prepared, faces_input: usize, rings: &mut measure::RingCache) -> Result<Measured, RowError> {
+    let enc = measure::encode_or_reject(tok, prepared).map_err(|e| match e {
+        measure::EncodeFailure::Rejected(reason) => RowError { message: reason, measured: None, rejected: true },
+        measure::EncodeFailure::Failed(message) => RowError::failed(message),
+    })?;
+    let m = measure::measure_cached(tok, &enc, faces_input, rings);
+    // A lossy reference decoder (Silksong) does not give every edge graph back either (its
+    // goldens' `roundtrip_edges_match`): a finding in the round_trip column, not a harness
+    // failure. For every other scheme a failed round trip is one.
+    if m.round_trip || tok.lossy_faces() {
+        Ok(m)
+    } else {
+        Err(RowError { message: measure::round_trip_error(&m), measured: Some(m), rejected: false })
+    }
 }
