@@ -388,6 +388,10 @@ pub(crate) struct FanDecoder {
     open: bool,
     centre: Option<[u32; 3]>,
     prev: Option<[u32; 3]>,
+    /// The welded ids of `centre` and `prev` once looked up: every face of a fan repeats both,
+    /// and welding is idempotent, so only the first lookup of each can add a vertex.
+    centre_id: Option<u32>,
+    prev_id: Option<u32>,
     shell_tokens: usize,
     shell_dangling: usize,
     shell_faces: usize,
@@ -403,6 +407,8 @@ impl FanDecoder {
             open: false,
             centre: None,
             prev: None,
+            centre_id: None,
+            prev_id: None,
             shell_tokens: 0,
             shell_dangling: 0,
             shell_faces: 0,
@@ -429,6 +435,8 @@ impl FanDecoder {
         self.open = false;
         self.centre = None;
         self.prev = None;
+        self.centre_id = None;
+        self.prev_id = None;
         self.shell_tokens = 0;
         self.shell_dangling = 0;
         self.shell_faces = 0;
@@ -451,17 +459,30 @@ impl FanDecoder {
             self.centre = Some(q);
             return;
         };
+        let mut q_id = None;
         if let Some(p) = self.prev {
             if c == p || p == q || c == q {
                 self.invalid += 1;
                 self.shell_tokens = self.shell_tokens.saturating_sub(1);
             } else {
-                let f = [c, p, q].map(|v| self.weld(v));
-                self.mesh.faces.push(f);
+                // Welded in the order c, p, q, as looking up all three would.
+                let c_id = match self.centre_id {
+                    Some(id) => id,
+                    None => self.weld(c),
+                };
+                self.centre_id = Some(c_id);
+                let p_id = match self.prev_id {
+                    Some(id) => id,
+                    None => self.weld(p),
+                };
+                let id = self.weld(q);
+                self.mesh.faces.push([c_id, p_id, id]);
                 self.shell_faces += 1;
+                q_id = Some(id);
             }
         }
         self.prev = Some(q);
+        self.prev_id = q_id;
     }
 
     fn weld(&mut self, q: [u32; 3]) -> u32 {
