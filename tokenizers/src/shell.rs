@@ -165,41 +165,16 @@ pub fn shells(m: &QuantizedMesh, traversal: Traversal, fix_orient: bool) -> Vec<
         }
         let start = start.unwrap_or(fan[0].0);
 
-        by_vertex.clear();
-        for (idx, &(a, b, _)) in fan.iter().enumerate() {
-            by_vertex.push((a, idx as u32));
-            by_vertex.push((b, idx as u32));
-        }
-        by_vertex.sort_unstable();
         used.clear();
         used.resize(fan.len(), false);
-
         // Sized for the whole fan (the ring has at most one vertex more): no regrowth per step.
         let mut ring = Vec::with_capacity(fan.len() + 1);
         ring.push(start);
         let mut shell_faces = Vec::with_capacity(fan.len());
-        // Per run of `by_vertex` (the entries of one vertex), the position before which every
-        // entry is used: entries only ever become used, so advancing it past used ones is
-        // permanent and the walk is linear in the fan even when one edge carries 100k duplicate
-        // faces (scanning each run from its start made that quadratic). Same pick as scanning.
-        run_cursor.clear();
-        run_cursor.extend(0..by_vertex.len() as u32);
-        while ring.len() <= fan.len() {
-            let x = *ring.last().unwrap_or(&start);
-            let lo = by_vertex.partition_point(|&(v, _)| v < x);
-            let mut p = run_cursor.get(lo).map_or(lo, |&c| c as usize);
-            while p < by_vertex.len() && by_vertex[p].0 == x && used[by_vertex[p].1 as usize] {
-                p += 1;
-            }
-            if lo < run_cursor.len() {
-                run_cursor[lo] = p as u32;
-            }
-            let next = (p < by_vertex.len() && by_vertex[p].0 == x).then(|| by_vertex[p].1 as usize);
-            let Some(idx) = next else { break };
-            used[idx] = true;
-            let (a, b, fi) = fan[idx];
-            ring.push(if a == x { b } else { a });
-            shell_faces.push(fi);
+        if fan.len() <= SMALL_FAN {
+            walk_scan(&fan, &mut ring, &mut shell_faces, &mut used);
+        } else {
+            walk_indexed(&fan, &mut ring, &mut shell_faces, &mut used, &mut by_vertex, &mut run_cursor);
         }
 
         for &fi in &shell_faces {
@@ -222,6 +197,64 @@ pub fn shells(m: &QuantizedMesh, traversal: Traversal, fix_orient: bool) -> Vec<
         out.push(Shell { centre, ring, faces: shell_faces });
     }
     out
+}
+
+/// Fans up to this many edges are walked by [`walk_scan`], larger ones by [`walk_indexed`].
+const SMALL_FAN: usize = 16;
+
+/// The fan walk of [`shells`]: from the ring's last vertex (`ring` holds the start), each step
+/// takes the first unused edge of `fan` (in fan order) at that vertex, appends its other end to
+/// `ring` and its face to `shell_faces`, until no unused edge is at the last vertex. This version
+/// scans the fan per step: cheaper than an index for the few edges of a typical fan.
+fn walk_scan(fan: &[(u32, u32, u32)], ring: &mut Vec<u32>, shell_faces: &mut Vec<u32>, used: &mut [bool]) {
+    while let Some(&x) = ring.last() {
+        let Some(idx) = (0..fan.len()).find(|&i| !used[i] && (fan[i].0 == x || fan[i].1 == x)) else { break };
+        used[idx] = true;
+        let (a, b, fi) = fan[idx];
+        ring.push(if a == x { b } else { a });
+        shell_faces.push(fi);
+    }
+}
+
+/// [`walk_scan`]'s walk through an index, linear in the fan for large fans: the fan's edges by
+/// endpoint, `(vertex, fan index)` sorted, so each step finds the first unused edge at the ring's
+/// last vertex by a binary search. Same picks.
+fn walk_indexed(
+    fan: &[(u32, u32, u32)],
+    ring: &mut Vec<u32>,
+    shell_faces: &mut Vec<u32>,
+    used: &mut [bool],
+    by_vertex: &mut Vec<(u32, u32)>,
+    run_cursor: &mut Vec<u32>,
+) {
+    by_vertex.clear();
+    for (idx, &(a, b, _)) in fan.iter().enumerate() {
+        by_vertex.push((a, idx as u32));
+        by_vertex.push((b, idx as u32));
+    }
+    by_vertex.sort_unstable();
+    // Per run of `by_vertex` (the entries of one vertex), the position before which every entry is
+    // used: entries only ever become used, so advancing it past used ones is permanent and the walk
+    // is linear in the fan even when one edge carries 100k duplicate faces (scanning each run from
+    // its start made that quadratic). Same pick as scanning.
+    run_cursor.clear();
+    run_cursor.extend(0..by_vertex.len() as u32);
+    while let Some(&x) = ring.last() {
+        let lo = by_vertex.partition_point(|&(v, _)| v < x);
+        let mut p = run_cursor.get(lo).map_or(lo, |&c| c as usize);
+        while p < by_vertex.len() && by_vertex[p].0 == x && used[by_vertex[p].1 as usize] {
+            p += 1;
+        }
+        if lo < run_cursor.len() {
+            run_cursor[lo] = p as u32;
+        }
+        let next = (p < by_vertex.len() && by_vertex[p].0 == x).then(|| by_vertex[p].1 as usize);
+        let Some(idx) = next else { break };
+        used[idx] = true;
+        let (a, b, fi) = fan[idx];
+        ring.push(if a == x { b } else { a });
+        shell_faces.push(fi);
+    }
 }
 
 /// The continuous rule of the module docs. Graph neighbours are read off the incident faces
@@ -507,6 +540,31 @@ mod tests {
     fn qm(faces: &[[u32; 3]]) -> QuantizedMesh {
         let n = faces.iter().flatten().max().map_or(0, |&m| m + 1);
         QuantizedMesh { levels: 128, vertices: (0..n).map(|i| [i, 0, 0]).collect(), faces: faces.to_vec() }
+    }
+
+    proptest::proptest! {
+        /// The two fan walks pick the same edges, on fans with repeated edges (duplicate faces)
+        /// and several components, up to and past [`SMALL_FAN`].
+        #[test]
+        fn fan_walks_agree(edges in proptest::collection::vec((0u32..8, 0u32..8), 1..40), start in 0u32..8) {
+            let mut fan: Vec<(u32, u32, u32)> = edges
+                .iter()
+                .filter(|(a, b)| a != b)
+                .enumerate()
+                .map(|(i, &(a, b))| (a.min(b), a.max(b), i as u32))
+                .collect();
+            fan.sort_unstable();
+            let walk = |indexed: bool| {
+                let (mut ring, mut faces, mut used) = (vec![start], Vec::new(), vec![false; fan.len()]);
+                if indexed {
+                    walk_indexed(&fan, &mut ring, &mut faces, &mut used, &mut Vec::new(), &mut Vec::new());
+                } else {
+                    walk_scan(&fan, &mut ring, &mut faces, &mut used);
+                }
+                (ring, faces)
+            };
+            proptest::prop_assert_eq!(walk(false), walk(true));
+        }
     }
 
     #[test]
