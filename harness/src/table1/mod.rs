@@ -3,8 +3,9 @@
 //! [`run`] streams the corpus through the batch runner in chunks: each mesh is loaded once, then
 //! every selected tokenizer × protocol prepares, encodes, decodes and measures it
 //! ([`measure::measure_cached`]), a preparation that several tokenizers declare they share being
-//! made once per mesh ([`preps`]) and the 1-rings of each distinct encoded mesh built once
-//! ([`measure::RingCache`]); the chunk's per-mesh rows are kept (they are small) and its locality
+//! made once per mesh ([`preps`]), the 1-rings of each distinct encoded mesh built once
+//! ([`measure::RingCache`]) and a tokenizer's second protocol taking the first one's result when
+//! both hand its encoder the same mesh; the chunk's per-mesh rows are kept (they are small) and its locality
 //! profiles are folded into per-(tokenizer, protocol) histograms, so memory does not grow with the
 //! meshes' size, only with the row count. Every (mesh, tokenizer, protocol) yields exactly one
 //! [`Row`], `ok`, `rejected: <reason>` (the reference code refuses the mesh: a finding, counted in its
