@@ -124,11 +124,13 @@ pub fn strip_order(input: &QuantizedMesh) -> Result<StripOrder, EncodeError> {
 pub(crate) struct Welder {
     index: HashMap<[u32; 3], u32>,
     mesh: QuantizedMesh,
+    /// [`flush_strip`]'s scratch: the welded ids of the strip being flushed.
+    strip_ids: Vec<u32>,
 }
 
 impl Welder {
     pub(crate) fn new(levels: u32) -> Self {
-        Welder { index: HashMap::default(), mesh: QuantizedMesh { levels, ..Default::default() } }
+        Welder { index: HashMap::default(), mesh: QuantizedMesh { levels, ..Default::default() }, strip_ids: Vec::new() }
     }
     pub(crate) fn vertex(&mut self, q: [u32; 3]) -> u32 {
         let verts = &mut self.mesh.vertices;
@@ -149,12 +151,20 @@ impl Welder {
 /// Decodes vertex strips: `strip` holds one strip's decoded vertices; every vertex after the
 /// second closes a face with the two before it. Returns the number of vertices that made no face.
 pub(crate) fn flush_strip(strip: &mut Vec<[u32; 3]>, out: &mut Welder) -> usize {
-    let unused = if strip.len() < 3 { strip.len() } else { 0 };
-    for w in strip.windows(3) {
-        out.face([w[0], w[1], w[2]]);
+    if strip.len() < 3 {
+        let unused = strip.len();
+        strip.clear();
+        return unused;
     }
+    // Each strip vertex welded once, in strip order: the order in which welding every face's
+    // corners (w0 w1 w2, w1 w2 w3, …) first meets them, so the same vertex ids.
+    let mut ids = std::mem::take(&mut out.strip_ids);
+    ids.clear();
+    ids.extend(strip.iter().map(|&q| out.vertex(q)));
+    out.mesh.faces.extend(ids.windows(3).map(|w| [w[0], w[1], w[2]]));
+    out.strip_ids = ids;
     strip.clear();
-    unused
+    0
 }
 
 impl Tokenizer for Amt {
