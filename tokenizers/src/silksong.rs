@@ -745,11 +745,71 @@ fn pattern_window_of(comb: u32) -> [bool; OUT_WINDOW] {
     w
 }
 
-/// `decompress_inlayer_matrix` (symmetrised).
-fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
+/// A 0-1 matrix of the decoder as sorted column lists per row, in one CSR: the sparse form of
+/// the reference's dense self-layer (m×m) and between-layer (m×n) matrices. Every loop of the
+/// reference that scans a dense row in column order visits a row's list in the same order, so
+/// the pushes (edges, faces) come out identically; a dense matrix was m² cells and an allocation
+/// per row, per layer.
+#[derive(Default)]
+struct SparseRows {
+    /// Row `i` is `cols[start[i]..start[i + 1]]`, ascending and without repeats.
+    start: Vec<usize>,
+    cols: Vec<usize>,
+}
+
+impl SparseRows {
+    fn rows(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+    fn row(&self, i: usize) -> &[usize] {
+        &self.cols[self.start[i]..self.start[i + 1]]
+    }
+    /// The dense matrix's cell `(i, j)`.
+    fn has(&self, i: usize, j: usize) -> bool {
+        self.row(i).binary_search(&j).is_ok()
+    }
+    /// From `(row, column)` cells, sorted and without repeats.
+    fn from_sorted_cells(rows: usize, cells: &[(usize, usize)]) -> SparseRows {
+        let mut start = vec![0usize; rows + 1];
+        for &(i, _) in cells {
+            start[i + 1] += 1;
+        }
+        for i in 0..rows {
+            start[i + 1] += start[i];
+        }
+        SparseRows {
+            start,
+            cols: cells.iter().map(|&(_, j)| j).collect(),
+        }
+    }
+    /// The transpose with `columns` rows: column `j`'s rows, ascending (the order a dense
+    /// column scan visits them).
+    fn transpose(&self, columns: usize) -> SparseRows {
+        let mut start = vec![0usize; columns + 1];
+        for &j in &self.cols {
+            start[j + 1] += 1;
+        }
+        for j in 0..columns {
+            start[j + 1] += start[j];
+        }
+        let mut fill = start.clone();
+        let mut cols = vec![0usize; self.cols.len()];
+        for i in 0..self.rows() {
+            for &j in self.row(i) {
+                cols[fill[j]] = i;
+                fill[j] += 1;
+            }
+        }
+        SparseRows { start, cols }
+    }
+}
+
+/// `decompress_inlayer_matrix` (symmetrised, no diagonal): row `i` has the cyclic successors
+/// `(i + 1 + k) mod n` of its set bits `k < n − 1`, and the same cells mirrored.
+fn decompress_inlayer(embs: &[Vec<u32>]) -> SparseRows {
     let n = embs.len();
     let m = n.saturating_sub(1);
-    let mut homo = vec![vec![false; m.max(IN_WINDOW)]; n];
+    let mut cells: Vec<(usize, usize)> = Vec::new();
     for (i, e) in embs.iter().enumerate() {
         // A first value below 200 is used as is (the reference warns and keeps it).
         let first = e.first().copied().unwrap_or(LAYER_VERTEX_LIMIT as u32);
@@ -758,55 +818,69 @@ fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
         } else {
             first
         };
-        for (k, bit) in homo[i].iter_mut().take(IN_WINDOW).enumerate() {
-            *bit = (byte >> k) & 1 == 1;
+        // The reference's row `homo[i]` is max(m, 8) long; only its first m bits reach the
+        // matrix, and k < m = n − 1 never lands on the diagonal.
+        let mut set = |k: usize| {
+            if k < m {
+                let j = (i + 1 + k) % n;
+                cells.push((i, j));
+                cells.push((j, i));
+            }
+        };
+        for k in 0..IN_WINDOW {
+            if (byte >> k) & 1 == 1 {
+                set(k);
+            }
         }
         if m >= IN_WINDOW {
             for &ind in &e[1..] {
-                if (ind as usize) < homo[i].len() {
-                    homo[i][ind as usize] = true;
-                }
+                set(ind as usize);
             }
         }
     }
-    let mut a = vec![vec![false; n]; n];
-    for i in 0..n {
-        for k in 0..m {
-            if homo[i][k] {
-                a[i][(i + 1 + k) % n] = true;
-            }
-        }
-    }
-    let mut s = vec![vec![false; n]; n];
-    for i in 0..n {
-        for j in 0..n {
-            s[i][j] = i != j && (a[i][j] || a[j][i]);
-        }
-    }
-    s
+    cells.sort_unstable();
+    cells.dedup();
+    SparseRows::from_sorted_cells(n, &cells)
 }
 
 /// `decompress_outlayer_matrix`: rows of `n` columns; tokens whose column is ≥ n are skipped.
-fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
-    embs.iter()
-        .map(|row| {
-            let mut r = vec![false; n + OUT_WINDOW];
-            for &e in row {
-                let e = e - INLAYER_EMB_NUM;
-                let (fi, comb) = ((e / SITUATIONS) as usize, e % SITUATIONS);
-                if fi + 1 > n {
-                    continue;
-                }
-                r[fi] = true;
-                let w = pattern_window(comb);
-                for k in 0..OUT_WINDOW {
-                    r[fi + 1 + k] = w[k];
-                }
+/// A token sets its column and writes its whole 5-cell window after it (clearing cells an earlier
+/// token set), so each row is written into a dense scratch row, of which only the touched cells
+/// are read back and reset.
+fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> SparseRows {
+    let mut scratch = vec![false; n + OUT_WINDOW];
+    let mut touched: Vec<usize> = Vec::new();
+    let mut out = SparseRows {
+        start: Vec::with_capacity(embs.len() + 1),
+        cols: Vec::new(),
+    };
+    out.start.push(0);
+    for row in embs {
+        touched.clear();
+        for &e in row {
+            let e = e - INLAYER_EMB_NUM;
+            let (fi, comb) = ((e / SITUATIONS) as usize, e % SITUATIONS);
+            if fi + 1 > n {
+                continue;
             }
-            r.truncate(n);
-            r
-        })
-        .collect()
+            scratch[fi] = true;
+            let w = pattern_window(comb);
+            for k in 0..OUT_WINDOW {
+                scratch[fi + 1 + k] = w[k];
+            }
+            touched.extend(fi..fi + 1 + OUT_WINDOW);
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        for &j in &touched {
+            if j < n && scratch[j] {
+                out.cols.push(j);
+            }
+            scratch[j] = false;
+        }
+        out.start.push(out.cols.len());
+    }
+    out
 }
 
 /// `nx.cycle_basis` of the self-layer graph, keeping 3-cycles (as sorted index triples).
@@ -815,23 +889,20 @@ fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
 /// only where the last root touched them) instead of lists searched linearly. A basis cycle
 /// `nbr, z, pred[z], …` is a triangle exactly when `used[nbr]` already holds `pred[z]`, so longer
 /// cycles, which are dropped anyway, are never walked.
-fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
-    let m = a.len();
-    // G.add_edges_from((i, j) for i < j): node order by first appearance, adjacency by insertion.
+fn triangle_cycles(a: &SparseRows) -> Vec<[usize; 3]> {
+    let m = a.rows();
+    // G.add_edges_from((i, j) for i < j): node order by first appearance. Each node's adjacency
+    // (by insertion) is its row: the smaller neighbours arrive first, as earlier `i`, then the
+    // larger ones in order.
     let mut nodes: Vec<usize> = Vec::new();
     let mut is_node = vec![false; m];
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); m];
     for i in 0..m {
-        for j in i + 1..m {
-            if a[i][j] {
-                for x in [i, j] {
-                    if !is_node[x] {
-                        is_node[x] = true;
-                        nodes.push(x);
-                    }
+        for &j in a.row(i).iter().filter(|&&j| j > i) {
+            for x in [i, j] {
+                if !is_node[x] {
+                    is_node[x] = true;
+                    nodes.push(x);
                 }
-                adj[i].push(j);
-                adj[j].push(i);
             }
         }
     }
@@ -853,7 +924,7 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
         touched.push(root);
         while let Some(z) = stack.pop() {
             // `used[z]` does not change while z's neighbours are scanned (no self-loops).
-            for &nbr in &adj[z] {
+            for &nbr in a.row(z) {
                 if pred[nbr] == UNSEEN {
                     pred[nbr] = z;
                     stack.push(nbr);
@@ -875,20 +946,20 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
     cycles
 }
 
-/// `decode_layer_face`: faces between two layers.
+/// `decode_layer_face`: faces between two layers (`out`: rows of `cur`, columns of `last`).
 fn layer_faces(
-    in_last: Option<&[Vec<bool>]>,
-    in_cur: &[Vec<bool>],
-    out: &[Vec<bool>],
+    in_last: Option<&SparseRows>,
+    in_cur: &SparseRows,
+    out: &SparseRows,
     last: &[usize],
     cur: &[usize],
 ) -> Vec<[usize; 3]> {
-    let m = out.len();
+    let m = out.rows();
     let n = last.len();
-    let check = |mat: Option<&[Vec<bool>]>, a: usize, b: usize| mat.is_none_or(|x| x[a][b]);
+    let check = |mat: Option<&SparseRows>, a: usize, b: usize| mat.is_none_or(|x| x.has(a, b));
     let mut faces = Vec::new();
     for i in 0..m {
-        let down: Vec<usize> = (0..n).filter(|&j| out[i][j]).collect();
+        let down = out.row(i);
         let nd = down.len();
         if nd == 1 {
             continue;
@@ -913,8 +984,9 @@ fn layer_faces(
             }
         }
     }
+    let columns = out.transpose(n);
     for j in 0..n {
-        let up: Vec<usize> = (0..m).filter(|&i| out[i][j]).collect();
+        let up = columns.row(j);
         let nu = up.len();
         if nu == 1 {
             continue;
@@ -971,7 +1043,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut in_embs: Vec<Vec<u32>> = Vec::new();
     let mut out_embs: Vec<Vec<u32>> = Vec::new();
     let mut n_emb = 0usize;
-    let mut prev_in: Option<Vec<Vec<bool>>> = None;
+    let mut prev_in: Option<SparseRows> = None;
     let mut block: Option<u32> = None;
     // tokens before `done` produced their effect (a finished layer or a control token)
     let mut done = 0usize;
@@ -1016,24 +1088,20 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
             let inm = decompress_inlayer(&in_embs[..n_emb]);
             let outm = decompress_outlayer(&out_embs[..n_emb], last_verts.len());
             for a in 0..m {
-                for b in a + 1..m {
-                    if inm[a][b] {
-                        out.edges.push([cur_verts[a], cur_verts[b]]);
-                    }
+                for &b in inm.row(a).iter().filter(|&&b| b > a) {
+                    out.edges.push([cur_verts[a], cur_verts[b]]);
                 }
             }
-            for (a, row) in outm.iter().enumerate() {
-                for (b, &x) in row.iter().enumerate() {
-                    if x {
-                        out.edges.push([cur_verts[a], last_verts[b]]);
-                    }
+            for a in 0..outm.rows() {
+                for &b in outm.row(a) {
+                    out.edges.push([cur_verts[a], last_verts[b]]);
                 }
             }
             for [a, b, c] in triangle_cycles(&inm) {
                 out.faces.push([cur_verts[a], cur_verts[c], cur_verts[b]]);
             }
             out.faces.extend(layer_faces(
-                prev_in.as_deref(),
+                prev_in.as_ref(),
                 &inm,
                 &outm,
                 &last_verts,
