@@ -491,20 +491,12 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
         return Err(format!("[Encoder] max lv {max_lv} > {LAYER_VERTEX_LIMIT}"));
     }
     let mut symbols = Vec::new();
+    let mut scratch = LayerScratch::default();
     for layers in &all_layers {
         symbols.extend([Symbol::C, Symbol::Vertex(layers[0][0]), Symbol::U]);
         let max_layer = layers.len() - 1;
         for l in 1..=max_layer {
-            let (last, this) = (&layers[l - 1], &layers[l]);
-            let inm = inlayer_matrix(this, rings, &mut slot)?;
-            let outm = outlayer_matrix(last, this, rings, &mut slot);
-            let ins = compress_inlayer(&inm);
-            let outs = compress_outlayer(&outm, last.len());
-            for (k, &v) in this.iter().enumerate() {
-                symbols.push(Symbol::Vertex(v));
-                symbols.extend(ins[k].iter().map(|&t| Symbol::Topology(t)));
-                symbols.extend(outs[k].iter().map(|&t| Symbol::Topology(t)));
-            }
+            layer_symbols(&layers[l - 1], &layers[l], rings, &mut slot, &mut scratch, &mut symbols)?;
             symbols.push(if l == max_layer { Symbol::E } else { Symbol::U });
         }
     }
@@ -523,62 +515,121 @@ fn with_slots<T>(layer: &[u32], slot: &mut [u32], f: impl FnOnce(&[u32]) -> T) -
     out
 }
 
-fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Result<Vec<Vec<bool>>, String> {
-    let m = layer.len();
-    let mut a = vec![vec![false; m]; m];
-    with_slots(layer, slot, |slot| {
-        for (i, &v) in layer.iter().enumerate() {
-            a[i][i] = true;
+/// Buffers of [`layer_symbols`], kept across layers so a layer costs no allocation.
+#[derive(Default)]
+struct LayerScratch {
+    /// Self-layer cells `(i, j)`, i ≠ j, sorted: the reference's m×m matrix, sparse.
+    cells: Vec<(u32, u32)>,
+    /// Between-layer columns per row (CSR over `out_start`): the m×n matrix, sparse.
+    out_start: Vec<usize>,
+    out_cols: Vec<u32>,
+    /// One row's columns while they are sorted.
+    one_row: Vec<u32>,
+    /// One between-layer row, dense (n + 5 cells, all false between rows).
+    row: Vec<bool>,
+    /// One row's cyclic successor offsets.
+    offsets: Vec<usize>,
+}
+
+/// The symbols of layer `this` under layer `last`: per vertex, `v`, its self-layer tokens
+/// (`compress_inlayer_matrix`) and its between-layer tokens (`compress_outlayer_matrix`).
+///
+/// The reference builds both matrices dense; here they are sorted cell lists, and each
+/// compression reads only a row's set cells in the order its dense scan meets them, so the
+/// tokens are the same. `Err` when the self-layer matrix is not symmetric, as the reference.
+fn layer_symbols(
+    last: &[u32],
+    this: &[u32],
+    rings: &[Vec<u32>],
+    slot: &mut [u32],
+    s: &mut LayerScratch,
+    symbols: &mut Vec<Symbol>,
+) -> Result<(), String> {
+    let m = this.len();
+    let n = last.len();
+    s.cells.clear();
+    with_slots(this, slot, |slot| {
+        for (i, &v) in this.iter().enumerate() {
             for &u in &rings[v as usize] {
-                if slot[u as usize] != NO_SLOT {
-                    a[i][slot[u as usize] as usize] = true;
+                let j = slot[u as usize];
+                // The diagonal is set in the reference's matrix but read by no compression.
+                if j != NO_SLOT && j as usize != i {
+                    s.cells.push((i as u32, j));
                 }
             }
         }
     });
-    if (0..m).any(|i| (0..m).any(|j| a[i][j] != a[j][i])) {
+    s.cells.sort_unstable();
+    s.cells.dedup();
+    if s.cells.iter().any(|&(i, j)| s.cells.binary_search(&(j, i)).is_err()) {
         return Err("in-layer matrix not symmetrix".into());
     }
-    Ok(a)
-}
-
-fn outlayer_matrix(last: &[u32], this: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Vec<Vec<bool>> {
+    s.out_start.clear();
+    s.out_cols.clear();
+    s.out_start.push(0);
     with_slots(last, slot, |slot| {
-        this.iter()
-            .map(|&v| {
-                let mut row = vec![false; last.len()];
-                for &u in &rings[v as usize] {
-                    if slot[u as usize] != NO_SLOT {
-                        row[slot[u as usize] as usize] = true;
-                    }
-                }
-                row
-            })
-            .collect()
-    })
-}
-
-/// `compress_inlayer_matrix`: per row, the byte over the first 8 cyclic successors (+200), then
-/// the extra set indices `8 ≤ k < M−1−8` when the layer has more than 17 vertices.
-fn compress_inlayer(a: &[Vec<bool>]) -> Vec<Vec<u32>> {
-    let n = a.len();
-    let m = n.saturating_sub(1);
-    (0..n)
-        .map(|i| {
-            // The row's k-th cyclic successor (read in place; a vector per row was an allocation).
-            let bits = |k: usize| a[i][(i + 1 + k) % n];
-            let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits(k)) << k).sum();
-            let mut out = vec![byte + LAYER_VERTEX_LIMIT as u32];
-            if 2 * IN_WINDOW < m {
-                out.extend(
-                    (IN_WINDOW..m - IN_WINDOW)
-                        .filter(|&k| bits(k))
-                        .map(|k| k as u32),
-                );
+        for &v in this {
+            s.one_row.clear();
+            s.one_row.extend(rings[v as usize].iter().map(|&u| slot[u as usize]).filter(|&j| j != NO_SLOT));
+            s.one_row.sort_unstable();
+            s.one_row.dedup();
+            s.out_cols.extend_from_slice(&s.one_row);
+            s.out_start.push(s.out_cols.len());
+        }
+    });
+    s.row.clear();
+    s.row.resize(n + OUT_WINDOW, false);
+    let mut cell = 0usize;
+    for (i, &v) in this.iter().enumerate() {
+        symbols.push(Symbol::Vertex(v));
+        // compress_inlayer_matrix: bit k of row i is cell (i, (i + 1 + k) mod m), k < m − 1;
+        // the byte holds k < 8 (+200), then the set k in 8..m−1−8 follow ascending when the
+        // layer has more than 17 vertices.
+        s.offsets.clear();
+        while cell < s.cells.len() && s.cells[cell].0 as usize == i {
+            let j = s.cells[cell].1 as usize;
+            s.offsets.push((j + m - i - 1) % m);
+            cell += 1;
+        }
+        s.offsets.sort_unstable();
+        let byte: u32 = s.offsets.iter().filter(|&&k| k < IN_WINDOW).map(|&k| 1u32 << k).sum();
+        symbols.push(Symbol::Topology(byte + LAYER_VERTEX_LIMIT as u32));
+        let inner = m.saturating_sub(1);
+        if 2 * IN_WINDOW < inner {
+            symbols.extend(
+                s.offsets
+                    .iter()
+                    .filter(|&&k| (IN_WINDOW..inner - IN_WINDOW).contains(&k))
+                    .map(|&k| Symbol::Topology(k as u32)),
+            );
+        }
+        // compress_outlayer_matrix on the dense row (plus 5 unset cells): only set cells can
+        // start a token, so the scan visits those alone, in column order. A token clears cells
+        // after it, which the scan then skips, as the reference's does.
+        let cols = &s.out_cols[s.out_start[i]..s.out_start[i + 1]];
+        for &c in cols {
+            s.row[c as usize] = true;
+        }
+        for &c in cols {
+            let fi = c as usize;
+            if !s.row[fi] {
+                continue;
             }
-            out
-        })
-        .collect()
+            let win = &s.row[fi + 1..fi + 1 + OUT_WINDOW];
+            let (sit, b, novalid) = judge(win);
+            let cleared = novalid.unwrap_or(OUT_WINDOW);
+            for x in s.row.iter_mut().skip(fi + 1).take(cleared) {
+                *x = false;
+            }
+            let off = if sit <= 2 { 0 } else { comb_index(&b) };
+            let comb = SITUATION_BASES[sit as usize - 1] + off;
+            symbols.push(Symbol::Topology(fi as u32 * SITUATIONS + comb + INLAYER_EMB_NUM));
+        }
+        for &c in cols {
+            s.row[c as usize] = false;
+        }
+    }
+    Ok(())
 }
 
 /// Combination index of `b` (ascending values in 1..=4) among the k-subsets of {1..4}
@@ -659,32 +710,6 @@ fn judge(w: &[bool]) -> (u32, Vec<usize>, Option<usize>) {
 }
 
 const SITUATION_BASES: [u32; 7] = [0, 1, 2, 6, 12, 16, 20];
-
-/// `compress_outlayer_matrix`: per row, one token per run start (see module docs).
-fn compress_outlayer(rows: &[Vec<bool>], n: usize) -> Vec<Vec<u32>> {
-    rows.iter()
-        .map(|row| {
-            let mut r: Vec<bool> = row.clone();
-            r.extend([false; OUT_WINDOW]);
-            let mut out = Vec::new();
-            for fi in 0..n {
-                if !r[fi] {
-                    continue;
-                }
-                let win: Vec<bool> = r[fi + 1..fi + 1 + OUT_WINDOW].to_vec();
-                let (sit, b, novalid) = judge(&win);
-                let cleared = novalid.unwrap_or(OUT_WINDOW);
-                for x in r.iter_mut().skip(fi + 1).take(cleared) {
-                    *x = false;
-                }
-                let off = if sit <= 2 { 0 } else { comb_index(&b) };
-                let comb = SITUATION_BASES[sit as usize - 1] + off;
-                out.push(fi as u32 * SITUATIONS + comb + INLAYER_EMB_NUM);
-            }
-            out
-        })
-        .collect()
-}
 
 /// `b_list_to_window` of a pattern index 0..26, looked up in a table made once (the decoder asks
 /// for one window per between-layer token, and [`pattern_window_of`] allocates its subset lists).
