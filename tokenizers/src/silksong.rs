@@ -335,7 +335,9 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
             he[x].s == vi && he[x].e == last
         };
         let h0 = start(v)[0];
-        let mut nb = vec![he[h0].e];
+        // A ring has one neighbour per face around v, one more on a boundary: sized once.
+        let mut nb = Vec::with_capacity(start(v).len() + 1);
+        nb.push(he[h0].e);
         let mut cur = h0;
         let mut bound = false;
         let mut cnt = 0;
@@ -372,7 +374,8 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
                 return Err("[E] nonmanifold, pls checking preprocess".into());
             };
             let mut can = only;
-            nb = vec![he[can].e];
+            nb.clear();
+            nb.push(he[can].e);
             let mut cnt = 0;
             loop {
                 cnt += 1;
@@ -934,14 +937,18 @@ fn triangle_cycles(a: &SparseRows) -> Vec<[usize; 3]> {
     const UNSEEN: usize = usize::MAX;
     let mut gnodes = nodes;
     let mut pred = vec![UNSEEN; m];
-    let mut used: Vec<Vec<usize>> = vec![Vec::new(); m];
+    let mut used = UsedSets {
+        rows: a,
+        members: vec![0; a.cols.len()],
+        len: vec![0; m],
+    };
     let mut touched: Vec<usize> = Vec::new();
     let mut cycles = Vec::new();
     let mut stack = Vec::new();
     while let Some(root) = gnodes.pop() {
         for &x in &touched {
             pred[x] = UNSEEN;
-            used[x].clear();
+            used.len[x] = 0;
         }
         touched.clear();
         stack.push(root);
@@ -953,22 +960,43 @@ fn triangle_cycles(a: &SparseRows) -> Vec<[usize; 3]> {
                 if pred[nbr] == UNSEEN {
                     pred[nbr] = z;
                     stack.push(nbr);
-                    used[nbr].push(z);
+                    used.push(nbr, z);
                     touched.push(nbr);
-                } else if !used[z].contains(&nbr) {
+                } else if !used.of(z).contains(&nbr) {
                     let q = pred[z];
-                    if used[nbr].contains(&q) {
+                    if used.of(nbr).contains(&q) {
                         let mut t = [nbr, z, q];
                         t.sort_unstable();
                         cycles.push(t);
                     }
-                    used[nbr].push(z);
+                    used.push(nbr, z);
                 }
             }
         }
         gnodes.retain(|&x| pred[x] == UNSEEN);
     }
     cycles
+}
+
+/// networkx's `used` dicts of [`triangle_cycles`]: node x's set holds distinct neighbours of x
+/// (each edge is met once per direction and root), so it fits in x's share of one flat buffer as
+/// long as x's row (a `Vec` per node was an allocation per node and layer).
+struct UsedSets<'a> {
+    rows: &'a SparseRows,
+    members: Vec<usize>,
+    len: Vec<usize>,
+}
+
+impl UsedSets<'_> {
+    fn of(&self, x: usize) -> &[usize] {
+        let at = self.rows.start[x];
+        &self.members[at..at + self.len[x]]
+    }
+    fn push(&mut self, x: usize, z: usize) {
+        debug_assert!(self.len[x] < self.rows.row(x).len());
+        self.members[self.rows.start[x] + self.len[x]] = z;
+        self.len[x] += 1;
+    }
 }
 
 /// `decode_layer_face`: faces between two layers (`out`: rows of `cur`, columns of `last`).
@@ -1058,6 +1086,12 @@ pub struct DecodedFull {
 /// raises on the topology-token and no-`C` cases instead of stopping.)
 pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut out = DecodedFull::default();
+    // An encoder's stream has about five tokens per vertex (two for the coordinates), three edges
+    // and two faces per vertex: sized once from that instead of regrown. Only a guess for other
+    // streams, where the vectors grow as usual.
+    out.vertices.reserve(tokens.len() / 4);
+    out.edges.reserve(tokens.len() * 3 / 4);
+    out.faces.reserve(tokens.len() / 2);
     let mut have_cc = false;
     let mut current_layer = 0usize;
     let mut cur_verts: Vec<usize> = Vec::new();
