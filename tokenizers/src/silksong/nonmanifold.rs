@@ -103,20 +103,32 @@ fn dict_get(d: &[EdgeFace], k: (u32, u32)) -> usize {
 const LINK_MAX_NODES: usize = 64;
 
 /// Whether the link graph `nx.Graph(d's edges)` is one simple cycle or path, without building it:
-/// `Some((is_cycle, nodes, n))` when the link is one simple cycle or one simple path, where
-/// `nodes[..n]` are its nodes in the graph's insertion order (each edge adds `a`, then `b`).
-/// `None` for anything else (a node of degree ≥ 3, several components, a self-loop, more than
-/// [`LINK_MAX_NODES`] nodes), which the caller hands to the general code.
-fn link_shape(d: &[EdgeFace]) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
-    let mut nodes = [0u32; LINK_MAX_NODES];
-    let mut nbrs = [[u32::MAX; 2]; LINK_MAX_NODES];
-    let mut deg = [0u8; LINK_MAX_NODES];
+/// `Some(is_cycle)` when the link is one simple cycle or one simple path, with its nodes in the
+/// graph's insertion order (each edge adds `a`, then `b`) appended to `nodes`. `None` for anything
+/// else (a node of degree ≥ 3, several components, a self-loop, more than [`LINK_MAX_NODES`]
+/// nodes), which the caller hands to the general code; `nodes` is unchanged then.
+fn link_shape(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<bool> {
+    // A link has at most two nodes per edge. Most have at most 8 edges (a vertex with up to 8
+    // faces), whose tables fit in 16 slots: set up in a few stores, while the 64-slot tables
+    // were a memset call per vertex.
+    if d.len() <= 8 {
+        link_shape_in::<16>(d, nodes)
+    } else {
+        link_shape_in::<LINK_MAX_NODES>(d, nodes)
+    }
+}
+
+/// [`link_shape`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
+fn link_shape_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> Option<bool> {
+    let mut nodes = [0u32; N];
+    let mut nbrs = [[0u8; 2]; N];
+    let mut deg = [0u8; N];
     let mut n = 0usize;
-    let slot = |x: u32, nodes: &mut [u32; LINK_MAX_NODES], n: &mut usize| -> Option<usize> {
+    let slot = |x: u32, nodes: &mut [u32; N], n: &mut usize| -> Option<usize> {
         if let Some(i) = nodes[..*n].iter().position(|&y| y == x) {
             return Some(i);
         }
-        if *n == LINK_MAX_NODES {
+        if *n == N {
             return None;
         }
         nodes[*n] = x;
@@ -133,7 +145,7 @@ fn link_shape(d: &[EdgeFace]) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
             if deg[p] == 2 {
                 return None;
             }
-            nbrs[p][deg[p] as usize] = q as u32;
+            nbrs[p][deg[p] as usize] = q as u8;
             deg[p] += 1;
         }
     }
@@ -159,7 +171,11 @@ fn link_shape(d: &[EdgeFace]) -> Option<(bool, [u32; LINK_MAX_NODES], usize)> {
             None => break,
         }
     }
-    (seen == n).then_some((end.is_none(), nodes, n))
+    if seen != n {
+        return None;
+    }
+    out.extend_from_slice(&nodes[..n]);
+    Some(end.is_none())
 }
 
 /// What `first` records per vertex of its input for the pre-components, in two flat lists
@@ -220,12 +236,9 @@ impl LinkDicts {
         for v in 0..n {
             let d = &entries[start[v]..start[v + 1]];
             // Empty dicts are skipped by every pass; no shape needed.
-            let s = if d.is_empty() { None } else { link_shape(d) };
-            shape.push(s.map(|(_, ns, k)| {
-                let at = nodes.len() as u32;
-                nodes.extend_from_slice(&ns[..k]);
-                (at, k as u8)
-            }));
+            let at = nodes.len();
+            let simple = !d.is_empty() && link_shape(d, &mut nodes).is_some();
+            shape.push(simple.then(|| (at as u32, (nodes.len() - at) as u8)));
         }
         LinkDicts { start, entries, shape, nodes }
     }
@@ -511,6 +524,7 @@ impl NmState {
         let mut nm_cycle: Vec<u32> = Vec::new();
         let mut links = Links::with_vertices(self.coords.len());
         let mut d = EdgeFaces::new();
+        let mut shape_nodes: Vec<u32> = Vec::new();
         for v in 0..self.coords.len() {
             let n = self.neighbor_faces[v].len();
             if n == 0 {
@@ -527,8 +541,8 @@ impl NmState {
                 Some(p) => self.init_edge_graph(v, p.dict(v), p.shape(v), &mut links)?,
                 None => {
                     self.edge_to_face_into(v as u32, triangles, &mut d);
-                    let shape = link_shape(&d);
-                    let nodes = shape.as_ref().map(|(_, nodes, n)| &nodes[..*n]);
+                    shape_nodes.clear();
+                    let nodes = link_shape(&d, &mut shape_nodes).map(|_| &shape_nodes[..]);
                     self.init_edge_graph(v, &d, nodes, &mut links)?
                 }
             };
@@ -893,7 +907,14 @@ mod tests {
 
     #[test]
     fn link_shape_finds_cycles_and_paths_only() {
-        let shape = |e: &[(u32, u32)]| link_shape(&link(e)).map(|(c, nodes, n)| (c, nodes[..n].to_vec()));
+        let shape = |e: &[(u32, u32)]| {
+            let mut nodes = vec![99];
+            let r = link_shape(&link(e), &mut nodes).map(|c| (c, nodes[1..].to_vec()));
+            if r.is_none() {
+                assert_eq!(nodes, [99], "nodes untouched when not simple");
+            }
+            r
+        };
         assert_eq!(shape(&[(5, 7), (7, 9), (5, 9)]), Some((true, vec![5, 7, 9])));
         assert_eq!(shape(&[(3, 1), (3, 2)]), Some((false, vec![1, 3, 2])));
         assert_eq!(shape(&[(1, 2)]), Some((false, vec![1, 2])));
@@ -902,11 +923,23 @@ mod tests {
         assert_eq!(shape(&[(0, 1), (0, 2), (0, 3)]), None);
         assert_eq!(shape(&[(1, 2), (2, 3), (1, 3), (4, 5)]), None);
         assert_eq!(shape(&[(1, 1)]), None);
+        // more than 8 edges (the 64-node tables): a 10-cycle, a 12-path, two 5-cycles, and a path
+        // of 64 edges, whose 65 nodes are more than the tables hold
+        let ring: Vec<(u32, u32)> = (0..10).map(|i| (i, (i + 1) % 10)).collect();
+        assert_eq!(shape(&ring), Some((true, (0..10).collect())));
+        let path: Vec<(u32, u32)> = (0..12).map(|i| (i, i + 1)).collect();
+        assert_eq!(shape(&path), Some((false, (0..13).collect())));
+        let two: Vec<(u32, u32)> = (0..10).map(|i| (i, if i % 5 == 4 { i - 4 } else { i + 1 })).collect();
+        assert_eq!(shape(&two), None);
+        let long: Vec<(u32, u32)> = (0..64).map(|i| (i, i + 1)).collect();
+        assert_eq!(shape(&long), None);
+        assert_eq!(shape(&long[..63]), Some((false, (0..64).collect())));
         // the same verdict as networkx's reading through PyGraph
         for e in [&[(5u32, 7u32), (7, 9), (5, 9)][..], &[(3, 1), (3, 2)], &[(0, 1), (0, 2), (0, 3)]] {
             let g = PyGraph::from_edges(&link(e).iter().map(|x| x.0).collect::<Vec<_>>());
-            if let Some((_, nodes, n)) = link_shape(&link(e)) {
-                assert_eq!(g.nodes, nodes[..n].to_vec());
+            let mut nodes = Vec::new();
+            if link_shape(&link(e), &mut nodes).is_some() {
+                assert_eq!(g.nodes, nodes);
             }
         }
     }
