@@ -331,18 +331,19 @@ pub struct View<'a> {
 }
 
 impl View<'_> {
-    pub fn neighbors(&self, n: u32) -> Vec<u32> {
+    /// `n`'s neighbours in the view, in adjacency order (an iterator: a `Vec` per call was an
+    /// allocation per node visit of every search below).
+    pub fn neighbors(&self, n: u32) -> impl Iterator<Item = u32> + '_ {
         self.graph
             .neighbors(n)
             .iter()
             .copied()
             .filter(|x| self.order.contains(x))
-            .collect()
     }
     pub fn edge_count(&self) -> usize {
         self.order
             .iter()
-            .map(|&n| self.neighbors(n).len())
+            .map(|&n| self.neighbors(n).count())
             .sum::<usize>()
             / 2
     }
