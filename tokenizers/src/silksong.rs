@@ -141,7 +141,8 @@ impl Tokenizer for Silksong {
         reference::prepare(mesh)
     }
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
-        encode_with_trace(mesh).map(|(e, _)| e)
+        // Without the trace: counting the lost edges was a twentieth of the encoder's work.
+        encode_parts(mesh).map(|(e, ..)| e)
     }
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
         decode(tokens, levels)
@@ -187,6 +188,23 @@ fn from_bo(block: u32, offset: u32) -> [u32; 3] {
 
 /// Encodes a 128-level grid mesh and returns the trace as well.
 pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), EncodeError> {
+    let (enc, processed, layers, symbols) = encode_parts(mesh)?;
+    let edges_lost = count_lost_edges(&enc.mesh, &layers);
+    Ok((
+        enc,
+        Trace {
+            processed,
+            layers,
+            symbols,
+            edges_lost,
+        },
+    ))
+}
+
+/// The encoding with what the trace is made of (processed mesh, layers, symbols).
+type Parts = (Encoding, Processed, Vec<Vec<Vec<u32>>>, Vec<Symbol>);
+
+fn encode_parts(mesh: &QuantizedMesh) -> Result<Parts, EncodeError> {
     if mesh.levels != LEVELS {
         return Err(EncodeError::Levels {
             got: mesh.levels,
@@ -242,21 +260,12 @@ pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), Enco
         vertices: processed.coords.clone(),
         faces,
     };
-    let edges_lost = count_lost_edges(&out, &layers);
     let enc = Encoding {
         tokens,
         occurrences,
         mesh: out,
     };
-    Ok((
-        enc,
-        Trace {
-            processed,
-            layers,
-            symbols,
-            edges_lost,
-        },
-    ))
+    Ok((enc, processed, layers, symbols))
 }
 
 fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
@@ -405,34 +414,28 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
     Ok(rings)
 }
 
-/// `get_next_layer_vertex`.
-fn next_layer_run(ring: &[u32], layered: &[bool]) -> Vec<u32> {
-    let mask: Vec<bool> = ring.iter().map(|&v| !layered[v as usize]).collect();
-    if !mask.contains(&true) {
-        return Vec::new();
-    }
-    if !mask.contains(&false) {
-        return ring.to_vec();
-    }
+/// `get_next_layer_vertex`: hands `push` the run's vertices in order (a mask and a run `Vec`
+/// per vertex before). The whole ring when no neighbour is layered; else, walking on from the
+/// first layered one, the not-layered neighbours up to the next layered one after them (none
+/// when every neighbour is layered).
+fn next_layer_run(ring: &[u32], layered: &[bool], mut push: impl FnMut(u32)) {
+    let Some(i0) = ring.iter().position(|&v| layered[v as usize]) else {
+        ring.iter().for_each(|&v| push(v));
+        return;
+    };
     let n = ring.len();
-    let i0 = mask.iter().position(|&m| !m).unwrap();
-    let mut out = Vec::new();
-    let mut i = i0;
-    loop {
-        i += 1;
-        if i % n == i0 {
-            break;
-        }
-        let v = ring[i % n];
+    let mut started = false;
+    for k in 1..n {
+        let v = ring[(i0 + k) % n];
         if layered[v as usize] {
-            if out.is_empty() {
-                continue;
+            if started {
+                break;
             }
-            break;
+            continue;
         }
-        out.push(v);
+        started = true;
+        push(v);
     }
-    out
 }
 
 /// Per valid component its layers, and the symbolic token stream.
@@ -470,12 +473,12 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
             }
             let mut next: Vec<u32> = Vec::new();
             for &v in layers.last().unwrap() {
-                for u in next_layer_run(&rings[v as usize], &layered) {
+                next_layer_run(&rings[v as usize], &layered, |u| {
                     if slot[u as usize] == NO_SLOT {
                         slot[u as usize] = 0;
                         next.push(u);
                     }
-                }
+                });
             }
             if next.is_empty() {
                 break;
