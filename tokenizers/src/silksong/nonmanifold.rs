@@ -178,6 +178,69 @@ fn link_shape_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> Option<b
     Some(end.is_none())
 }
 
+/// What [`NmState::init_edge_graph`] reads of a connected link graph `nx.Graph(d's edges)`,
+/// worked out from the dict's keys without building the graph: the keys are distinct edges
+/// without self-loops (faces have distinct corners), so a node's degree is the number of keys
+/// it is in, and the graph has one edge per key.
+struct LinkFacts {
+    /// The nodes in graph order (each edge adds `a`, then `b`).
+    nodes: Vec<u32>,
+    /// `nx.is_tree`: nodes = edges + 1.
+    tree: bool,
+    /// Some node has three or more neighbours.
+    branching: bool,
+}
+
+impl LinkFacts {
+    /// `None` when the link is not connected (or, never met, has a self-loop).
+    fn of(d: &[EdgeFace]) -> Option<LinkFacts> {
+        let mut nodes: Vec<u32> = Vec::with_capacity(2 * d.len());
+        let mut deg: Vec<u32> = Vec::with_capacity(2 * d.len());
+        // Union-find over node indices, for connectivity.
+        let mut parent: Vec<usize> = Vec::with_capacity(2 * d.len());
+        fn root(parent: &mut [usize], mut x: usize) -> usize {
+            while parent[x] != x {
+                parent[x] = parent[parent[x]];
+                x = parent[x];
+            }
+            x
+        }
+        let index = |x: u32, nodes: &mut Vec<u32>, deg: &mut Vec<u32>, parent: &mut Vec<usize>| {
+            let i = nodes.iter().position(|&y| y == x).unwrap_or_else(|| {
+                nodes.push(x);
+                deg.push(0);
+                parent.push(parent.len());
+                nodes.len() - 1
+            });
+            deg[i] += 1;
+            i
+        };
+        let mut components = 0usize;
+        for &((a, b), _) in d {
+            if a == b {
+                return None;
+            }
+            let before = nodes.len();
+            let i = index(a, &mut nodes, &mut deg, &mut parent);
+            let j = index(b, &mut nodes, &mut deg, &mut parent);
+            components += nodes.len() - before;
+            let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+            if ri != rj {
+                parent[ri] = rj;
+                components -= 1;
+            }
+        }
+        if components != 1 {
+            return None;
+        }
+        Some(LinkFacts {
+            tree: nodes.len() == d.len() + 1,
+            branching: deg.iter().any(|&k| k > 2),
+            nodes,
+        })
+    }
+}
+
 /// What `first` records per vertex of its input for the pre-components, in two flat lists
 /// (vertex `v`'s share is `list[start[v]..start[v + 1]]`; a `Vec` per vertex was two allocations
 /// per vertex): the link's nodes in graph order (the reference's `neighbor_points`) and its pure
@@ -674,21 +737,15 @@ impl NmState {
             links.close();
             return Ok((false, false));
         }
-        let keys: Vec<(u32, u32)> = d.iter().map(|e| e.0).collect();
-        let graph = PyGraph::from_edges(&keys);
-        if graph.connected_components().len() != 1 {
+        let Some(facts) = LinkFacts::of(d) else {
             return Err("[NM] still meet 1v2cc situation, why".into());
-        }
-        let view = View {
-            graph: &graph,
-            order: graph.nodes.clone(),
         };
         // A connected link that is not a tree has a cycle of three or more nodes (faces have
         // distinct corners, so the link has no self-loop): the reference's search finds one.
-        let is_cycle = !view.is_tree();
-        let nonmani = graph.nodes.iter().any(|&x| graph.neighbors(x).len() > 2);
+        let is_cycle = !facts.tree;
+        let nonmani = facts.branching;
         self.nm_vert[v] = Some(nonmani);
-        links.points.extend(view.order);
+        links.points.extend(facts.nodes);
         if !nonmani {
             links.pure.extend(d.iter().map(|e| e.1));
         }
@@ -888,10 +945,11 @@ impl NmState {
 fn longest_path(view: &View) -> Vec<u32> {
     let mut best: Vec<u32> = Vec::new();
     for &n in &view.order {
-        for p in view.dijkstra_paths(n) {
-            if p.len() > best.len() {
-                best = p;
-            }
+        // The first strictly longer path of `n`'s BFS paths, if any beats `best`, is its first
+        // longest one.
+        let p = view.first_longest_path(n);
+        if p.len() > best.len() {
+            best = p;
         }
     }
     best

@@ -351,8 +351,40 @@ impl View<'_> {
     pub fn is_tree(&self) -> bool {
         self.order.len() == self.edge_count() + 1
     }
+    /// The first of the longest of [`View::dijkstra_paths`]`(source)` (the paths are listed in
+    /// the order nodes are found): the path to the first node found at the greatest depth, read
+    /// back through BFS parents, instead of every path as a copy of its parent's.
+    pub fn first_longest_path(&self, source: u32) -> Vec<u32> {
+        const ROOT: usize = usize::MAX;
+        // (node, index of its BFS parent here, depth), in the order found
+        let mut found: Vec<(u32, usize, usize)> = vec![(source, ROOT, 0)];
+        let mut deepest = 0;
+        let mut head = 0;
+        while head < found.len() {
+            let (v, _, depth) = found[head];
+            for u in self.neighbors(v) {
+                if !found.iter().any(|e| e.0 == u) {
+                    found.push((u, head, depth + 1));
+                    if depth + 1 > found[deepest].2 {
+                        deepest = found.len() - 1;
+                    }
+                }
+            }
+            head += 1;
+        }
+        let mut path = Vec::with_capacity(found[deepest].2 + 1);
+        let mut k = deepest;
+        while k != ROOT {
+            path.push(found[k].0);
+            k = found[k].1;
+        }
+        path.reverse();
+        path
+    }
     /// `nx.single_source_dijkstra_path(view, source).values()` with unit weights: the BFS tree
-    /// paths in the order nodes are finalised.
+    /// paths in the order nodes are finalised. (The splitting reads only
+    /// [`View::first_longest_path`]; this is its reference in the tests.)
+    #[cfg(test)]
     pub fn dijkstra_paths(&self, source: u32) -> Vec<Vec<u32>> {
         let mut paths: Vec<(u32, Vec<u32>)> = vec![(source, vec![source])];
         let mut head = 0;
@@ -682,6 +714,8 @@ mod tests {
                         .map(ints)
                         .collect();
                     assert_eq!(view.dijkstra_paths(s), want, "graph {gi} paths from {s}");
+                    let first_longest = want.iter().fold(Vec::new(), |best, p| if p.len() > best.len() { p.clone() } else { best });
+                    assert_eq!(view.first_longest_path(s), first_longest, "graph {gi} longest path from {s}");
                 }
             }
             let cp = g.py_copy();
