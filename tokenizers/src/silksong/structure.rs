@@ -5,6 +5,8 @@
 //! (`check_flip`), the stable face sort by centre (y, z, x), components by twin BFS, and the
 //! component mask (fewer than 3 faces dropped). Exceptions of the reference are `Err(reason)`.
 
+use std::collections::hash_map::Entry;
+
 use super::nonmanifold::NmState;
 use super::pyorder::set_order_ints;
 
@@ -92,13 +94,14 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
     let mut repeat_map: Vec<Option<u32>> = vec![None; nv];
     let mut repeat_mask = vec![false; nv];
     for (i, v) in vertices.iter().enumerate() {
-        match first_of.get(v) {
-            Some(&j) => {
-                repeat_map[i] = Some(j);
+        // One lookup per vertex (the entry), not a lookup and then an insert.
+        match first_of.entry(*v) {
+            Entry::Occupied(first) => {
+                repeat_map[i] = Some(*first.get());
                 repeat_mask[i] = true;
             }
-            None => {
-                first_of.insert(*v, i as u32);
+            Entry::Vacant(slot) => {
+                slot.insert(i as u32);
             }
         }
     }
@@ -194,18 +197,20 @@ pub fn process(vertices: &[[u32; 3]], faces: &[[u32; 3]]) -> Result<Processed, S
                 o: None,
             });
             let key = if s < e { (s, e) } else { (e, s) };
-            match pending.get(&key) {
-                Some(None) => {
-                    return Err("[E] if nonmainfold pre process: True, meet non-manifold".into())
-                }
-                Some(Some(other)) => {
-                    let other = *other;
-                    he[id].o = Some(other);
-                    he[other].o = Some(id);
-                    pending.insert(key, None);
-                }
-                None => {
-                    pending.insert(key, Some(id));
+            // One lookup per half-edge (the entry), not a lookup and then an insert.
+            match pending.entry(key) {
+                Entry::Occupied(mut paired) => match *paired.get() {
+                    None => {
+                        return Err("[E] if nonmainfold pre process: True, meet non-manifold".into())
+                    }
+                    Some(other) => {
+                        he[id].o = Some(other);
+                        he[other].o = Some(id);
+                        paired.insert(None);
+                    }
+                },
+                Entry::Vacant(slot) => {
+                    slot.insert(Some(id));
                 }
             }
         }

@@ -20,6 +20,12 @@ fn less(a: &Key, b: &Key) -> bool {
 
 /// The faces PyMeshLab keeps, in their original order.
 pub fn remove_duplicate_faces(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    // The sort decides only which face of a repeated vertex set survives: with no repeated set
+    // every face is kept, in order, and its replay (a third of the reference preprocessing) is
+    // not needed. Packed keys in a plain sort tell.
+    if !repeats_a_vertex_set(faces) {
+        return faces.to_vec();
+    }
     let mut v: Vec<Key> = faces
         .iter()
         .enumerate()
@@ -44,6 +50,20 @@ pub fn remove_duplicate_faces(faces: &[[u32; 3]]) -> Vec<[u32; 3]> {
         .collect()
 }
 
+/// Whether two faces have the same vertex set.
+fn repeats_a_vertex_set(faces: &[[u32; 3]]) -> bool {
+    let mut keys: Vec<u128> = faces
+        .iter()
+        .map(|f| {
+            let mut s = *f;
+            s.sort_unstable();
+            u128::from(s[0]) << 64 | u128::from(s[1]) << 32 | u128::from(s[2])
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.windows(2).any(|w| w[0] == w[1])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -59,6 +79,10 @@ mod tests {
                 faces.push([f[0], f[2], f[1]]);
             }
         }
+        assert!(repeats_a_vertex_set(&faces));
+        let distinct: Vec<[u32; 3]> = faces.iter().step_by(2).copied().collect();
+        assert!(!repeats_a_vertex_set(&distinct[..100]));
+        assert_eq!(remove_duplicate_faces(&distinct[..100]), distinct[..100]);
         let kept = remove_duplicate_faces(&faces);
         let sets: HashSet<[u32; 3]> = faces
             .iter()
