@@ -195,20 +195,20 @@ impl PyGraph {
     pub fn has_node(&self, n: u32) -> bool {
         self.slot(n).is_some()
     }
-    fn add_node(&mut self, n: u32) {
-        if !self.has_node(n) {
+    /// Adds `n` if new; its slot either way (so an edge costs one search per end, not two).
+    fn add_node(&mut self, n: u32) -> usize {
+        self.slot(n).unwrap_or_else(|| {
             self.nodes.push(n);
             self.adj.push((n, Vec::new()));
-        }
+            self.adj.len() - 1
+        })
     }
     pub fn add_edge(&mut self, u: u32, v: u32) {
-        self.add_node(u);
-        self.add_node(v);
-        let su = self.slot(u).unwrap();
+        let su = self.add_node(u);
+        let sv = self.add_node(v);
         if !self.adj[su].1.contains(&v) {
             self.adj[su].1.push(v);
         }
-        let sv = self.slot(v).unwrap();
         if !self.adj[sv].1.contains(&u) {
             self.adj[sv].1.push(u);
         }
