@@ -141,7 +141,8 @@ impl Tokenizer for Silksong {
         reference::prepare(mesh)
     }
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
-        encode_with_trace(mesh).map(|(e, _)| e)
+        // Without the trace: counting the lost edges was a twentieth of the encoder's work.
+        encode_parts(mesh).map(|(e, ..)| e)
     }
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
         decode(tokens, levels)
@@ -187,6 +188,23 @@ fn from_bo(block: u32, offset: u32) -> [u32; 3] {
 
 /// Encodes a 128-level grid mesh and returns the trace as well.
 pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), EncodeError> {
+    let (enc, processed, layers, symbols) = encode_parts(mesh)?;
+    let edges_lost = count_lost_edges(&enc.mesh, &layers);
+    Ok((
+        enc,
+        Trace {
+            processed,
+            layers,
+            symbols,
+            edges_lost,
+        },
+    ))
+}
+
+/// The encoding with what the trace is made of (processed mesh, layers, symbols).
+type Parts = (Encoding, Processed, Vec<Vec<Vec<u32>>>, Vec<Symbol>);
+
+fn encode_parts(mesh: &QuantizedMesh) -> Result<Parts, EncodeError> {
     if mesh.levels != LEVELS {
         return Err(EncodeError::Levels {
             got: mesh.levels,
@@ -242,21 +260,12 @@ pub fn encode_with_trace(mesh: &QuantizedMesh) -> Result<(Encoding, Trace), Enco
         vertices: processed.coords.clone(),
         faces,
     };
-    let edges_lost = count_lost_edges(&out, &layers);
     let enc = Encoding {
         tokens,
         occurrences,
         mesh: out,
     };
-    Ok((
-        enc,
-        Trace {
-            processed,
-            layers,
-            symbols,
-            edges_lost,
-        },
-    ))
+    Ok((enc, processed, layers, symbols))
 }
 
 fn count_lost_edges(mesh: &QuantizedMesh, layers: &[Vec<Vec<u32>>]) -> usize {
@@ -335,7 +344,9 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
             he[x].s == vi && he[x].e == last
         };
         let h0 = start(v)[0];
-        let mut nb = vec![he[h0].e];
+        // A ring has one neighbour per face around v, one more on a boundary: sized once.
+        let mut nb = Vec::with_capacity(start(v).len() + 1);
+        nb.push(he[h0].e);
         let mut cur = h0;
         let mut bound = false;
         let mut cnt = 0;
@@ -372,7 +383,8 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
                 return Err("[E] nonmanifold, pls checking preprocess".into());
             };
             let mut can = only;
-            nb = vec![he[can].e];
+            nb.clear();
+            nb.push(he[can].e);
             let mut cnt = 0;
             loop {
                 cnt += 1;
@@ -402,34 +414,28 @@ fn rings(p: &Processed) -> Result<Vec<Vec<u32>>, String> {
     Ok(rings)
 }
 
-/// `get_next_layer_vertex`.
-fn next_layer_run(ring: &[u32], layered: &[bool]) -> Vec<u32> {
-    let mask: Vec<bool> = ring.iter().map(|&v| !layered[v as usize]).collect();
-    if !mask.contains(&true) {
-        return Vec::new();
-    }
-    if !mask.contains(&false) {
-        return ring.to_vec();
-    }
+/// `get_next_layer_vertex`: hands `push` the run's vertices in order (a mask and a run `Vec`
+/// per vertex before). The whole ring when no neighbour is layered; else, walking on from the
+/// first layered one, the not-layered neighbours up to the next layered one after them (none
+/// when every neighbour is layered).
+fn next_layer_run(ring: &[u32], layered: &[bool], mut push: impl FnMut(u32)) {
+    let Some(i0) = ring.iter().position(|&v| layered[v as usize]) else {
+        ring.iter().for_each(|&v| push(v));
+        return;
+    };
     let n = ring.len();
-    let i0 = mask.iter().position(|&m| !m).unwrap();
-    let mut out = Vec::new();
-    let mut i = i0;
-    loop {
-        i += 1;
-        if i % n == i0 {
-            break;
-        }
-        let v = ring[i % n];
+    let mut started = false;
+    for k in 1..n {
+        let v = ring[(i0 + k) % n];
         if layered[v as usize] {
-            if out.is_empty() {
-                continue;
+            if started {
+                break;
             }
-            break;
+            continue;
         }
-        out.push(v);
+        started = true;
+        push(v);
     }
-    out
 }
 
 /// Per valid component its layers, and the symbolic token stream.
@@ -467,12 +473,12 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
             }
             let mut next: Vec<u32> = Vec::new();
             for &v in layers.last().unwrap() {
-                for u in next_layer_run(&rings[v as usize], &layered) {
+                next_layer_run(&rings[v as usize], &layered, |u| {
                     if slot[u as usize] == NO_SLOT {
                         slot[u as usize] = 0;
                         next.push(u);
                     }
-                }
+                });
             }
             if next.is_empty() {
                 break;
@@ -491,20 +497,12 @@ fn layer_and_tokens(p: &Processed, rings: &[Vec<u32>]) -> Result<Layered, String
         return Err(format!("[Encoder] max lv {max_lv} > {LAYER_VERTEX_LIMIT}"));
     }
     let mut symbols = Vec::new();
+    let mut scratch = LayerScratch::default();
     for layers in &all_layers {
         symbols.extend([Symbol::C, Symbol::Vertex(layers[0][0]), Symbol::U]);
         let max_layer = layers.len() - 1;
         for l in 1..=max_layer {
-            let (last, this) = (&layers[l - 1], &layers[l]);
-            let inm = inlayer_matrix(this, rings, &mut slot)?;
-            let outm = outlayer_matrix(last, this, rings, &mut slot);
-            let ins = compress_inlayer(&inm);
-            let outs = compress_outlayer(&outm, last.len());
-            for (k, &v) in this.iter().enumerate() {
-                symbols.push(Symbol::Vertex(v));
-                symbols.extend(ins[k].iter().map(|&t| Symbol::Topology(t)));
-                symbols.extend(outs[k].iter().map(|&t| Symbol::Topology(t)));
-            }
+            layer_symbols(&layers[l - 1], &layers[l], rings, &mut slot, &mut scratch, &mut symbols)?;
             symbols.push(if l == max_layer { Symbol::E } else { Symbol::U });
         }
     }
@@ -523,62 +521,121 @@ fn with_slots<T>(layer: &[u32], slot: &mut [u32], f: impl FnOnce(&[u32]) -> T) -
     out
 }
 
-fn inlayer_matrix(layer: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Result<Vec<Vec<bool>>, String> {
-    let m = layer.len();
-    let mut a = vec![vec![false; m]; m];
-    with_slots(layer, slot, |slot| {
-        for (i, &v) in layer.iter().enumerate() {
-            a[i][i] = true;
+/// Buffers of [`layer_symbols`], kept across layers so a layer costs no allocation.
+#[derive(Default)]
+struct LayerScratch {
+    /// Self-layer cells `(i, j)`, i ≠ j, sorted: the reference's m×m matrix, sparse.
+    cells: Vec<(u32, u32)>,
+    /// Between-layer columns per row (CSR over `out_start`): the m×n matrix, sparse.
+    out_start: Vec<usize>,
+    out_cols: Vec<u32>,
+    /// One row's columns while they are sorted.
+    one_row: Vec<u32>,
+    /// One between-layer row, dense (n + 5 cells, all false between rows).
+    row: Vec<bool>,
+    /// One row's cyclic successor offsets.
+    offsets: Vec<usize>,
+}
+
+/// The symbols of layer `this` under layer `last`: per vertex, `v`, its self-layer tokens
+/// (`compress_inlayer_matrix`) and its between-layer tokens (`compress_outlayer_matrix`).
+///
+/// The reference builds both matrices dense; here they are sorted cell lists, and each
+/// compression reads only a row's set cells in the order its dense scan meets them, so the
+/// tokens are the same. `Err` when the self-layer matrix is not symmetric, as the reference.
+fn layer_symbols(
+    last: &[u32],
+    this: &[u32],
+    rings: &[Vec<u32>],
+    slot: &mut [u32],
+    s: &mut LayerScratch,
+    symbols: &mut Vec<Symbol>,
+) -> Result<(), String> {
+    let m = this.len();
+    let n = last.len();
+    s.cells.clear();
+    with_slots(this, slot, |slot| {
+        for (i, &v) in this.iter().enumerate() {
             for &u in &rings[v as usize] {
-                if slot[u as usize] != NO_SLOT {
-                    a[i][slot[u as usize] as usize] = true;
+                let j = slot[u as usize];
+                // The diagonal is set in the reference's matrix but read by no compression.
+                if j != NO_SLOT && j as usize != i {
+                    s.cells.push((i as u32, j));
                 }
             }
         }
     });
-    if (0..m).any(|i| (0..m).any(|j| a[i][j] != a[j][i])) {
+    s.cells.sort_unstable();
+    s.cells.dedup();
+    if s.cells.iter().any(|&(i, j)| s.cells.binary_search(&(j, i)).is_err()) {
         return Err("in-layer matrix not symmetrix".into());
     }
-    Ok(a)
-}
-
-fn outlayer_matrix(last: &[u32], this: &[u32], rings: &[Vec<u32>], slot: &mut [u32]) -> Vec<Vec<bool>> {
+    s.out_start.clear();
+    s.out_cols.clear();
+    s.out_start.push(0);
     with_slots(last, slot, |slot| {
-        this.iter()
-            .map(|&v| {
-                let mut row = vec![false; last.len()];
-                for &u in &rings[v as usize] {
-                    if slot[u as usize] != NO_SLOT {
-                        row[slot[u as usize] as usize] = true;
-                    }
-                }
-                row
-            })
-            .collect()
-    })
-}
-
-/// `compress_inlayer_matrix`: per row, the byte over the first 8 cyclic successors (+200), then
-/// the extra set indices `8 ≤ k < M−1−8` when the layer has more than 17 vertices.
-fn compress_inlayer(a: &[Vec<bool>]) -> Vec<Vec<u32>> {
-    let n = a.len();
-    let m = n.saturating_sub(1);
-    (0..n)
-        .map(|i| {
-            // The row's k-th cyclic successor (read in place; a vector per row was an allocation).
-            let bits = |k: usize| a[i][(i + 1 + k) % n];
-            let byte: u32 = (0..IN_WINDOW.min(m)).map(|k| u32::from(bits(k)) << k).sum();
-            let mut out = vec![byte + LAYER_VERTEX_LIMIT as u32];
-            if 2 * IN_WINDOW < m {
-                out.extend(
-                    (IN_WINDOW..m - IN_WINDOW)
-                        .filter(|&k| bits(k))
-                        .map(|k| k as u32),
-                );
+        for &v in this {
+            s.one_row.clear();
+            s.one_row.extend(rings[v as usize].iter().map(|&u| slot[u as usize]).filter(|&j| j != NO_SLOT));
+            s.one_row.sort_unstable();
+            s.one_row.dedup();
+            s.out_cols.extend_from_slice(&s.one_row);
+            s.out_start.push(s.out_cols.len());
+        }
+    });
+    s.row.clear();
+    s.row.resize(n + OUT_WINDOW, false);
+    let mut cell = 0usize;
+    for (i, &v) in this.iter().enumerate() {
+        symbols.push(Symbol::Vertex(v));
+        // compress_inlayer_matrix: bit k of row i is cell (i, (i + 1 + k) mod m), k < m − 1;
+        // the byte holds k < 8 (+200), then the set k in 8..m−1−8 follow ascending when the
+        // layer has more than 17 vertices.
+        s.offsets.clear();
+        while cell < s.cells.len() && s.cells[cell].0 as usize == i {
+            let j = s.cells[cell].1 as usize;
+            s.offsets.push((j + m - i - 1) % m);
+            cell += 1;
+        }
+        s.offsets.sort_unstable();
+        let byte: u32 = s.offsets.iter().filter(|&&k| k < IN_WINDOW).map(|&k| 1u32 << k).sum();
+        symbols.push(Symbol::Topology(byte + LAYER_VERTEX_LIMIT as u32));
+        let inner = m.saturating_sub(1);
+        if 2 * IN_WINDOW < inner {
+            symbols.extend(
+                s.offsets
+                    .iter()
+                    .filter(|&&k| (IN_WINDOW..inner - IN_WINDOW).contains(&k))
+                    .map(|&k| Symbol::Topology(k as u32)),
+            );
+        }
+        // compress_outlayer_matrix on the dense row (plus 5 unset cells): only set cells can
+        // start a token, so the scan visits those alone, in column order. A token clears cells
+        // after it, which the scan then skips, as the reference's does.
+        let cols = &s.out_cols[s.out_start[i]..s.out_start[i + 1]];
+        for &c in cols {
+            s.row[c as usize] = true;
+        }
+        for &c in cols {
+            let fi = c as usize;
+            if !s.row[fi] {
+                continue;
             }
-            out
-        })
-        .collect()
+            let win = &s.row[fi + 1..fi + 1 + OUT_WINDOW];
+            let (sit, b, novalid) = judge(win);
+            let cleared = novalid.unwrap_or(OUT_WINDOW);
+            for x in s.row.iter_mut().skip(fi + 1).take(cleared) {
+                *x = false;
+            }
+            let off = if sit <= 2 { 0 } else { comb_index(&b) };
+            let comb = SITUATION_BASES[sit as usize - 1] + off;
+            symbols.push(Symbol::Topology(fi as u32 * SITUATIONS + comb + INLAYER_EMB_NUM));
+        }
+        for &c in cols {
+            s.row[c as usize] = false;
+        }
+    }
+    Ok(())
 }
 
 /// Combination index of `b` (ascending values in 1..=4) among the k-subsets of {1..4}
@@ -660,32 +717,6 @@ fn judge(w: &[bool]) -> (u32, Vec<usize>, Option<usize>) {
 
 const SITUATION_BASES: [u32; 7] = [0, 1, 2, 6, 12, 16, 20];
 
-/// `compress_outlayer_matrix`: per row, one token per run start (see module docs).
-fn compress_outlayer(rows: &[Vec<bool>], n: usize) -> Vec<Vec<u32>> {
-    rows.iter()
-        .map(|row| {
-            let mut r: Vec<bool> = row.clone();
-            r.extend([false; OUT_WINDOW]);
-            let mut out = Vec::new();
-            for fi in 0..n {
-                if !r[fi] {
-                    continue;
-                }
-                let win: Vec<bool> = r[fi + 1..fi + 1 + OUT_WINDOW].to_vec();
-                let (sit, b, novalid) = judge(&win);
-                let cleared = novalid.unwrap_or(OUT_WINDOW);
-                for x in r.iter_mut().skip(fi + 1).take(cleared) {
-                    *x = false;
-                }
-                let off = if sit <= 2 { 0 } else { comb_index(&b) };
-                let comb = SITUATION_BASES[sit as usize - 1] + off;
-                out.push(fi as u32 * SITUATIONS + comb + INLAYER_EMB_NUM);
-            }
-            out
-        })
-        .collect()
-}
-
 /// `b_list_to_window` of a pattern index 0..26, looked up in a table made once (the decoder asks
 /// for one window per between-layer token, and [`pattern_window_of`] allocates its subset lists).
 fn pattern_window(comb: u32) -> [bool; OUT_WINDOW] {
@@ -745,11 +776,71 @@ fn pattern_window_of(comb: u32) -> [bool; OUT_WINDOW] {
     w
 }
 
-/// `decompress_inlayer_matrix` (symmetrised).
-fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
+/// A 0-1 matrix of the decoder as sorted column lists per row, in one CSR: the sparse form of
+/// the reference's dense self-layer (m×m) and between-layer (m×n) matrices. Every loop of the
+/// reference that scans a dense row in column order visits a row's list in the same order, so
+/// the pushes (edges, faces) come out identically; a dense matrix was m² cells and an allocation
+/// per row, per layer.
+#[derive(Default)]
+struct SparseRows {
+    /// Row `i` is `cols[start[i]..start[i + 1]]`, ascending and without repeats.
+    start: Vec<usize>,
+    cols: Vec<usize>,
+}
+
+impl SparseRows {
+    fn rows(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+    fn row(&self, i: usize) -> &[usize] {
+        &self.cols[self.start[i]..self.start[i + 1]]
+    }
+    /// The dense matrix's cell `(i, j)`.
+    fn has(&self, i: usize, j: usize) -> bool {
+        self.row(i).binary_search(&j).is_ok()
+    }
+    /// From `(row, column)` cells, sorted and without repeats.
+    fn from_sorted_cells(rows: usize, cells: &[(usize, usize)]) -> SparseRows {
+        let mut start = vec![0usize; rows + 1];
+        for &(i, _) in cells {
+            start[i + 1] += 1;
+        }
+        for i in 0..rows {
+            start[i + 1] += start[i];
+        }
+        SparseRows {
+            start,
+            cols: cells.iter().map(|&(_, j)| j).collect(),
+        }
+    }
+    /// The transpose with `columns` rows: column `j`'s rows, ascending (the order a dense
+    /// column scan visits them).
+    fn transpose(&self, columns: usize) -> SparseRows {
+        let mut start = vec![0usize; columns + 1];
+        for &j in &self.cols {
+            start[j + 1] += 1;
+        }
+        for j in 0..columns {
+            start[j + 1] += start[j];
+        }
+        let mut fill = start.clone();
+        let mut cols = vec![0usize; self.cols.len()];
+        for i in 0..self.rows() {
+            for &j in self.row(i) {
+                cols[fill[j]] = i;
+                fill[j] += 1;
+            }
+        }
+        SparseRows { start, cols }
+    }
+}
+
+/// `decompress_inlayer_matrix` (symmetrised, no diagonal): row `i` has the cyclic successors
+/// `(i + 1 + k) mod n` of its set bits `k < n − 1`, and the same cells mirrored.
+fn decompress_inlayer(embs: &[Vec<u32>]) -> SparseRows {
     let n = embs.len();
     let m = n.saturating_sub(1);
-    let mut homo = vec![vec![false; m.max(IN_WINDOW)]; n];
+    let mut cells: Vec<(usize, usize)> = Vec::new();
     for (i, e) in embs.iter().enumerate() {
         // A first value below 200 is used as is (the reference warns and keeps it).
         let first = e.first().copied().unwrap_or(LAYER_VERTEX_LIMIT as u32);
@@ -758,55 +849,69 @@ fn decompress_inlayer(embs: &[Vec<u32>]) -> Vec<Vec<bool>> {
         } else {
             first
         };
-        for (k, bit) in homo[i].iter_mut().take(IN_WINDOW).enumerate() {
-            *bit = (byte >> k) & 1 == 1;
+        // The reference's row `homo[i]` is max(m, 8) long; only its first m bits reach the
+        // matrix, and k < m = n − 1 never lands on the diagonal.
+        let mut set = |k: usize| {
+            if k < m {
+                let j = (i + 1 + k) % n;
+                cells.push((i, j));
+                cells.push((j, i));
+            }
+        };
+        for k in 0..IN_WINDOW {
+            if (byte >> k) & 1 == 1 {
+                set(k);
+            }
         }
         if m >= IN_WINDOW {
             for &ind in &e[1..] {
-                if (ind as usize) < homo[i].len() {
-                    homo[i][ind as usize] = true;
-                }
+                set(ind as usize);
             }
         }
     }
-    let mut a = vec![vec![false; n]; n];
-    for i in 0..n {
-        for k in 0..m {
-            if homo[i][k] {
-                a[i][(i + 1 + k) % n] = true;
-            }
-        }
-    }
-    let mut s = vec![vec![false; n]; n];
-    for i in 0..n {
-        for j in 0..n {
-            s[i][j] = i != j && (a[i][j] || a[j][i]);
-        }
-    }
-    s
+    cells.sort_unstable();
+    cells.dedup();
+    SparseRows::from_sorted_cells(n, &cells)
 }
 
 /// `decompress_outlayer_matrix`: rows of `n` columns; tokens whose column is ≥ n are skipped.
-fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
-    embs.iter()
-        .map(|row| {
-            let mut r = vec![false; n + OUT_WINDOW];
-            for &e in row {
-                let e = e - INLAYER_EMB_NUM;
-                let (fi, comb) = ((e / SITUATIONS) as usize, e % SITUATIONS);
-                if fi + 1 > n {
-                    continue;
-                }
-                r[fi] = true;
-                let w = pattern_window(comb);
-                for k in 0..OUT_WINDOW {
-                    r[fi + 1 + k] = w[k];
-                }
+/// A token sets its column and writes its whole 5-cell window after it (clearing cells an earlier
+/// token set), so each row is written into a dense scratch row, of which only the touched cells
+/// are read back and reset.
+fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> SparseRows {
+    let mut scratch = vec![false; n + OUT_WINDOW];
+    let mut touched: Vec<usize> = Vec::new();
+    let mut out = SparseRows {
+        start: Vec::with_capacity(embs.len() + 1),
+        cols: Vec::new(),
+    };
+    out.start.push(0);
+    for row in embs {
+        touched.clear();
+        for &e in row {
+            let e = e - INLAYER_EMB_NUM;
+            let (fi, comb) = ((e / SITUATIONS) as usize, e % SITUATIONS);
+            if fi + 1 > n {
+                continue;
             }
-            r.truncate(n);
-            r
-        })
-        .collect()
+            scratch[fi] = true;
+            let w = pattern_window(comb);
+            for k in 0..OUT_WINDOW {
+                scratch[fi + 1 + k] = w[k];
+            }
+            touched.extend(fi..fi + 1 + OUT_WINDOW);
+        }
+        touched.sort_unstable();
+        touched.dedup();
+        for &j in &touched {
+            if j < n && scratch[j] {
+                out.cols.push(j);
+            }
+            scratch[j] = false;
+        }
+        out.start.push(out.cols.len());
+    }
+    out
 }
 
 /// `nx.cycle_basis` of the self-layer graph, keeping 3-cycles (as sorted index triples).
@@ -815,37 +920,38 @@ fn decompress_outlayer(embs: &[Vec<u32>], n: usize) -> Vec<Vec<bool>> {
 /// only where the last root touched them) instead of lists searched linearly. A basis cycle
 /// `nbr, z, pred[z], …` is a triangle exactly when `used[nbr]` already holds `pred[z]`, so longer
 /// cycles, which are dropped anyway, are never walked.
-fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
-    let m = a.len();
-    // G.add_edges_from((i, j) for i < j): node order by first appearance, adjacency by insertion.
+fn triangle_cycles(a: &SparseRows) -> Vec<[usize; 3]> {
+    let m = a.rows();
+    // G.add_edges_from((i, j) for i < j): node order by first appearance. Each node's adjacency
+    // (by insertion) is its row: the smaller neighbours arrive first, as earlier `i`, then the
+    // larger ones in order.
     let mut nodes: Vec<usize> = Vec::new();
     let mut is_node = vec![false; m];
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); m];
     for i in 0..m {
-        for j in i + 1..m {
-            if a[i][j] {
-                for x in [i, j] {
-                    if !is_node[x] {
-                        is_node[x] = true;
-                        nodes.push(x);
-                    }
+        for &j in a.row(i).iter().filter(|&&j| j > i) {
+            for x in [i, j] {
+                if !is_node[x] {
+                    is_node[x] = true;
+                    nodes.push(x);
                 }
-                adj[i].push(j);
-                adj[j].push(i);
             }
         }
     }
     const UNSEEN: usize = usize::MAX;
     let mut gnodes = nodes;
     let mut pred = vec![UNSEEN; m];
-    let mut used: Vec<Vec<usize>> = vec![Vec::new(); m];
+    let mut used = UsedSets {
+        rows: a,
+        members: vec![0; a.cols.len()],
+        len: vec![0; m],
+    };
     let mut touched: Vec<usize> = Vec::new();
     let mut cycles = Vec::new();
     let mut stack = Vec::new();
     while let Some(root) = gnodes.pop() {
         for &x in &touched {
             pred[x] = UNSEEN;
-            used[x].clear();
+            used.len[x] = 0;
         }
         touched.clear();
         stack.push(root);
@@ -853,20 +959,20 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
         touched.push(root);
         while let Some(z) = stack.pop() {
             // `used[z]` does not change while z's neighbours are scanned (no self-loops).
-            for &nbr in &adj[z] {
+            for &nbr in a.row(z) {
                 if pred[nbr] == UNSEEN {
                     pred[nbr] = z;
                     stack.push(nbr);
-                    used[nbr].push(z);
+                    used.push(nbr, z);
                     touched.push(nbr);
-                } else if !used[z].contains(&nbr) {
+                } else if !used.of(z).contains(&nbr) {
                     let q = pred[z];
-                    if used[nbr].contains(&q) {
+                    if used.of(nbr).contains(&q) {
                         let mut t = [nbr, z, q];
                         t.sort_unstable();
                         cycles.push(t);
                     }
-                    used[nbr].push(z);
+                    used.push(nbr, z);
                 }
             }
         }
@@ -875,20 +981,41 @@ fn triangle_cycles(a: &[Vec<bool>]) -> Vec<[usize; 3]> {
     cycles
 }
 
-/// `decode_layer_face`: faces between two layers.
+/// networkx's `used` dicts of [`triangle_cycles`]: node x's set holds distinct neighbours of x
+/// (each edge is met once per direction and root), so it fits in x's share of one flat buffer as
+/// long as x's row (a `Vec` per node was an allocation per node and layer).
+struct UsedSets<'a> {
+    rows: &'a SparseRows,
+    members: Vec<usize>,
+    len: Vec<usize>,
+}
+
+impl UsedSets<'_> {
+    fn of(&self, x: usize) -> &[usize] {
+        let at = self.rows.start[x];
+        &self.members[at..at + self.len[x]]
+    }
+    fn push(&mut self, x: usize, z: usize) {
+        debug_assert!(self.len[x] < self.rows.row(x).len());
+        self.members[self.rows.start[x] + self.len[x]] = z;
+        self.len[x] += 1;
+    }
+}
+
+/// `decode_layer_face`: faces between two layers (`out`: rows of `cur`, columns of `last`).
 fn layer_faces(
-    in_last: Option<&[Vec<bool>]>,
-    in_cur: &[Vec<bool>],
-    out: &[Vec<bool>],
+    in_last: Option<&SparseRows>,
+    in_cur: &SparseRows,
+    out: &SparseRows,
     last: &[usize],
     cur: &[usize],
 ) -> Vec<[usize; 3]> {
-    let m = out.len();
+    let m = out.rows();
     let n = last.len();
-    let check = |mat: Option<&[Vec<bool>]>, a: usize, b: usize| mat.is_none_or(|x| x[a][b]);
+    let check = |mat: Option<&SparseRows>, a: usize, b: usize| mat.is_none_or(|x| x.has(a, b));
     let mut faces = Vec::new();
     for i in 0..m {
-        let down: Vec<usize> = (0..n).filter(|&j| out[i][j]).collect();
+        let down = out.row(i);
         let nd = down.len();
         if nd == 1 {
             continue;
@@ -913,8 +1040,9 @@ fn layer_faces(
             }
         }
     }
+    let columns = out.transpose(n);
     for j in 0..n {
-        let up: Vec<usize> = (0..m).filter(|&i| out[i][j]).collect();
+        let up = columns.row(j);
         let nu = up.len();
         if nu == 1 {
             continue;
@@ -961,6 +1089,12 @@ pub struct DecodedFull {
 /// raises on the topology-token and no-`C` cases instead of stopping.)
 pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut out = DecodedFull::default();
+    // An encoder's stream has about five tokens per vertex (two for the coordinates), three edges
+    // and two faces per vertex: sized once from that instead of regrown. Only a guess for other
+    // streams, where the vectors grow as usual.
+    out.vertices.reserve(tokens.len() / 4);
+    out.edges.reserve(tokens.len() * 3 / 4);
+    out.faces.reserve(tokens.len() / 2);
     let mut have_cc = false;
     let mut current_layer = 0usize;
     let mut cur_verts: Vec<usize> = Vec::new();
@@ -971,7 +1105,7 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
     let mut in_embs: Vec<Vec<u32>> = Vec::new();
     let mut out_embs: Vec<Vec<u32>> = Vec::new();
     let mut n_emb = 0usize;
-    let mut prev_in: Option<Vec<Vec<bool>>> = None;
+    let mut prev_in: Option<SparseRows> = None;
     let mut block: Option<u32> = None;
     // tokens before `done` produced their effect (a finished layer or a control token)
     let mut done = 0usize;
@@ -1016,24 +1150,20 @@ pub fn decode_full(tokens: &[Token]) -> DecodedFull {
             let inm = decompress_inlayer(&in_embs[..n_emb]);
             let outm = decompress_outlayer(&out_embs[..n_emb], last_verts.len());
             for a in 0..m {
-                for b in a + 1..m {
-                    if inm[a][b] {
-                        out.edges.push([cur_verts[a], cur_verts[b]]);
-                    }
+                for &b in inm.row(a).iter().filter(|&&b| b > a) {
+                    out.edges.push([cur_verts[a], cur_verts[b]]);
                 }
             }
-            for (a, row) in outm.iter().enumerate() {
-                for (b, &x) in row.iter().enumerate() {
-                    if x {
-                        out.edges.push([cur_verts[a], last_verts[b]]);
-                    }
+            for a in 0..outm.rows() {
+                for &b in outm.row(a) {
+                    out.edges.push([cur_verts[a], last_verts[b]]);
                 }
             }
             for [a, b, c] in triangle_cycles(&inm) {
                 out.faces.push([cur_verts[a], cur_verts[c], cur_verts[b]]);
             }
             out.faces.extend(layer_faces(
-                prev_in.as_deref(),
+                prev_in.as_ref(),
                 &inm,
                 &outm,
                 &last_verts,
