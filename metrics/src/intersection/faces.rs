@@ -27,6 +27,7 @@
 //!   candidates also run, ahead, the tests of the pairs of one variant each (`Narrow::pretest`);
 //!   the search still decides, in its own order and state, which tests it needs and counts, and
 //!   takes a result run ahead instead of running the test (tests are pure, so it is the same).
+//!   The meshlab-mode records are prepared on another thread beside the sweep's setup.
 
 use mesh::Mesh;
 
@@ -335,14 +336,29 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
         .collect();
 
     let prepare = |v: &Variant| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]);
-    let prepared: Vec<meshlab::Prepared> = match mode {
-        // each record on its own, so threads give the same records (in the same order)
+    // The sweep's setup, and beside it on another thread the records when the sweep uses threads
+    // (`Sweep::new`'s condition): the setup runs here, its sort on a second thread, and the
+    // records on a third, instead of the setup waiting for the records' parallel pass. Each
+    // record is computed on its own, so any thread gives the same records (in the same order).
+    let beside = mode == SiMode::Meshlab
+        && broad == BroadPhase::Sweep
+        && 2 * boxes.len() >= parallel_from
+        && rayon::current_num_threads() > 1;
+    let (prepared, sweep): (Vec<meshlab::Prepared>, _) = match mode {
+        SiMode::Meshlab if beside => {
+            let mut prepared = Vec::new();
+            let sweep = rayon::in_place_scope(|scope| {
+                scope.spawn(|_| prepared = variants.iter().map(prepare).collect());
+                super::sweep::Sweep::new(&boxes, &settled, parallel_from)
+            });
+            (prepared, Some(sweep))
+        }
         SiMode::Meshlab if variants.len() >= PARALLEL_FROM && rayon::current_num_threads() > 1 => {
             use rayon::prelude::*;
-            variants.par_iter().with_min_len(4096).map(prepare).collect()
+            (variants.par_iter().with_min_len(4096).map(prepare).collect(), None)
         }
-        SiMode::Meshlab => variants.iter().map(prepare).collect(),
-        SiMode::Exact => Vec::new(),
+        SiMode::Meshlab => (variants.iter().map(prepare).collect(), None),
+        SiMode::Exact => (Vec::new(), None),
     };
     let planes: Vec<exact::Plane> = match mode {
         SiMode::Meshlab => Vec::new(),
@@ -401,7 +417,11 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     match broad {
         BroadPhase::Sweep => {
             let pre = |bi: u32, bj: u32| single(bi, bj).map_or(0, |(x, y)| narrow.pretest(&variants, x, y));
-            super::sweep::open_pairs_from(&boxes, overlaps, &settled, parallel_from, &pre, visit)
+            // set up beside the records above, or here
+            let sweep = sweep.unwrap_or_else(|| super::sweep::Sweep::new(&boxes, &settled, parallel_from));
+            if let Some(sweep) = sweep {
+                sweep.search(overlaps, parallel_from, &pre, visit);
+            }
         }
         _ => broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| visit(bi, bj, 0)),
     }
@@ -468,5 +488,41 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn threads_give_the_serial_verdicts_when_the_sweep_has_nothing_to_visit() {
+        // The records prepared beside the sweep's setup (threads forced, threshold 0) on meshes
+        // whose setup finds no pair to visit or whose visits stop at once: no face, one face,
+        // one box for many copies of a face, every box settled (each face twice, crossing itself
+        // by the group rule), two crossing faces with a budget of 0 and 1 tests.
+        let tri = |x: f64| [[x, 0.0, 0.0], [x + 1.0, 0.1, 0.2], [x + 0.3, 1.0, 0.5]];
+        let soup = |n: usize| -> Vec<[f64; 3]> { (0..n).flat_map(|k| tri(0.4 * k as f64)).collect() };
+        let two_crossing = Mesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.2, -0.5], [0.3, 0.3, 0.5], [0.9, 0.1, 0.4]],
+            vec![[0, 1, 2], [3, 4, 5]],
+        );
+        let cases = [
+            (Mesh::new(Vec::new(), Vec::new()), u64::MAX),
+            (Mesh::new(soup(1), vec![[0, 1, 2]]), u64::MAX),
+            (Mesh::new(soup(1), vec![[0, 1, 2]; 50]), u64::MAX),
+            (Mesh::new(soup(8), (0..16).map(|f| [0, 1, 2].map(|k| (3 * (f / 2) + k) as u32)).collect()), u64::MAX),
+            (two_crossing.clone(), 0),
+            (two_crossing.clone(), 1),
+            (two_crossing, u64::MAX),
+        ];
+        for (mesh, max_pairs) in &cases {
+            let serial = search(mesh, SiMode::Meshlab, BroadPhase::Sweep, *max_pairs, usize::MAX);
+            for threads in 1..=3 {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let threaded = pool.install(|| search(mesh, SiMode::Meshlab, BroadPhase::Sweep, *max_pairs, 0));
+                assert_eq!(threaded, serial, "{} faces, budget {max_pairs}, {threads} threads", mesh.faces.len());
+            }
+        }
+        // the cases do what they are meant to
+        let verdicts = |k: usize| search(&cases[k].0, SiMode::Meshlab, BroadPhase::Sweep, cases[k].1, usize::MAX);
+        assert_eq!((verdicts(2).faces, verdicts(3).faces), (50, 16));
+        assert!(verdicts(4).budget_exceeded && verdicts(4).faces == 0);
+        assert_eq!(verdicts(6).faces, 2);
     }
 }

@@ -21,7 +21,9 @@
 //! thread searches the first strips while other threads list the candidates of the later ones
 //! from the initial verdicts; the lists are then visited in strip order with the same skipping of
 //! pairs of settled boxes, so the visits and their order are the serial search's whatever the
-//! number of threads (only the box tests of the later strips run elsewhere).
+//! number of threads (only the box tests of the later strips run elsewhere). The setup
+//! ([`Sweep::new`], apart from the search so that a caller can prepare its visits beside it)
+//! sorts on another thread meanwhile it chooses the strips and counts their entries.
 //!
 //! Compared with the obvhs BVH2 of [`super::bvh`] on the 5,776-face corpus mesh: no tree build
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
@@ -238,117 +240,187 @@ pub(super) fn open_pairs_from(
     pre: &(impl Fn(u32, u32) -> u8 + Sync),
     visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
-    // One copy of the scan per test, so the comparison is fixed inside the block loop, and per
-    // instruction set: with AVX a block is one four-wide f64 comparison per bound and the row's
-    // six bounds stay in registers (SSE2 spills them). Same comparisons, so the same pairs.
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU supports AVX (checked just above).
-        unsafe {
-            return match ov {
-                Overlap::Strict => scan_avx::<true>(boxes, settled, parallel_from, pre, visit),
-                Overlap::Inclusive => scan_avx::<false>(boxes, settled, parallel_from, pre, visit),
-            };
-        }
+    if let Some(sweep) = Sweep::new(boxes, settled, parallel_from) {
+        sweep.search(ov, parallel_from, pre, visit);
     }
-    match ov {
-        Overlap::Strict => scan::<true, false>(boxes, settled, parallel_from, pre, visit),
-        Overlap::Inclusive => scan::<false, false>(boxes, settled, parallel_from, pre, visit),
+}
+
+/// A search's filled strips and its state before the first row: the setup of
+/// [`open_pairs_from`], apart from its search, so that a caller can prepare its own visits (the
+/// narrow phase's records) on another thread meanwhile.
+pub(super) struct Sweep {
+    /// Per box: settled (the search's verdicts so far).
+    done: Vec<bool>,
+    axis: usize,
+    /// `id[rank]`: the box of sweep rank `rank`.
+    id: Vec<u32>,
+    strip_start: Vec<u32>,
+    strip_len: Vec<u32>,
+    e: Entries,
+    /// The entries of the box of rank r: `at[at_start[r]..at_start[r + 1]]` (for settling it).
+    at: Vec<u32>,
+    at_start: Vec<u32>,
+    /// `nxt[p] == p`: entry p open (or a sentinel, or p == ne); else a link toward the next
+    /// open entry. `open[p]` says the same as a lane mask for the block scan of settled rows.
+    nxt: Vec<u32>,
+    open: Vec<u32>,
+}
+
+impl Sweep {
+    /// The setup of a search of `boxes` with the initial verdicts `settled` (all open when
+    /// empty), or `None` when it can visit no pair. From `parallel_from` entries' worth of
+    /// boxes (two per box) the sort runs on another thread of the rayon pool, when it has more
+    /// than one, while this one chooses the strips and counts their entries (neither needs the
+    /// order); the result is the same either way.
+    pub(super) fn new(boxes: &[Box3], settled: &[bool], parallel_from: usize) -> Option<Sweep> {
+        // Compiled with AVX when the CPU has it, as the search is (the fill's loops).
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[target_feature(enable = "avx")]
+            unsafe fn new_avx(boxes: &[Box3], settled: &[bool], parallel_from: usize) -> Option<Sweep> {
+                Sweep::build(boxes, settled, parallel_from)
+            }
+            // SAFETY: the CPU supports AVX (checked just above).
+            return unsafe { new_avx(boxes, settled, parallel_from) };
+        }
+        Sweep::build(boxes, settled, parallel_from)
+    }
+
+    #[inline(always)]
+    fn build(boxes: &[Box3], settled: &[bool], parallel_from: usize) -> Option<Sweep> {
+        let n = boxes.len();
+        let done = super::open_flags(n, settled)?;
+        let (axis, a1) = sweep_axes(boxes);
+        // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
+        // `rank` numbers boxes in that order; `id[rank]` is the box.
+        // each box's key once (the sort and the entries both need it)
+        let down: Vec<f32> = boxes.iter().map(|b| f32_down(b.min[axis])).collect();
+        let order = || sweep_order(&down.iter().map(|&x| ordered_bits(x)).collect::<Vec<u32>>());
+        // The strips and their entry counts (in box order: the counts do not depend on the
+        // order), then strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in
+        // sweep order, then PAD sentinels (key +inf, empty box) that end every block scan inside
+        // the strip.
+        let lengths = || {
+            let strips = Strips::choose(boxes, a1);
+            let mut strip_len = vec![0u32; strips.count as usize];
+            for b in boxes {
+                let (s0, s1) = (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
+                for l in &mut strip_len[s0..=s1] {
+                    *l += 1;
+                }
+            }
+            (strips, strip_len)
+        };
+        let ((strips, strip_len), id) = if 2 * n >= parallel_from && rayon::current_num_threads() > 1 {
+            let mut id = Vec::new();
+            let lengths = rayon::in_place_scope(|scope| {
+                scope.spawn(|_| id = order());
+                lengths()
+            });
+            (lengths, id)
+        } else {
+            (lengths(), order())
+        };
+        let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
+        let sc = strips.count as usize;
+        let mut strip_start = vec![0u32; sc + 1];
+        for s in 0..sc {
+            strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
+        }
+        let ne = strip_start[sc] as usize;
+        let mut e = Entries::new(ne);
+        let mut fill = strip_start.clone();
+        let mut at: Vec<u32> = Vec::with_capacity(ne);
+        let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
+        {
+            // all of length `ne`, so that one check of `p` covers the eight stores
+            let (rank, key_of) = (&mut e.rank[..ne], &mut e.key[..ne]);
+            let [lo0, lo1, lo2] = &mut e.lo;
+            let [hi0, hi1, hi2] = &mut e.hi;
+            let (lo0, lo1, lo2) = (&mut lo0[..ne], &mut lo1[..ne], &mut lo2[..ne]);
+            let (hi0, hi1, hi2) = (&mut hi0[..ne], &mut hi1[..ne], &mut hi2[..ne]);
+            for (r, &i) in id.iter().enumerate() {
+                let b = &boxes[i as usize];
+                let (s0, s1) = range(b);
+                let key = down[i as usize];
+                at_start.push(at.len() as u32);
+                for s in s0..=s1 {
+                    let p = fill[s] as usize;
+                    fill[s] += 1;
+                    at.push(p as u32);
+                    assert!(p < ne);
+                    rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+                    key_of[p] = key;
+                    (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
+                    (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
+                }
+            }
+        }
+        drop(fill);
+        at_start.push(at.len() as u32);
+        let mut nxt: Vec<u32> = (0..=ne as u32).collect();
+        let mut open = vec![u32::MAX; ne];
+        if done.contains(&true) {
+            for p in 0..ne {
+                if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
+                    nxt[p] = p as u32 + 1;
+                    open[p] = 0;
+                }
+            }
+        }
+        Some(Sweep { done, axis, id, strip_start, strip_len, e, at, at_start, nxt, open })
+    }
+
+    /// The search (see [`for_each_open_pair_pretested`]) with the box test `ov`, listing
+    /// candidates on other threads from `parallel_from` entries.
+    pub(super) fn search(
+        self,
+        ov: Overlap,
+        parallel_from: usize,
+        pre: &(impl Fn(u32, u32) -> u8 + Sync),
+        visit: impl FnMut(u32, u32, u8) -> Step,
+    ) {
+        // One copy of the scan per test, so the comparison is fixed inside the block loop, and
+        // per instruction set: with AVX a block is one four-wide f64 comparison per bound and
+        // the row's six bounds stay in registers (SSE2 spills them). Same comparisons, so the
+        // same pairs.
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked just above).
+            unsafe {
+                return match ov {
+                    Overlap::Strict => scan_avx::<true>(self, parallel_from, pre, visit),
+                    Overlap::Inclusive => scan_avx::<false>(self, parallel_from, pre, visit),
+                };
+            }
+        }
+        match ov {
+            Overlap::Strict => scan::<true, false>(self, parallel_from, pre, visit),
+            Overlap::Inclusive => scan::<false, false>(self, parallel_from, pre, visit),
+        }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn scan_avx<const STRICT: bool>(
-    boxes: &[Box3],
-    settled: &[bool],
+    sweep: Sweep,
     parallel_from: usize,
     pre: &(impl Fn(u32, u32) -> u8 + Sync),
     visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
-    scan::<STRICT, true>(boxes, settled, parallel_from, pre, visit)
+    scan::<STRICT, true>(sweep, parallel_from, pre, visit)
 }
 
 #[inline(always)]
 fn scan<const STRICT: bool, const AVX: bool>(
-    boxes: &[Box3],
-    settled: &[bool],
+    sweep: Sweep,
     parallel_from: usize,
     pre: &(impl Fn(u32, u32) -> u8 + Sync),
     visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
-    let n = boxes.len();
-    let Some(mut done) = super::open_flags(n, settled) else { return };
-    let (axis, a1) = sweep_axes(boxes);
-    // Sweep order: boxes by their minimum on the sweep axis rounded down to f32, then index.
-    // `rank` numbers boxes in that order; `id[rank]` is the box.
-    // each box's key once (the sort and the entries both need it)
-    let down: Vec<f32> = boxes.iter().map(|b| f32_down(b.min[axis])).collect();
-    let order = || sweep_order(&down.iter().map(|&x| ordered_bits(x)).collect::<Vec<u32>>());
-    let (strips, id) = if 2 * n >= parallel_from && rayon::current_num_threads() > 1 {
-        rayon::join(|| Strips::choose(boxes, a1), order)
-    } else {
-        (Strips::choose(boxes, a1), order())
-    };
-    let range = |b: &Box3| (strips.of(b.min[a1]) as usize, strips.of(b.max[a1]) as usize);
-    // Strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in sweep order, then
-    // PAD sentinels (key +inf, empty box) that end every block scan inside the strip.
-    let sc = strips.count as usize;
-    let mut strip_len = vec![0u32; sc];
-    for &i in &id {
-        let (s0, s1) = range(&boxes[i as usize]);
-        for l in &mut strip_len[s0..=s1] {
-            *l += 1;
-        }
-    }
-    let mut strip_start = vec![0u32; sc + 1];
-    for s in 0..sc {
-        strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
-    }
-    let ne = strip_start[sc] as usize;
-    let mut e = Entries::new(ne);
-    let mut fill = strip_start.clone();
-    // the entries of the box of rank r: at[at_start[r]..at_start[r + 1]] (for settling it)
-    let mut at: Vec<u32> = Vec::with_capacity(ne);
-    let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
-    {
-        // all of length `ne`, so that one check of `p` covers the eight stores
-        let (rank, key_of) = (&mut e.rank[..ne], &mut e.key[..ne]);
-        let [lo0, lo1, lo2] = &mut e.lo;
-        let [hi0, hi1, hi2] = &mut e.hi;
-        let (lo0, lo1, lo2) = (&mut lo0[..ne], &mut lo1[..ne], &mut lo2[..ne]);
-        let (hi0, hi1, hi2) = (&mut hi0[..ne], &mut hi1[..ne], &mut hi2[..ne]);
-        for (r, &i) in id.iter().enumerate() {
-            let b = &boxes[i as usize];
-            let (s0, s1) = range(b);
-            let key = down[i as usize];
-            at_start.push(at.len() as u32);
-            for s in s0..=s1 {
-                let p = fill[s] as usize;
-                fill[s] += 1;
-                at.push(p as u32);
-                assert!(p < ne);
-                rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-                key_of[p] = key;
-                (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
-                (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
-            }
-        }
-    }
-    drop(fill);
-    at_start.push(at.len() as u32);
-    // nxt[p] == p: entry p open (or a sentinel, or p == ne); else a link toward the next open
-    // entry. `open[p]` says the same as a lane mask for the block scan of settled rows.
-    let mut nxt: Vec<u32> = (0..=ne as u32).collect();
-    let mut open = vec![u32::MAX; ne];
-    if done.contains(&true) {
-        for p in 0..ne {
-            if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
-                nxt[p] = p as u32 + 1;
-                open[p] = 0;
-            }
-        }
-    }
+    let Sweep { mut done, axis, id, strip_start, strip_len, e, at, at_start, mut nxt, mut open } = sweep;
+    let (n, ne, sc) = (id.len(), e.key.len(), strip_len.len());
     let grid = Grid { e: &e, strip_start: &strip_start, strip_len: &strip_len, axis };
     let mut pairs = Pairs { id: &id, at: &at, at_start: &at_start, visit };
     let mut buf = vec![0u32; n + PAD];
@@ -1075,6 +1147,59 @@ mod tests {
                 let mut buf = vec![0u32; 2 + PAD];
                 let n = if avx { compact::<true>(&mut buf, 2, &rank, 0, m) } else { compact::<false>(&mut buf, 2, &rank, 0, m) };
                 assert_eq!(&buf[2..2 + n], &want[..], "mask {m:04b}, avx {avx}");
+            }
+        }
+    }
+
+    /// Everything a setup built, as comparable values (floats by their bits).
+    fn setup_fields(s: &Sweep) -> Vec<Vec<u64>> {
+        let u = |v: &[u32]| v.iter().map(|&x| x as u64).collect::<Vec<u64>>();
+        let mut f = vec![
+            s.done.iter().map(|&d| d as u64).collect(),
+            vec![s.axis as u64],
+            u(&s.id),
+            u(&s.strip_start),
+            u(&s.strip_len),
+            u(&s.e.rank),
+            s.e.key.iter().map(|x| x.to_bits() as u64).collect(),
+            u(&s.at),
+            u(&s.at_start),
+            u(&s.nxt),
+            u(&s.open),
+        ];
+        f.extend(s.e.lo.iter().chain(&s.e.hi).map(|a| a.iter().map(|x| x.to_bits()).collect()));
+        f
+    }
+
+    #[test]
+    fn setup_on_threads_equals_the_serial_setup() {
+        // `Sweep::new` with its sort on another thread (threshold 0, pools of 1–3 threads)
+        // against the serial setup: the same strips, entries, links and flags, including the
+        // inputs with nothing to visit (no or one box, every box settled).
+        let mut s = 13u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (n, size) in [(0usize, 0.1), (1, 0.1), (2, 0.5), (9, 0.5), (700, 0.3), (5000, 0.02)] {
+            let boxes: Vec<Box3> = (0..n)
+                .map(|_| {
+                    let c = [next(), next(), next()];
+                    let h = [next() * size, next() * size, next() * size];
+                    Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
+                })
+                .collect();
+            let some: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
+            for settled in [Vec::new(), some, vec![true; n]] {
+                let serial = Sweep::new(&boxes, &settled, usize::MAX);
+                let all_settled = !settled.is_empty() && settled.iter().all(|&d| d);
+                assert_eq!(serial.is_some(), n >= 2 && !all_settled, "{n} boxes");
+                let serial = serial.as_ref().map(setup_fields);
+                for threads in 1..=3 {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                    let threaded = pool.install(|| Sweep::new(&boxes, &settled, 0)).as_ref().map(setup_fields);
+                    assert_eq!(threaded, serial, "{n} boxes, {} settled, {threads} threads", settled.len());
+                }
             }
         }
     }
