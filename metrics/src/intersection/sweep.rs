@@ -484,7 +484,10 @@ const MAX_CHUNKS: usize = 8;
 
 /// The share of the entries the calling thread searches itself, relative to one other thread's
 /// (tuning knob): it also runs every visit, of its own part and of the other threads' lists.
-const OWN_SHARE: f64 = 1.0;
+/// With 1.0 the other thread of a 2-thread pool finished its list well before the calling
+/// thread its part (callgrind, 92k faces: 93.8M against 106.3M instructions; 56k: 34.8M against
+/// 38.4M); at 0.9 they are about even (100.4M / 100.1M; 35.7M / 37.6M).
+const OWN_SHARE: f64 = 0.9;
 
 /// A list of more candidates than this many per entry of its part is abandoned (the part is
 /// searched serially, skipping settled boxes), so that threads never cost more than O(entries)
