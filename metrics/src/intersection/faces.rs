@@ -204,10 +204,10 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     let nf = mesh.faces.len();
     let pos = &mesh.positions;
     let faces = &mesh.faces;
-    let sorted_key = |f: [u32; 3]| {
-        let mut k = f;
-        k.sort_unstable();
-        k
+    // three compare-and-swaps (the library sort of three values is a call and a loop)
+    let sorted_key = |[a, b, c]: [u32; 3]| {
+        let (lo, hi) = (a.min(b), a.max(b));
+        [lo.min(c), lo.max(c).min(hi), hi.max(c)]
     };
     // Groups (same vertex set) by hashing the sorted triples (open addressing; groups numbered
     // in order of first occurrence), members listed in ascending face id by a counting pass;
@@ -215,8 +215,9 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     let packed = |k: [u32; 3]| (k[0] as u128) << 64 | (k[1] as u128) << 32 | k[2] as u128;
     let cap = (2 * nf).next_power_of_two().max(16);
     let mut slots = vec![u32::MAX; cap];
-    let mut group_key: Vec<[u32; 3]> = Vec::new();
-    let mut group_len: Vec<u32> = Vec::new();
+    // at most one group per face: reserved, so that the pushes never copy
+    let mut group_key: Vec<[u32; 3]> = Vec::with_capacity(nf);
+    let mut group_len: Vec<u32> = Vec::with_capacity(nf);
     let mut group_of_face = vec![0u32; nf];
     for (f, &t) in faces.iter().enumerate() {
         let k = sorted_key(t);

@@ -435,15 +435,16 @@ fn scan<const STRICT: bool, const AVX: bool>(
     // settled boxes, which `Pairs::one` skips). The lists are then visited here in strip order,
     // so the visits, their order and the budget's cut are the serial search's.
     let cuts = grid.chunks(threads.min(MAX_CHUNKS));
-    let open0 = open.clone();
-    let done0 = done.clone();
+    // the initial verdicts for the lists (the search here changes its own), copied only when a
+    // box starts settled (else every list starts from all open)
+    let initial: Option<(Vec<u32>, Vec<bool>)> = done.contains(&true).then(|| (open.clone(), done.clone()));
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut lists: Vec<Option<(Vec<u64>, Vec<u8>)>> = vec![None; cuts.len() - 2];
     let stopped = rayon::in_place_scope(|scope| {
         for (k, slot) in lists.iter_mut().enumerate() {
-            let (grid, open0, done0, id, cancel) = (&grid, &open0, &done0, &id, &cancel);
+            let (grid, initial, id, cancel) = (&grid, initial.as_ref().map(|(o, d)| (&o[..], &d[..])), &id, &cancel);
             let strips = cuts[k + 1]..cuts[k + 2];
-            scope.spawn(move |_| *slot = grid.list_on::<STRICT, AVX>(strips, open0, done0, id, pre, cancel));
+            scope.spawn(move |_| *slot = grid.list_on::<STRICT, AVX>(strips, initial, id, pre, cancel));
         }
         let stopped = !grid.search_on::<STRICT, AVX, _>(0..cuts[1], &mut done, &mut open, &mut nxt, &mut buf, &mut pairs);
         if stopped {
@@ -662,8 +663,7 @@ impl Grid<'_> {
     fn list_on<const STRICT: bool, const AVX: bool>(
         &self,
         strips: std::ops::Range<usize>,
-        open0: &[u32],
-        done0: &[bool],
+        initial: Initial,
         id: &[u32],
         pre: &(impl Fn(u32, u32) -> u8 + Sync),
         cancel: &std::sync::atomic::AtomicBool,
@@ -674,19 +674,18 @@ impl Grid<'_> {
             unsafe fn list_avx<const STRICT: bool>(
                 g: &Grid,
                 strips: std::ops::Range<usize>,
-                open0: &[u32],
-                done0: &[bool],
+                initial: Initial,
                 id: &[u32],
                 pre: &(impl Fn(u32, u32) -> u8 + Sync),
                 cancel: &std::sync::atomic::AtomicBool,
             ) -> Option<(Vec<u64>, Vec<u8>)> {
-                g.list::<STRICT, true>(strips, open0, done0, id, pre, cancel)
+                g.list::<STRICT, true>(strips, initial, id, pre, cancel)
             }
             // SAFETY: `AVX` is set only after the CPU was found to support AVX
             // (`open_pairs_from`); a new thread runs on the same CPU features.
-            return unsafe { list_avx::<STRICT>(self, strips, open0, done0, id, pre, cancel) };
+            return unsafe { list_avx::<STRICT>(self, strips, initial, id, pre, cancel) };
         }
-        self.list::<STRICT, false>(strips, open0, done0, id, pre, cancel)
+        self.list::<STRICT, false>(strips, initial, id, pre, cancel)
     }
 
     /// The candidates of `strips` from the initial verdicts, as (row rank, partner rank) packed
@@ -697,8 +696,7 @@ impl Grid<'_> {
     fn list<const STRICT: bool, const AVX: bool>(
         &self,
         strips: std::ops::Range<usize>,
-        open0: &[u32],
-        done0: &[bool],
+        initial: Initial,
         id: &[u32],
         pre: &(impl Fn(u32, u32) -> u8 + Sync),
         cancel: &std::sync::atomic::AtomicBool,
@@ -708,7 +706,11 @@ impl Grid<'_> {
         let (mut out, mut hints): (Vec<u64>, Vec<u8>) = (Vec::new(), Vec::new());
         let mut buf = vec![0u32; id.len() + PAD];
         // the thread's own copy: the flags are read through cells, as the search's are
-        let mut open = open0.to_vec();
+        let mut open = match initial {
+            Some((open0, _)) => open0.to_vec(),
+            None => vec![u32::MAX; self.e.key.len()],
+        };
+        let settled0 = |b: u32| initial.is_some_and(|(_, done0)| done0[b as usize]);
         let v = View::of(self.e, cells(&mut open));
         for s in strips {
             if cancel.load(std::sync::atomic::Ordering::Relaxed) {
@@ -718,7 +720,7 @@ impl Grid<'_> {
             for i in first..first + self.strip_len[s] as usize {
                 let ri = self.e.rank[i] & !STARTS;
                 let bi = id[ri as usize];
-                let cnt = self.row::<STRICT, AVX, false>(&v, i, done0[bi as usize], &mut [], &mut buf);
+                let cnt = self.row::<STRICT, AVX, false>(&v, i, settled0(bi), &mut [], &mut buf);
                 if out.len() + cnt > cap {
                     return None;
                 }
@@ -726,13 +728,18 @@ impl Grid<'_> {
                     let bj = id[rj as usize];
                     let (a, b) = if bi < bj { (bi, bj) } else { (bj, bi) };
                     out.push((ri as u64) << 32 | rj as u64);
-                    hints.push(if done0[a as usize] && done0[b as usize] { 0 } else { pre(a, b) });
+                    hints.push(if settled0(a) && settled0(b) { 0 } else { pre(a, b) });
                 }
             }
         }
         Some((out, hints))
     }
 }
+
+/// The verdicts a search started from, for the threads that list candidates: the open flags of
+/// the entries and the settled flags of the boxes, or `None` when no box started settled (all
+/// entries open).
+type Initial<'a> = Option<(&'a [u32], &'a [bool])>;
 
 /// `open` as cells, so that a search's [`View`] can hold it while visits clear flags.
 #[inline(always)]
