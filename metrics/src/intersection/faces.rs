@@ -27,7 +27,8 @@
 //!   candidates also run, ahead, the tests of the pairs of one variant each (`Narrow::pretest`);
 //!   the search still decides, in its own order and state, which tests it needs and counts, and
 //!   takes a result run ahead instead of running the test (tests are pure, so it is the same).
-//!   The meshlab-mode records are prepared on another thread beside the sweep's setup.
+//!   The meshlab-mode records are prepared on another thread beside the sweep's setup, and the
+//!   groups' boxes and verdicts are split among the pool's threads before it.
 
 use mesh::Mesh;
 
@@ -187,6 +188,74 @@ impl State<'_> {
     }
 }
 
+/// Each group's box and group-internal verdict (every member hit, stored in its variants), and
+/// the groups that enter the broad phase: their boxes, each box's group and whether it starts
+/// settled. `split` (meshlab mode only) computes the groups on the rayon pool's threads, each on
+/// its own, so the result is the same. (Out of line: as measured, no slower than inlined into
+/// `search`.)
+#[inline(never)]
+fn group_boxes(
+    mode: SiMode,
+    pos: &[[f64; 3]],
+    group_start: &[u32],
+    variants: &mut [Variant],
+    split: bool,
+) -> (Vec<Box3>, Vec<u32>, Vec<bool>) {
+    let groups = group_start.len() - 1;
+    let members = |g: usize| group_start[g] as usize..group_start[g + 1] as usize;
+    // (box, every member hit, searched)
+    let verdict = |variants: &[Variant], g: usize| {
+        let vs = members(g);
+        let t = variants[vs.start].tri;
+        let b = Box3::of_triangle(&t.map(|k| pos[k as usize]));
+        // more than one member: several variants, or one of several faces
+        let several = vs.len() > 1 || variants[vs.start].end - variants[vs.start].first > 1;
+        match mode {
+            SiMode::Meshlab => {
+                let distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+                (b, distinct && several && b.overlaps_strict(&b), true)
+            }
+            SiMode::Exact if exact::is_degenerate(pos, t) => (b, true, false),
+            SiMode::Exact => (b, several, true),
+        }
+    };
+    if split {
+        // meshlab mode searches every group: box k is group k
+        assert_eq!(mode, SiMode::Meshlab);
+        use rayon::prelude::*;
+        let shared: &[Variant] = variants;
+        let (boxes, all): (Vec<Box3>, Vec<bool>) = (0..groups)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|g| {
+                let (b, all, _) = verdict(shared, g);
+                (b, all)
+            })
+            .unzip();
+        for (g, &all) in all.iter().enumerate() {
+            for v in &mut variants[members(g)] {
+                v.all = all;
+            }
+        }
+        return (boxes, (0..groups as u32).collect(), all);
+    }
+    let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
+    let mut group_of_box: Vec<u32> = Vec::with_capacity(groups);
+    let mut settled: Vec<bool> = Vec::with_capacity(groups);
+    for g in 0..groups {
+        let (b, all, searched) = verdict(variants, g);
+        for v in &mut variants[members(g)] {
+            v.all = all;
+        }
+        if searched {
+            boxes.push(b);
+            group_of_box.push(g as u32);
+            settled.push(all);
+        }
+    }
+    (boxes, group_of_box, settled)
+}
+
 /// Faces of `mesh` in at least one intersecting pair under `mode`, as [`super::self_intersections`]
 /// finds them, with at most `max_pairs` narrow-phase tests. Indices must be in range and
 /// coordinates finite (`Mesh::validate`).
@@ -304,37 +373,10 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     };
     let groups = group_start.len() - 1;
 
-    // Group-internal verdicts, and the groups that enter the broad phase.
-    let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
-    let mut group_of_box: Vec<u32> = Vec::with_capacity(groups);
-    for g in 0..groups {
-        let vs = group_start[g] as usize..group_start[g + 1] as usize;
-        let t = variants[vs.start].tri;
-        let members: u32 = variants[vs.clone()].iter().map(|v| v.end - v.first).sum();
-        let distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-        let b = Box3::of_triangle(&t.map(|k| pos[k as usize]));
-        let (all_hit, searched) = match mode {
-            SiMode::Meshlab => (distinct && members > 1 && b.overlaps_strict(&b), true),
-            SiMode::Exact => {
-                if exact::is_degenerate(pos, t) {
-                    (true, false)
-                } else {
-                    (members > 1, true)
-                }
-            }
-        };
-        for v in &mut variants[vs] {
-            v.all = all_hit;
-        }
-        if searched {
-            boxes.push(b);
-            group_of_box.push(g as u32);
-        }
-    }
-    let settled: Vec<bool> = group_of_box
-        .iter()
-        .map(|&g| variants[group_start[g as usize] as usize].all)
-        .collect();
+    // Group-internal verdicts, and the groups that enter the broad phase (on the pool's threads
+    // when the sweep uses them, see `beside` below).
+    let split = mode == SiMode::Meshlab && 2 * groups >= parallel_from && rayon::current_num_threads() > 1;
+    let (boxes, group_of_box, settled) = group_boxes(mode, pos, &group_start, &mut variants, split);
 
     let prepare = |v: &Variant| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]);
     // The sweep's setup, and beside it on another thread the records when the sweep uses threads
@@ -525,5 +567,42 @@ mod tests {
         assert_eq!((verdicts(2).faces, verdicts(3).faces), (50, 16));
         assert!(verdicts(4).budget_exceeded && verdicts(4).faces == 0);
         assert_eq!(verdicts(6).faces, 2);
+    }
+
+    #[test]
+    fn group_boxes_on_threads_equal_the_serial_ones() {
+        // The groups' boxes and verdicts split among 1–3 threads against one pass, on enough
+        // groups for several pieces of 4096: singletons, groups of several faces (one variant, or
+        // two orders of one vertex set), and faces repeating an index (never hit by the rule).
+        let mut s = 7u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            s >> 11
+        };
+        let pos: Vec<[f64; 3]> = (0..3000).map(|_| [0, 1, 2].map(|_| (next() % 10_000) as f64 / 10_000.0)).collect();
+        let (mut variants, mut group_start, mut face) = (Vec::new(), vec![0u32], 0u32);
+        for g in 0..20_000u64 {
+            let [a, b, c] = [0, 1, 2].map(|_| (next() % 3000) as u32);
+            let tri = if g % 70 == 0 { [a, a, b] } else { [a, b, c] };
+            let orders: &[[u32; 3]] = if g % 50 == 0 { &[tri, [tri[1], tri[2], tri[0]]] } else { &[tri] };
+            for &t in orders {
+                let n = if g % 30 == 0 { 2 } else { 1 };
+                variants.push(Variant { tri: t, first: face, end: face + n, min: face, max: face + n - 1, all: false });
+                face += n;
+            }
+            group_start.push(variants.len() as u32);
+        }
+        let run = |split: bool| {
+            let mut vs: Vec<Variant> = variants.iter().map(|v| Variant { ..*v }).collect();
+            let (boxes, group_of_box, settled) = group_boxes(SiMode::Meshlab, &pos, &group_start, &mut vs, split);
+            let bits: Vec<[u64; 6]> = boxes.iter().map(|b| [b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]].map(f64::to_bits)).collect();
+            (bits, group_of_box, settled, vs.iter().map(|v| v.all).collect::<Vec<bool>>())
+        };
+        let serial = run(false);
+        assert!(serial.2.iter().filter(|&&a| a).count() > 100, "some groups hit by the rule");
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            assert_eq!(pool.install(|| run(true)), serial, "{threads} threads");
+        }
     }
 }
