@@ -23,7 +23,7 @@
 //! pairs of settled boxes, so the visits and their order are the serial search's whatever the
 //! number of threads (only the box tests of the later strips run elsewhere). The setup
 //! ([`Sweep::new`], apart from the search so that a caller can prepare its visits beside it)
-//! sorts on another thread meanwhile it chooses the strips and counts their entries.
+//! sorts on another thread while it chooses the strips and counts their entries.
 //!
 //! Compared with the obvhs BVH2 of [`super::bvh`] on the 5,776-face corpus mesh: no tree build
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
@@ -620,7 +620,7 @@ impl Grid<'_> {
                 g.search::<STRICT, true, V>(strips, done, open, nxt, buf, pairs)
             }
             // SAFETY: `AVX` is set only after the CPU was found to support AVX
-            // (`open_pairs_from`).
+            // (`Sweep::search`).
             return unsafe { search_avx::<STRICT, V>(self, strips, done, open, nxt, buf, pairs) };
         }
         self.search::<STRICT, false, V>(strips, done, open, nxt, buf, pairs)
@@ -682,7 +682,7 @@ impl Grid<'_> {
                 g.list::<STRICT, true>(strips, initial, id, pre, cancel)
             }
             // SAFETY: `AVX` is set only after the CPU was found to support AVX
-            // (`open_pairs_from`); a new thread runs on the same CPU features.
+            // (`Sweep::search`); a new thread runs on the same CPU features.
             return unsafe { list_avx::<STRICT>(self, strips, initial, id, pre, cancel) };
         }
         self.list::<STRICT, false>(strips, initial, id, pre, cancel)
