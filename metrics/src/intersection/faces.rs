@@ -27,6 +27,8 @@
 //!   candidates also run, ahead, the tests of the pairs of one variant each (`Narrow::pretest`);
 //!   the search still decides, in its own order and state, which tests it needs and counts, and
 //!   takes a result run ahead instead of running the test (tests are pure, so it is the same).
+//!   The meshlab-mode records are prepared on another thread beside the sweep's setup, and the
+//!   groups' boxes and verdicts are split among the pool's threads before it.
 
 use mesh::Mesh;
 
@@ -186,6 +188,74 @@ impl State<'_> {
     }
 }
 
+/// Each group's box and group-internal verdict (every member hit, stored in its variants), and
+/// the groups that enter the broad phase: their boxes, each box's group and whether it starts
+/// settled. `split` (meshlab mode only) computes the groups on the rayon pool's threads, each on
+/// its own, so the result is the same. (Out of line: as measured, no slower than inlined into
+/// `search`.)
+#[inline(never)]
+fn group_boxes(
+    mode: SiMode,
+    pos: &[[f64; 3]],
+    group_start: &[u32],
+    variants: &mut [Variant],
+    split: bool,
+) -> (Vec<Box3>, Vec<u32>, Vec<bool>) {
+    let groups = group_start.len() - 1;
+    let members = |g: usize| group_start[g] as usize..group_start[g + 1] as usize;
+    // (box, every member hit, searched)
+    let verdict = |variants: &[Variant], g: usize| {
+        let vs = members(g);
+        let t = variants[vs.start].tri;
+        let b = Box3::of_triangle(&t.map(|k| pos[k as usize]));
+        // more than one member: several variants, or one of several faces
+        let several = vs.len() > 1 || variants[vs.start].end - variants[vs.start].first > 1;
+        match mode {
+            SiMode::Meshlab => {
+                let distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+                (b, distinct && several && b.overlaps_strict(&b), true)
+            }
+            SiMode::Exact if exact::is_degenerate(pos, t) => (b, true, false),
+            SiMode::Exact => (b, several, true),
+        }
+    };
+    if split {
+        // meshlab mode searches every group: box k is group k
+        assert_eq!(mode, SiMode::Meshlab);
+        use rayon::prelude::*;
+        let shared: &[Variant] = variants;
+        let (boxes, all): (Vec<Box3>, Vec<bool>) = (0..groups)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|g| {
+                let (b, all, _) = verdict(shared, g);
+                (b, all)
+            })
+            .unzip();
+        for (g, &all) in all.iter().enumerate() {
+            for v in &mut variants[members(g)] {
+                v.all = all;
+            }
+        }
+        return (boxes, (0..groups as u32).collect(), all);
+    }
+    let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
+    let mut group_of_box: Vec<u32> = Vec::with_capacity(groups);
+    let mut settled: Vec<bool> = Vec::with_capacity(groups);
+    for g in 0..groups {
+        let (b, all, searched) = verdict(variants, g);
+        for v in &mut variants[members(g)] {
+            v.all = all;
+        }
+        if searched {
+            boxes.push(b);
+            group_of_box.push(g as u32);
+            settled.push(all);
+        }
+    }
+    (boxes, group_of_box, settled)
+}
+
 /// Faces of `mesh` in at least one intersecting pair under `mode`, as [`super::self_intersections`]
 /// finds them, with at most `max_pairs` narrow-phase tests. Indices must be in range and
 /// coordinates finite (`Mesh::validate`).
@@ -203,10 +273,10 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     let nf = mesh.faces.len();
     let pos = &mesh.positions;
     let faces = &mesh.faces;
-    let sorted_key = |f: [u32; 3]| {
-        let mut k = f;
-        k.sort_unstable();
-        k
+    // three compare-and-swaps (the library sort of three values is a call and a loop)
+    let sorted_key = |[a, b, c]: [u32; 3]| {
+        let (lo, hi) = (a.min(b), a.max(b));
+        [lo.min(c), lo.max(c).min(hi), hi.max(c)]
     };
     // Groups (same vertex set) by hashing the sorted triples (open addressing; groups numbered
     // in order of first occurrence), members listed in ascending face id by a counting pass;
@@ -214,8 +284,9 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     let packed = |k: [u32; 3]| (k[0] as u128) << 64 | (k[1] as u128) << 32 | k[2] as u128;
     let cap = (2 * nf).next_power_of_two().max(16);
     let mut slots = vec![u32::MAX; cap];
-    let mut group_key: Vec<[u32; 3]> = Vec::new();
-    let mut group_len: Vec<u32> = Vec::new();
+    // at most one group per face: reserved, so that the pushes never copy
+    let mut group_key: Vec<[u32; 3]> = Vec::with_capacity(nf);
+    let mut group_len: Vec<u32> = Vec::with_capacity(nf);
     let mut group_of_face = vec![0u32; nf];
     for (f, &t) in faces.iter().enumerate() {
         let k = sorted_key(t);
@@ -302,47 +373,35 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     };
     let groups = group_start.len() - 1;
 
-    // Group-internal verdicts, and the groups that enter the broad phase.
-    let mut boxes: Vec<Box3> = Vec::with_capacity(groups);
-    let mut group_of_box: Vec<u32> = Vec::with_capacity(groups);
-    for g in 0..groups {
-        let vs = group_start[g] as usize..group_start[g + 1] as usize;
-        let t = variants[vs.start].tri;
-        let members: u32 = variants[vs.clone()].iter().map(|v| v.end - v.first).sum();
-        let distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-        let b = Box3::of_triangle(&t.map(|k| pos[k as usize]));
-        let (all_hit, searched) = match mode {
-            SiMode::Meshlab => (distinct && members > 1 && b.overlaps_strict(&b), true),
-            SiMode::Exact => {
-                if exact::is_degenerate(pos, t) {
-                    (true, false)
-                } else {
-                    (members > 1, true)
-                }
-            }
-        };
-        for v in &mut variants[vs] {
-            v.all = all_hit;
-        }
-        if searched {
-            boxes.push(b);
-            group_of_box.push(g as u32);
-        }
-    }
-    let settled: Vec<bool> = group_of_box
-        .iter()
-        .map(|&g| variants[group_start[g as usize] as usize].all)
-        .collect();
+    // Group-internal verdicts, and the groups that enter the broad phase (on the pool's threads
+    // when the sweep uses them, see `beside` below).
+    let split = mode == SiMode::Meshlab && 2 * groups >= parallel_from && rayon::current_num_threads() > 1;
+    let (boxes, group_of_box, settled) = group_boxes(mode, pos, &group_start, &mut variants, split);
 
     let prepare = |v: &Variant| meshlab::Prepared::of([pos[v.tri[0] as usize], pos[v.tri[1] as usize], pos[v.tri[2] as usize]]);
-    let prepared: Vec<meshlab::Prepared> = match mode {
-        // each record on its own, so threads give the same records (in the same order)
+    // The sweep's setup, and beside it on another thread the records when the sweep uses threads
+    // (`Sweep::new`'s condition): the setup runs here, its sort on a second thread, and the
+    // records on a third, instead of the setup waiting for the records' parallel pass. Each
+    // record is computed on its own, so any thread gives the same records (in the same order).
+    let beside = mode == SiMode::Meshlab
+        && broad == BroadPhase::Sweep
+        && 2 * boxes.len() >= parallel_from
+        && rayon::current_num_threads() > 1;
+    let (prepared, sweep): (Vec<meshlab::Prepared>, _) = match mode {
+        SiMode::Meshlab if beside => {
+            let mut prepared = Vec::new();
+            let sweep = rayon::in_place_scope(|scope| {
+                scope.spawn(|_| prepared = variants.iter().map(prepare).collect());
+                super::sweep::Sweep::new(&boxes, &settled, parallel_from)
+            });
+            (prepared, Some(sweep))
+        }
         SiMode::Meshlab if variants.len() >= PARALLEL_FROM && rayon::current_num_threads() > 1 => {
             use rayon::prelude::*;
-            variants.par_iter().with_min_len(4096).map(prepare).collect()
+            (variants.par_iter().with_min_len(4096).map(prepare).collect(), None)
         }
-        SiMode::Meshlab => variants.iter().map(prepare).collect(),
-        SiMode::Exact => Vec::new(),
+        SiMode::Meshlab => (variants.iter().map(prepare).collect(), None),
+        SiMode::Exact => (Vec::new(), None),
     };
     let planes: Vec<exact::Plane> = match mode {
         SiMode::Meshlab => Vec::new(),
@@ -401,7 +460,11 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     match broad {
         BroadPhase::Sweep => {
             let pre = |bi: u32, bj: u32| single(bi, bj).map_or(0, |(x, y)| narrow.pretest(&variants, x, y));
-            super::sweep::open_pairs_from(&boxes, overlaps, &settled, parallel_from, &pre, visit)
+            // set up beside the records above, or here
+            let sweep = sweep.unwrap_or_else(|| super::sweep::Sweep::new(&boxes, &settled, parallel_from));
+            if let Some(sweep) = sweep {
+                sweep.search(overlaps, parallel_from, &pre, visit);
+            }
         }
         _ => broad.for_each_open_pair(&boxes, overlaps, &settled, |bi, bj| visit(bi, bj, 0)),
     }
@@ -467,6 +530,79 @@ mod tests {
                     assert_eq!(threaded, serial, "{mode:?}, budget {max_pairs}, {threads} threads");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn threads_give_the_serial_verdicts_when_the_sweep_has_nothing_to_visit() {
+        // The records prepared beside the sweep's setup (threads forced, threshold 0) on meshes
+        // whose setup finds no pair to visit or whose visits stop at once: no face, one face,
+        // one box for many copies of a face, every box settled (each face twice, crossing itself
+        // by the group rule), two crossing faces with a budget of 0 and 1 tests.
+        let tri = |x: f64| [[x, 0.0, 0.0], [x + 1.0, 0.1, 0.2], [x + 0.3, 1.0, 0.5]];
+        let soup = |n: usize| -> Vec<[f64; 3]> { (0..n).flat_map(|k| tri(0.4 * k as f64)).collect() };
+        let two_crossing = Mesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.2, -0.5], [0.3, 0.3, 0.5], [0.9, 0.1, 0.4]],
+            vec![[0, 1, 2], [3, 4, 5]],
+        );
+        let cases = [
+            (Mesh::new(Vec::new(), Vec::new()), u64::MAX),
+            (Mesh::new(soup(1), vec![[0, 1, 2]]), u64::MAX),
+            (Mesh::new(soup(1), vec![[0, 1, 2]; 50]), u64::MAX),
+            (Mesh::new(soup(8), (0..16).map(|f| [0, 1, 2].map(|k| (3 * (f / 2) + k) as u32)).collect()), u64::MAX),
+            (two_crossing.clone(), 0),
+            (two_crossing.clone(), 1),
+            (two_crossing, u64::MAX),
+        ];
+        for (mesh, max_pairs) in &cases {
+            let serial = search(mesh, SiMode::Meshlab, BroadPhase::Sweep, *max_pairs, usize::MAX);
+            for threads in 1..=3 {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let threaded = pool.install(|| search(mesh, SiMode::Meshlab, BroadPhase::Sweep, *max_pairs, 0));
+                assert_eq!(threaded, serial, "{} faces, budget {max_pairs}, {threads} threads", mesh.faces.len());
+            }
+        }
+        // the cases do what they are meant to
+        let verdicts = |k: usize| search(&cases[k].0, SiMode::Meshlab, BroadPhase::Sweep, cases[k].1, usize::MAX);
+        assert_eq!((verdicts(2).faces, verdicts(3).faces), (50, 16));
+        assert!(verdicts(4).budget_exceeded && verdicts(4).faces == 0);
+        assert_eq!(verdicts(6).faces, 2);
+    }
+
+    #[test]
+    fn group_boxes_on_threads_equal_the_serial_ones() {
+        // The groups' boxes and verdicts split among 1–3 threads against one pass, on enough
+        // groups for several pieces of 4096: singletons, groups of several faces (one variant, or
+        // two orders of one vertex set), and faces repeating an index (never hit by the rule).
+        let mut s = 7u64;
+        let mut next = || {
+            s = crate::sampling::mix64(s);
+            s >> 11
+        };
+        let pos: Vec<[f64; 3]> = (0..3000).map(|_| [0, 1, 2].map(|_| (next() % 10_000) as f64 / 10_000.0)).collect();
+        let (mut variants, mut group_start, mut face) = (Vec::new(), vec![0u32], 0u32);
+        for g in 0..20_000u64 {
+            let [a, b, c] = [0, 1, 2].map(|_| (next() % 3000) as u32);
+            let tri = if g % 70 == 0 { [a, a, b] } else { [a, b, c] };
+            let orders: &[[u32; 3]] = if g % 50 == 0 { &[tri, [tri[1], tri[2], tri[0]]] } else { &[tri] };
+            for &t in orders {
+                let n = if g % 30 == 0 { 2 } else { 1 };
+                variants.push(Variant { tri: t, first: face, end: face + n, min: face, max: face + n - 1, all: false });
+                face += n;
+            }
+            group_start.push(variants.len() as u32);
+        }
+        let run = |split: bool| {
+            let mut vs: Vec<Variant> = variants.iter().map(|v| Variant { ..*v }).collect();
+            let (boxes, group_of_box, settled) = group_boxes(SiMode::Meshlab, &pos, &group_start, &mut vs, split);
+            let bits: Vec<[u64; 6]> = boxes.iter().map(|b| [b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]].map(f64::to_bits)).collect();
+            (bits, group_of_box, settled, vs.iter().map(|v| v.all).collect::<Vec<bool>>())
+        };
+        let serial = run(false);
+        assert!(serial.2.iter().filter(|&&a| a).count() > 100, "some groups hit by the rule");
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            assert_eq!(pool.install(|| run(true)), serial, "{threads} threads");
         }
     }
 }
