@@ -18,7 +18,7 @@ use mesh::sortkey::{field4, pack4};
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
+use crate::{Decoded, EncodeError, EncoderMemo, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
 
 /// The AMT tokenizer (no options apply).
 #[derive(Clone, Debug, Default)]
@@ -167,6 +167,27 @@ pub(crate) fn flush_strip(strip: &mut Vec<[u32; 3]>, out: &mut Welder) -> usize 
     0
 }
 
+/// AMT's tokens of a strip order: each vertex as its x y z, `&` (= `levels`) between strips.
+/// `Encoding::mesh` is the sorted mesh with its faces in strip order.
+fn serialise(order: &StripOrder) -> Encoding {
+    let sep = order.mesh.levels;
+    let mut tokens = Vec::with_capacity(order.sequence.len() * 3);
+    let mut occurrences = Vec::with_capacity(order.sequence.len());
+    for item in &order.sequence {
+        match *item {
+            Some(v) => {
+                let start = tokens.len() as u32;
+                tokens.extend_from_slice(&order.mesh.vertices[v as usize]);
+                occurrences.push(Occurrence { vertex: v, start, end: start + 3 });
+            }
+            None => tokens.push(sep),
+        }
+    }
+    let faces = order.face_order.iter().map(|&f| order.mesh.faces[f as usize]).collect();
+    let mesh = QuantizedMesh { levels: order.mesh.levels, vertices: order.mesh.vertices.clone(), faces };
+    Encoding { tokens, occurrences, mesh }
+}
+
 impl Tokenizer for Amt {
     fn name(&self) -> &'static str {
         "amt"
@@ -183,23 +204,11 @@ impl Tokenizer for Amt {
     /// Sorts by AMT's rules and serialises (module docs). `Encoding::mesh` is the sorted mesh with
     /// its faces in strip order and indices ascending. Any grid size works; `&` = `levels`.
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
-        let order = strip_order(mesh)?;
-        let sep = order.mesh.levels;
-        let mut tokens = Vec::with_capacity(order.sequence.len() * 3);
-        let mut occurrences = Vec::with_capacity(order.sequence.len());
-        for item in &order.sequence {
-            match *item {
-                Some(v) => {
-                    let start = tokens.len() as u32;
-                    tokens.extend_from_slice(&order.mesh.vertices[v as usize]);
-                    occurrences.push(Occurrence { vertex: v, start, end: start + 3 });
-                }
-                None => tokens.push(sep),
-            }
-        }
-        let faces = order.face_order.iter().map(|&f| order.mesh.faces[f as usize]).collect();
-        let mesh = QuantizedMesh { faces, ..order.mesh };
-        Ok(Encoding { tokens, occurrences, mesh })
+        Ok(serialise(&strip_order(mesh)?))
+    }
+    /// [`Tokenizer::encode`] with the strip order from `memo` (`amt-comp`'s too).
+    fn encode_with_memo(&self, mesh: &QuantizedMesh, memo: &mut EncoderMemo) -> Result<Encoding, EncodeError> {
+        Ok(serialise(&*memo.strip_order(mesh)?))
     }
     /// Coordinates `0..levels` are read in threes; `levels` (`&`) ends a strip. Ids above `levels`
     /// are invalid and skipped. Coordinates of an unfinished vertex, vertices of strips shorter

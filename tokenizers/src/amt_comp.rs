@@ -21,9 +21,9 @@
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::amt::{flush_strip, strip_order, Welder, AMT_STEPS};
+use crate::amt::{flush_strip, strip_order, StripOrder, Welder, AMT_STEPS};
 use crate::coords::{self, CENTRE_U_BASE, CODE_END, LEVELS, U_SIZE, V_BASE};
-use crate::{Decoded, EncodeError, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
+use crate::{Decoded, EncodeError, EncoderMemo, Encoding, Occurrence, Options, SharedSteps, Token, Tokenizer};
 
 /// AMT strip order with u/v coordinate compression (module docs).
 #[derive(Clone, Debug, Default)]
@@ -34,6 +34,32 @@ impl AmtComp {
     pub fn boxed(_: &Options) -> Box<dyn Tokenizer> {
         Box::new(AmtComp)
     }
+}
+
+/// AMT-comp's tokens of a strip order: u (marked at a strip start, repeated only when it changes)
+/// and v per vertex. `Encoding::mesh` is the sorted mesh with its faces in strip order.
+fn serialise(order: &StripOrder) -> Encoding {
+    let mut tokens = Vec::with_capacity(order.sequence.len() * 2);
+    let mut occurrences = Vec::with_capacity(order.sequence.len());
+    let mut prev_u: Option<u32> = None;
+    for item in &order.sequence {
+        let Some(v) = *item else {
+            prev_u = None;
+            continue;
+        };
+        let (u, vtok) = coords::split(order.mesh.vertices[v as usize]);
+        let start = tokens.len() as u32;
+        match prev_u {
+            None => tokens.push(u + CENTRE_U_BASE),
+            Some(p) if p != u => tokens.push(u),
+            Some(_) => {}
+        }
+        tokens.push(vtok);
+        prev_u = Some(u);
+        occurrences.push(Occurrence { vertex: v, start, end: tokens.len() as u32 });
+    }
+    let faces = order.face_order.iter().map(|&f| order.mesh.faces[f as usize]).collect();
+    Encoding { tokens, occurrences, mesh: QuantizedMesh { levels: order.mesh.levels, vertices: order.mesh.vertices.clone(), faces } }
 }
 
 impl Tokenizer for AmtComp {
@@ -55,28 +81,14 @@ impl Tokenizer for AmtComp {
         if mesh.levels != LEVELS {
             return Err(EncodeError::Levels { got: mesh.levels, need: LEVELS.to_string() });
         }
-        let order = strip_order(mesh)?;
-        let mut tokens = Vec::with_capacity(order.sequence.len() * 2);
-        let mut occurrences = Vec::with_capacity(order.sequence.len());
-        let mut prev_u: Option<u32> = None;
-        for item in &order.sequence {
-            let Some(v) = *item else {
-                prev_u = None;
-                continue;
-            };
-            let (u, vtok) = coords::split(order.mesh.vertices[v as usize]);
-            let start = tokens.len() as u32;
-            match prev_u {
-                None => tokens.push(u + CENTRE_U_BASE),
-                Some(p) if p != u => tokens.push(u),
-                Some(_) => {}
-            }
-            tokens.push(vtok);
-            prev_u = Some(u);
-            occurrences.push(Occurrence { vertex: v, start, end: tokens.len() as u32 });
+        Ok(serialise(&strip_order(mesh)?))
+    }
+    /// [`Tokenizer::encode`] with `amt`'s strip order from `memo`.
+    fn encode_with_memo(&self, mesh: &QuantizedMesh, memo: &mut EncoderMemo) -> Result<Encoding, EncodeError> {
+        if mesh.levels != LEVELS {
+            return Err(EncodeError::Levels { got: mesh.levels, need: LEVELS.to_string() });
         }
-        let faces = order.face_order.iter().map(|&f| order.mesh.faces[f as usize]).collect();
-        Ok(Encoding { tokens, occurrences, mesh: QuantizedMesh { faces, ..order.mesh } })
+        Ok(serialise(&*memo.strip_order(mesh)?))
     }
     /// Ids `>= 4096`, and u / v tokens before any strip start, are invalid. A U immediately
     /// overwritten by another U, and vertices of strips shorter than three (with their u tokens),

@@ -17,7 +17,7 @@ use mesh::prep::reference::nautilus::{bpt_reference, VertexOrder};
 use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
-use crate::shell::{BPT_STEPS, encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
+use crate::shell::{BPT_STEPS, encode_register_shells, ordered_for_encoding, shells, FanDecoder, Traversal};
 use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// Blocks per axis (8) and offsets per axis (16) on the 128-level grid.
@@ -82,7 +82,8 @@ impl Tokenizer for Bpt {
         let ordered = ordered_for_encoding(mesh, VertexOrder::BlockFirstYxz)?;
         // The first shell is opened by the stream start: its centre block is unmarked.
         let mark_centre = |shell: usize, block: Token| if shell == 0 { block } else { block + START_BLOCK_BASE };
-        Ok(encode_register_shells(ordered, Traversal::Release, true, split_block, mark_centre, self.fix_centre_u_quirk))
+        let shells = shells(&ordered, Traversal::Release, true);
+        Ok(encode_register_shells(ordered, &shells, split_block, mark_centre, self.fix_centre_u_quirk))
     }
 
     /// Grammar: the stream opens the first shell implicitly (its centre carries a plain block id);

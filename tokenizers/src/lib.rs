@@ -32,6 +32,9 @@ pub mod silksong;
 pub mod treemeshgpt;
 pub mod meshxl;
 pub mod meshxl_reference;
+pub mod memo;
+
+pub use memo::EncoderMemo;
 
 /// One token id. Vocabularies are small; ids are whatever the reference code emits.
 pub type Token = u32;
@@ -125,6 +128,13 @@ pub trait Tokenizer: Send + Sync {
     /// Orders and serialises a prepared mesh. Contract: the returned `Encoding::mesh` has exactly
     /// the faces the tokens spell, and `decode(&enc.tokens, levels)` gives them back.
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError>;
+    /// [`Tokenizer::encode`], taking the steps it shares with other tokenizers from `memo` and
+    /// leaving its own there for them ([`EncoderMemo`]). Contract: the same result as
+    /// `encode(mesh)` whatever the memo holds. By default `encode`: most schemes share no step.
+    fn encode_with_memo(&self, mesh: &QuantizedMesh, memo: &mut EncoderMemo) -> Result<Encoding, EncodeError> {
+        let _ = memo;
+        self.encode(mesh)
+    }
     /// Decodes any token stream (model output included) without panicking.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded;
     /// Whether decoded faces keep the encoded orientation (else only the vertex set is kept).

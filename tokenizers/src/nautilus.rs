@@ -18,8 +18,8 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
 use crate::coords::{join, split, CENTRE_U_BASE, CODE_END, U_SIZE, V_BASE};
-use crate::shell::{NAUTILUS_STEPS, encode_register_shells, ordered_for_encoding, FanDecoder, Traversal};
-use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
+use crate::shell::{NAUTILUS_STEPS, encode_register_shells, ordered_for_encoding, shells, FanDecoder, Shell, Traversal};
+use crate::{Decoded, EncodeError, EncoderMemo, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// The Nautilus tokenizer in one of its traversal modes.
 #[derive(Clone, Debug)]
@@ -36,6 +36,14 @@ pub fn new(opts: &Options) -> Box<dyn Tokenizer> {
 /// `nautilus-release`: the released code's traversal (golden suffix `nautilus`).
 pub fn new_release(opts: &Options) -> Box<dyn Tokenizer> {
     Box::new(Nautilus { traversal: Traversal::Release, fix_centre_u_quirk: opts.fix_centre_u_quirk })
+}
+
+impl Nautilus {
+    /// The tokens of `ordered`'s `shells`: each centre's u marked as a shell start.
+    fn serialise(&self, ordered: QuantizedMesh, shells: &[Shell]) -> Encoding {
+        let mark_centre = |_shell: usize, u: Token| u + CENTRE_U_BASE;
+        encode_register_shells(ordered, shells, split, mark_centre, self.fix_centre_u_quirk)
+    }
 }
 
 impl Tokenizer for Nautilus {
@@ -65,8 +73,15 @@ impl Tokenizer for Nautilus {
     /// `prepare_reference` output), walks the shells and serialises them.
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
         let ordered = ordered_for_encoding(mesh, VertexOrder::Yxz)?;
-        let mark_centre = |_shell: usize, u: Token| u + CENTRE_U_BASE;
-        Ok(encode_register_shells(ordered, self.traversal, false, split, mark_centre, self.fix_centre_u_quirk))
+        let shells = shells(&ordered, self.traversal, false);
+        Ok(self.serialise(ordered, &shells))
+    }
+    /// [`Tokenizer::encode`] with the shells from `memo` (the continuous traversal's are
+    /// `nautilus-rep-only`'s too).
+    fn encode_with_memo(&self, mesh: &QuantizedMesh, memo: &mut EncoderMemo) -> Result<Encoding, EncodeError> {
+        let ordered = ordered_for_encoding(mesh, VertexOrder::Yxz)?;
+        let shells = memo.shells(&ordered, self.traversal, false);
+        Ok(self.serialise(ordered, &shells))
     }
 
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {

@@ -13,8 +13,8 @@ use mesh::prep::{PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
 use crate::coords::LEVELS;
-use crate::shell::{NAUTILUS_STEPS, ordered_for_encoding, shells, Emitter, FanDecoder, Traversal};
-use crate::{Decoded, EncodeError, Encoding, Options, SharedSteps, Token, Tokenizer};
+use crate::shell::{NAUTILUS_STEPS, ordered_for_encoding, shells, Emitter, FanDecoder, Shell, Traversal};
+use crate::{Decoded, EncodeError, EncoderMemo, Encoding, Options, SharedSteps, Token, Tokenizer};
 
 /// Offset of the centre's x coordinate (the shell-start marker).
 pub const CENTRE_X_BASE: u32 = LEVELS;
@@ -49,15 +49,14 @@ impl Tokenizer for NautilusRepOnly {
     /// Same ordering and shells as `nautilus`, 3 tokens per vertex emission.
     fn encode(&self, mesh: &QuantizedMesh) -> Result<Encoding, EncodeError> {
         let ordered = ordered_for_encoding(mesh, VertexOrder::Yxz)?;
-        let mut out = Emitter::with_capacity(ordered.faces.len() * 4, ordered.faces.len() * 2);
-        for shell in shells(&ordered, Traversal::Continuous, false) {
-            let c = ordered.vertices[shell.centre as usize];
-            out.emit(shell.centre, &[c[0] + CENTRE_X_BASE, c[1], c[2]]);
-            for &r in &shell.ring {
-                out.emit(r, &ordered.vertices[r as usize]);
-            }
-        }
-        Ok(out.finish(ordered))
+        let shells = shells(&ordered, Traversal::Continuous, false);
+        Ok(serialise(ordered, &shells))
+    }
+    /// [`Tokenizer::encode`] with `nautilus`'s shells from `memo`.
+    fn encode_with_memo(&self, mesh: &QuantizedMesh, memo: &mut EncoderMemo) -> Result<Encoding, EncodeError> {
+        let ordered = ordered_for_encoding(mesh, VertexOrder::Yxz)?;
+        let shells = memo.shells(&ordered, Traversal::Continuous, false);
+        Ok(serialise(ordered, &shells))
     }
 
     /// Grammar: a token in `128..256` opens a shell and starts its centre's triple; tokens below
@@ -109,6 +108,19 @@ impl Tokenizer for NautilusRepOnly {
     }
 }
 
+/// The tokens of `ordered`'s `shells`: every vertex as its x y z, the centre's x marked.
+fn serialise(ordered: QuantizedMesh, shells: &[Shell]) -> Encoding {
+    let mut out = Emitter::with_capacity(ordered.faces.len() * 4, ordered.faces.len() * 2);
+    for shell in shells {
+        let c = ordered.vertices[shell.centre as usize];
+        out.emit(shell.centre, &[c[0] + CENTRE_X_BASE, c[1], c[2]]);
+        for &r in &shell.ring {
+            out.emit(r, &ordered.vertices[r as usize]);
+        }
+    }
+    out.finish(ordered)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,3 +138,4 @@ mod tests {
         assert_eq!((d.mesh.faces.len(), d.ignored_tokens, d.invalid_tokens), (0, 8, 0));
     }
 }
+

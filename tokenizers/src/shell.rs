@@ -362,14 +362,13 @@ impl Emitter {
 /// at the marked token (the references' quirk: the first ring vertex always re-emits its register).
 pub(crate) fn encode_register_shells(
     ordered: QuantizedMesh,
-    traversal: Traversal,
-    fix_orient: bool,
+    shells: &[Shell],
     split: impl Fn([u32; 3]) -> (Token, Token),
     mark_centre: impl Fn(usize, Token) -> Token,
     fix_centre_u_quirk: bool,
 ) -> crate::Encoding {
     let mut out = Emitter::with_capacity(ordered.faces.len(), ordered.faces.len() * 2);
-    for (i, shell) in shells(&ordered, traversal, fix_orient).into_iter().enumerate() {
+    for (i, shell) in shells.iter().enumerate() {
         let (cr, cl) = split(ordered.vertices[shell.centre as usize]);
         let marked = mark_centre(i, cr);
         out.emit(shell.centre, &[marked, cl]);

@@ -4,7 +4,7 @@
 use mesh::prep::Prepared;
 use mesh::{Mesh, QuantizedMesh};
 use metrics::sequence::{self, LocalRatioVariants, DEFAULT_WINDOW};
-use tokenizers::{Decoded, Encoding, Tokenizer};
+use tokenizers::{Decoded, EncoderMemo, Encoding, Tokenizer};
 
 use crate::spec::Protocol;
 
@@ -36,9 +36,10 @@ pub enum EncodeFailure {
     Failed(String),
 }
 
-/// [`encode`], keeping a reference rejection apart from a failure.
-pub fn encode_or_reject(tok: &dyn Tokenizer, prepared: &Prepared) -> Result<Encoding, EncodeFailure> {
-    tok.encode(&prepared.mesh).map_err(|e| match e {
+/// [`encode`], keeping a reference rejection apart from a failure; the steps `tok` shares with
+/// other tokenizers come from `memo` ([`Tokenizer::encode_with_memo`]).
+pub fn encode_or_reject(tok: &dyn Tokenizer, prepared: &Prepared, memo: &mut EncoderMemo) -> Result<Encoding, EncodeFailure> {
+    tok.encode_with_memo(&prepared.mesh, memo).map_err(|e| match e {
         tokenizers::EncodeError::Rejected(reason) => EncodeFailure::Rejected(reason),
         e => EncodeFailure::Failed(format!("{} encode: {e}", tok.name())),
     })

@@ -4,7 +4,8 @@
 //! every selected tokenizer × protocol prepares, encodes, decodes and measures it
 //! ([`measure::measure_cached`]), a preparation that several tokenizers declare they share being
 //! made once per mesh ([`preps`]), the 1-rings of each distinct encoded mesh built once
-//! ([`measure::RingCache`]) and a tokenizer's second protocol taking the first one's result when
+//! ([`measure::RingCache`]), the encoder steps several tokenizers share run once per mesh
+//! ([`EncoderMemo`]) and a tokenizer's second protocol taking the first one's result when
 //! both hand its encoder the same mesh; the chunk's per-mesh rows are kept (they are small) and its locality
 //! profiles are folded into per-(tokenizer, protocol) histograms, so memory does not grow with the
 //! meshes' size, only with the row count. Every (mesh, tokenizer, protocol) yields exactly one
@@ -26,7 +27,7 @@ pub mod summary;
 
 use mesh::prep::Prepared;
 use mesh::{Geometry, QuantizedMesh};
-use tokenizers::{Options, Tokenizer};
+use tokenizers::{EncoderMemo, Options, Tokenizer};
 
 use crate::batch::{self, BatchOptions};
 use crate::corpus::CorpusItem;
@@ -262,6 +263,7 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
     let faces_input = mesh.faces.len();
     let mut preps = preps::MeshPreps::new(&mesh);
     let mut rings = measure::RingCache::default();
+    let mut memo = EncoderMemo::default();
     // A combo's result is a function of its tokenizer and the mesh handed to its encoder (plus
     // `faces_input`, the same for every combo), so a protocol whose preparation equals one already
     // measured for the same tokenizer takes that result: naive's two protocols always agree, and
@@ -279,7 +281,7 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
                     if combos[k + 1..].iter().any(|&(u, _)| u == t) {
                         encoded_meshes.push((t, p.mesh.clone(), out.len()));
                     }
-                    encode_and_measure(tok, &p, faces_input, &mut rings)
+                    encode_and_measure(tok, &p, faces_input, &mut memo, &mut rings)
                 }
             },
         };
@@ -290,8 +292,14 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
 
 #[allow(clippy::result_large_err)]
 /// One combo's result from its prepared mesh: encode, then measure (round trip included).
-fn encode_and_measure(tok: &dyn Tokenizer, prepared: &Prepared, faces_input: usize, rings: &mut measure::RingCache) -> Result<Measured, RowError> {
-    let enc = measure::encode_or_reject(tok, prepared).map_err(|e| match e {
+fn encode_and_measure(
+    tok: &dyn Tokenizer,
+    prepared: &Prepared,
+    faces_input: usize,
+    memo: &mut EncoderMemo,
+    rings: &mut measure::RingCache,
+) -> Result<Measured, RowError> {
+    let enc = measure::encode_or_reject(tok, prepared, memo).map_err(|e| match e {
         measure::EncodeFailure::Rejected(reason) => RowError { message: reason, measured: None, rejected: true },
         measure::EncodeFailure::Failed(message) => RowError::failed(message),
     })?;
