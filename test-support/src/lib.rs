@@ -116,12 +116,16 @@ pub fn triples(v: &Value) -> Vec<[u32; 3]> {
 /// The OBJ files of the shared corpus (`../shared/corpus/obj/*.obj`), sorted by path; `None`
 /// (after the SKIP message of [`shared`]) when the corpus is absent.
 pub fn corpus_objs() -> Option<Vec<PathBuf>> {
-    let dir = shared("corpus/obj")?;
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+    Some(obj_files_in(&shared("corpus/obj")?))
+}
+
+/// The `.obj` files of `dir`, sorted by path; panics naming `dir` when it cannot be read.
+pub fn obj_files_in(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "obj"))
         .collect();
     files.sort();
-    Some(files)
+    files
 }

@@ -22,12 +22,7 @@ fn main() {
     let dir = std::env::args()
         .nth(1)
         .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/corpus/obj").into());
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{dir}: {e}"))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    files.sort();
+    let files = test_support::obj_files_in(std::path::Path::new(&dir));
     let tok = Silksong;
     let (mut ok, mut over, mut edges_ok, mut faces_ok) = (0usize, 0usize, 0usize, 0usize);
     let (mut sum_ratio, mut sum_ratio_input) = (0.0f64, 0.0f64);

@@ -70,12 +70,7 @@ fn main() {
             _ => dir = a,
         }
     }
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{dir}: {e}"))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    files.sort();
+    let files = test_support::obj_files_in(std::path::Path::new(&dir));
     let meshes: Vec<Mesh> = files.iter().step_by(stride).map(|p| test_support::load_mesh(p)).collect();
     let common: Vec<Option<Prepared>> = meshes.iter().map(|m| Silksong.prepare_common(m).ok()).collect();
 
