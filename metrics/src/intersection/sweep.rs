@@ -23,7 +23,8 @@
 //! pairs of settled boxes, so the visits and their order are the serial search's whatever the
 //! number of threads (only the box tests of the later strips run elsewhere). The setup
 //! ([`Sweep::new`], apart from the search so that a caller can prepare its visits beside it)
-//! sorts on another thread while it chooses the strips and counts their entries.
+//! sorts on another thread while it chooses the strips and counts their entries, then fills the
+//! later strips' entries there while this thread fills the earlier ones.
 //!
 //! Compared with the obvhs BVH2 of [`super::bvh`] on the 5,776-face corpus mesh: no tree build
 //! (the build alone was ~3.4M of the ~14M instructions of the BVH's broad phase) and a
@@ -257,9 +258,10 @@ pub(super) struct Sweep {
     strip_start: Vec<u32>,
     strip_len: Vec<u32>,
     e: Entries,
-    /// The entries of the box of rank r: `at[at_start[r]..at_start[r + 1]]` (for settling it).
-    at: Vec<u32>,
-    at_start: Vec<u32>,
+    /// The entries of the box of rank r: `at[h][at_start[h][r]..at_start[h][r + 1]]` for
+    /// h = 0, 1 (for settling it): its entries in the strips of the fill's two parts.
+    at: [Vec<u32>; 2],
+    at_start: [Vec<u32>; 2],
     /// `nxt[p] == p`: entry p open (or a sentinel, or p == ne); else a link toward the next
     /// open entry. `open[p]` says the same as a lane mask for the block scan of settled rows.
     nxt: Vec<u32>,
@@ -271,7 +273,8 @@ impl Sweep {
     /// empty), or `None` when it can visit no pair. From `parallel_from` entries' worth of
     /// boxes (two per box) the sort runs on another thread of the rayon pool, when it has more
     /// than one, while this one chooses the strips and counts their entries (neither needs the
-    /// order); the result is the same either way.
+    /// order), and then fills the entries of the later strips (the earlier ones here); the
+    /// result is the same either way, but for `at` being split in two lists per box.
     pub(super) fn new(boxes: &[Box3], settled: &[bool], parallel_from: usize) -> Option<Sweep> {
         // Compiled with AVX when the CPU has it, as the search is (the fill's loops).
         #[cfg(target_arch = "x86_64")]
@@ -329,35 +332,33 @@ impl Sweep {
         }
         let ne = strip_start[sc] as usize;
         let mut e = Entries::new(ne);
-        let mut fill = strip_start.clone();
-        let mut at: Vec<u32> = Vec::with_capacity(ne);
-        let mut at_start: Vec<u32> = Vec::with_capacity(n + 1);
-        {
-            // all of length `ne`, so that one check of `p` covers the eight stores
-            let (rank, key_of) = (&mut e.rank[..ne], &mut e.key[..ne]);
-            let [lo0, lo1, lo2] = &mut e.lo;
-            let [hi0, hi1, hi2] = &mut e.hi;
-            let (lo0, lo1, lo2) = (&mut lo0[..ne], &mut lo1[..ne], &mut lo2[..ne]);
-            let (hi0, hi1, hi2) = (&mut hi0[..ne], &mut hi1[..ne], &mut hi2[..ne]);
-            for (r, &i) in id.iter().enumerate() {
-                let b = &boxes[i as usize];
-                let (s0, s1) = range(b);
-                let key = down[i as usize];
-                at_start.push(at.len() as u32);
-                for s in s0..=s1 {
-                    let p = fill[s] as usize;
-                    fill[s] += 1;
-                    at.push(p as u32);
-                    assert!(p < ne);
-                    rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-                    key_of[p] = key;
-                    (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
-                    (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
-                }
-            }
-        }
-        drop(fill);
-        at_start.push(at.len() as u32);
+        // The fill (about a sixth of the calling thread's instructions at 56k faces, 2 threads)
+        // in two parts of whole strips, about half the entries each, the upper one on another
+        // thread: the entry arrays are strip-contiguous, so each part writes its own slices,
+        // and each keeps its own per-box entry lists (`at`), the lower part's strips first, so
+        // a box's two lists together are its serial list. Serially, one part of all strips.
+        let threaded = 2 * n >= parallel_from && rayon::current_num_threads() > 1 && sc > 1;
+        let cut = if threaded {
+            (1..sc).find(|&s| 2 * strip_start[s] as usize >= ne).unwrap_or(sc - 1)
+        } else {
+            sc
+        };
+        let (lower, upper) = e.split_at_mut(strip_start[cut] as usize);
+        let part = |mut out: EntriesMut, strips: std::ops::Range<usize>| {
+            fill_part(boxes, &id, &down, &range, &strip_start, strips, &mut out)
+        };
+        let (at0, at1) = if threaded {
+            let mut hi = (Vec::new(), Vec::new());
+            let lo = rayon::in_place_scope(|scope| {
+                scope.spawn(|_| hi = part(upper, cut..sc));
+                part(lower, 0..cut)
+            });
+            (lo, hi)
+        } else {
+            (part(lower, 0..cut), part(upper, cut..sc))
+        };
+        let at = [at0.0, at1.0];
+        let at_start = [at0.1, at1.1];
         let mut nxt: Vec<u32> = (0..=ne as u32).collect();
         let mut open = vec![u32::MAX; ne];
         if done.contains(&true) {
@@ -506,8 +507,8 @@ struct Grid<'a> {
 /// The visits of a search: box ids by sweep rank, each rank's entries (for settling), the visitor.
 struct Pairs<'a, V> {
     id: &'a [u32],
-    at: &'a [u32],
-    at_start: &'a [u32],
+    at: &'a [Vec<u32>; 2],
+    at_start: &'a [Vec<u32>; 2],
     visit: V,
 }
 
@@ -527,8 +528,9 @@ impl<V: FnMut(u32, u32, u8) -> Step> Pairs<'_, V> {
             for (flag, x, rx) in [(st.settled_first, a, ra), (st.settled_second, b, rb)] {
                 if flag && !done[x as usize] {
                     done[x as usize] = true;
-                    let at = &self.at[self.at_start[rx as usize] as usize..self.at_start[rx as usize + 1] as usize];
-                    settle(open, nxt, at);
+                    for (at, at_start) in self.at.iter().zip(self.at_start) {
+                        settle(open, nxt, &at[at_start[rx as usize] as usize..at_start[rx as usize + 1] as usize]);
+                    }
                 }
             }
         }
@@ -783,6 +785,80 @@ impl Entries {
             hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
         }
     }
+}
+
+impl Entries {
+    /// The entries before `mid` and from `mid` on, as two writable parts.
+    fn split_at_mut(&mut self, mid: usize) -> (EntriesMut<'_>, EntriesMut<'_>) {
+        let (r0, r1) = self.rank.split_at_mut(mid);
+        let (k0, k1) = self.key.split_at_mut(mid);
+        let [l0, l1, l2] = &mut self.lo;
+        let [h0, h1, h2] = &mut self.hi;
+        let ((a0, a1), (b0, b1), (c0, c1)) = (l0.split_at_mut(mid), l1.split_at_mut(mid), l2.split_at_mut(mid));
+        let ((d0, d1), (f0, f1), (g0, g1)) = (h0.split_at_mut(mid), h1.split_at_mut(mid), h2.split_at_mut(mid));
+        (
+            EntriesMut { base: 0, rank: r0, key: k0, lo: [a0, b0, c0], hi: [d0, f0, g0] },
+            EntriesMut { base: mid, rank: r1, key: k1, lo: [a1, b1, c1], hi: [d1, f1, g1] },
+        )
+    }
+}
+
+/// Entries `base..base + rank.len()` of [`Entries`], writable (one part of the fill).
+struct EntriesMut<'a> {
+    base: usize,
+    rank: &'a mut [u32],
+    key: &'a mut [f32],
+    lo: [&'a mut [f64]; 3],
+    hi: [&'a mut [f64]; 3],
+}
+
+/// Fills the entries of `strips` (whose entries are `out`) with every box in sweep order
+/// (`id`) and returns, per rank, its entries there: the list `at` and its starts `at_start`
+/// (one per rank and one past the end).
+#[inline(always)]
+fn fill_part(
+    boxes: &[Box3],
+    id: &[u32],
+    down: &[f32],
+    range: &impl Fn(&Box3) -> (usize, usize),
+    strip_start: &[u32],
+    strips: std::ops::Range<usize>,
+    out: &mut EntriesMut,
+) -> (Vec<u32>, Vec<u32>) {
+    if strips.is_empty() {
+        return (Vec::new(), vec![0; id.len() + 1]);
+    }
+    let len = out.rank.len();
+    let mut fill: Vec<u32> = strip_start[strips.clone()].iter().map(|&p| p - out.base as u32).collect();
+    let mut at: Vec<u32> = Vec::with_capacity(len);
+    let mut at_start: Vec<u32> = Vec::with_capacity(id.len() + 1);
+    // all of length `len`, so that one check of `p` covers the eight stores
+    let (rank, key_of) = (&mut out.rank[..len], &mut out.key[..len]);
+    let [lo0, lo1, lo2] = &mut out.lo;
+    let [hi0, hi1, hi2] = &mut out.hi;
+    let (lo0, lo1, lo2) = (&mut lo0[..len], &mut lo1[..len], &mut lo2[..len]);
+    let (hi0, hi1, hi2) = (&mut hi0[..len], &mut hi1[..len], &mut hi2[..len]);
+    let base = out.base as u32;
+    for (r, &i) in id.iter().enumerate() {
+        let b = &boxes[i as usize];
+        let (s0, s1) = range(b);
+        let key = down[i as usize];
+        at_start.push(at.len() as u32);
+        // the box's strips within this part (empty when it lies in the other one)
+        for s in s0.max(strips.start)..(s1 + 1).min(strips.end) {
+            let f = &mut fill[s - strips.start];
+            let p = *f as usize;
+            *f += 1;
+            at.push(p as u32 + base);
+            assert!(p < len);
+            rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
+            key_of[p] = key;
+            (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
+            (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
+        }
+    }
+    at_start.push(at.len() as u32);
+    (at, at_start)
 }
 
 /// The arrays of a search's block scans as slices of one length `len`, made once per search:
@@ -1172,8 +1248,9 @@ mod tests {
             u(&s.strip_len),
             u(&s.e.rank),
             s.e.key.iter().map(|x| x.to_bits() as u64).collect(),
-            u(&s.at),
-            u(&s.at_start),
+            // each box's entries, the two parts' lists together (the serial list), and their starts
+            (0..s.id.len()).flat_map(|r| s.at.iter().zip(&s.at_start).flat_map(move |(at, st)| at[st[r] as usize..st[r + 1] as usize].iter().map(|&p| p as u64))).collect(),
+            (0..=s.id.len()).map(|r| s.at_start.iter().map(|st| st[r] as u64).sum()).collect(),
             u(&s.nxt),
             u(&s.open),
         ];
@@ -1207,7 +1284,15 @@ mod tests {
                 let serial = serial.as_ref().map(setup_fields);
                 for threads in 1..=3 {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-                    let threaded = pool.install(|| Sweep::new(&boxes, &settled, 0)).as_ref().map(setup_fields);
+                    let threaded = pool.install(|| Sweep::new(&boxes, &settled, 0));
+                    // with threads and several strips the fill ran in two parts (the lists of
+                    // both are compared, joined, with the serial ones)
+                    if let Some(t) = &threaded {
+                        let split = threads > 1 && t.strip_len.len() > 1;
+                        assert_eq!(!t.at[1].is_empty(), split, "{n} boxes, {threads} threads");
+                        assert!(split || t.at[0].len() + PAD * t.strip_len.len() == t.e.key.len());
+                    }
+                    let threaded = threaded.as_ref().map(setup_fields);
                     assert_eq!(threaded, serial, "{n} boxes, {} settled, {threads} threads", settled.len());
                 }
             }
