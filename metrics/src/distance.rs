@@ -793,11 +793,7 @@ mod tests {
 
     #[test]
     fn kd_tree_matches_brute_force() {
-        let mut s = 1u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(1);
         let a: Vec<[f64; 3]> = (0..300).map(|_| [next(), next(), next()]).collect();
         let b: Vec<[f64; 3]> = (0..200).map(|_| [next(), next(), next()]).collect();
         let kd = nearest_distances(&a, &b).unwrap();
@@ -826,11 +822,7 @@ mod tests {
     fn avx2_and_portable_searches_agree_bit_for_bit() {
         // On an AVX2 machine every public query takes the AVX2 search; the portable one must give
         // the same bits for the machines that lack it.
-        let mut s = 7u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::sampling::test_stream(7);
         let points: Vec<[f64; 3]> = (0..2000).map(|_| [next(), next() * 1e-3, next() * 1e3]).collect();
         let queries: Vec<[f64; 3]> = (0..500).map(|_| [next() * 2.0, next(), next() * 1e3]).collect();
         let index = PointIndex::new(&points).unwrap();
@@ -857,11 +849,7 @@ mod tests {
 
     #[test]
     fn surface_distance_matches_brute_force() {
-        let mut s = 5u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(5);
         let mut m = Mesh::default();
         for f in 0..200u32 {
             for _ in 0..3 {

@@ -47,14 +47,28 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// A seeded stream of uniform values in [-1, 1) for the crate's tests (fixtures of random points).
+/// A seeded stream of 53-bit values for the crate's tests (SplitMix64 steps, top bits).
 #[cfg(test)]
-pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> f64 {
+pub(crate) fn test_bits(seed: u64) -> impl FnMut() -> u64 {
     let mut s = seed;
     move || {
         s = mix64(s);
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        s >> 11
     }
+}
+
+/// [`test_bits`] as uniform values in [0, 1) (fixtures of random points and boxes).
+#[cfg(test)]
+pub(crate) fn test_unit_stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut bits = test_bits(seed);
+    move || bits() as f64 / (1u64 << 53) as f64
+}
+
+/// [`test_unit_stream`] scaled to [-1, 1).
+#[cfg(test)]
+pub(crate) fn test_stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut unit = test_unit_stream(seed);
+    move || unit() * 2.0 - 1.0
 }
 
 /// The seed of one mesh: a stable hash of the run's `global_seed` and the mesh's relative path

@@ -739,11 +739,8 @@ mod tests {
 
     #[test]
     fn inline_first_stage_changes_no_collinearity_verdict() {
-        let mut s = 11u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut unit = crate::sampling::test_unit_stream(11);
+        let mut next = || unit() - 0.5;
         let mut collinear_seen = 0;
         for i in 0..200_000 {
             let a = [next(), next(), next()];

@@ -237,11 +237,7 @@ mod tests {
 
     #[test]
     fn finds_the_same_pairs_as_brute_force() {
-        let mut s = 3u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(3);
         let boxes: Vec<Box3> = (0..400)
             .map(|_| {
                 let c = [next(), next(), next()];

@@ -493,11 +493,7 @@ mod tests {
         // Random triangles in a cube on a small vertex pool (shared vertices, shared edges, some
         // repeated faces), searched with the sweep's threads forced on (threshold 0) in pools of
         // 1-3 threads against the serial search: the same verdicts, test counts and budget cuts.
-        let mut s = 3u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            s >> 11
-        };
+        let mut next = crate::sampling::test_bits(3);
         // a jittered 40×40×40 grid with faces on neighbouring grid points, sparse (about one face
         // per ten points): small boxes, few candidates each (so the threads' lists stay under
         // their cap), some crossing
@@ -574,11 +570,7 @@ mod tests {
         // The groups' boxes and verdicts split among 1–3 threads against one pass, on enough
         // groups for several pieces of 4096: singletons, groups of several faces (one variant, or
         // two orders of one vertex set), and faces repeating an index (never hit by the rule).
-        let mut s = 7u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            s >> 11
-        };
+        let mut next = crate::sampling::test_bits(7);
         let pos: Vec<[f64; 3]> = (0..3000).map(|_| [0, 1, 2].map(|_| (next() % 10_000) as f64 / 10_000.0)).collect();
         let (mut variants, mut group_start, mut face) = (Vec::new(), vec![0u32], 0u32);
         for g in 0..20_000u64 {

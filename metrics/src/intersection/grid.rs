@@ -212,11 +212,7 @@ mod tests {
 
     #[test]
     fn finds_the_same_pairs_as_brute_force() {
-        let mut s = 11u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(11);
         // Mixed sizes, a flat layer (zero z extent), exact duplicates and touching boxes.
         let mut boxes: Vec<Box3> = (0..500)
             .map(|i| {

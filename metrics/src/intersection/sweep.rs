@@ -1082,11 +1082,7 @@ mod tests {
 
     #[test]
     fn finds_the_same_pairs_as_brute_force() {
-        let mut s = 5u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(5);
         // Mixed sizes, a flat layer, duplicates, touching boxes, negative coordinates.
         let mut boxes: Vec<Box3> = (0..500)
             .map(|i| {
@@ -1263,11 +1259,7 @@ mod tests {
         // `Sweep::new` with its sort on another thread (threshold 0, pools of 1–3 threads)
         // against the serial setup: the same strips, entries, links and flags, including the
         // inputs with nothing to visit (no or one box, every box settled).
-        let mut s = 13u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(13);
         for (n, size) in [(0usize, 0.1), (1, 0.1), (2, 0.5), (9, 0.5), (700, 0.3), (5000, 0.02)] {
             let boxes: Vec<Box3> = (0..n)
                 .map(|_| {
@@ -1304,11 +1296,7 @@ mod tests {
         // The threaded search, forced on small inputs (threshold 0) in pools of 1–3 threads,
         // against the serial one: the same visits in the same order, with visits that settle
         // boxes, initially settled boxes, a stop, and dense boxes whose lists outgrow their cap.
-        let mut s = 11u64;
-        let mut next = || {
-            s = crate::sampling::mix64(s);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::sampling::test_unit_stream(11);
         for (n, size) in [(3000usize, 0.03), (600, 0.3), (9, 0.5)] {
             let boxes: Vec<Box3> = (0..n)
                 .map(|_| {
