@@ -10,11 +10,10 @@
 //! its record's rows say.
 
 use std::collections::BTreeMap;
-
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use metrics::pair::PairOptions;
+use rayon::prelude::*;
 
 use crate::batch::{self, BatchOptions, Shard};
 use crate::corpus::{CorpusItem, ItemSource};

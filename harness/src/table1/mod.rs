@@ -267,8 +267,9 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
     // A combo's result is a function of its tokenizer and the mesh handed to its encoder (plus
     // `faces_input`, the same for every combo), so a protocol whose preparation equals one already
     // measured for the same tokenizer takes that result: naive's two protocols always agree, and
-    // on the shared corpus the Nautilus family's, Silksong's and TreeMeshGPT's do for about two
-    // meshes in three. Kept: (tokenizer, the mesh its encoder got, index of the result).
+    // on the shared corpus the Nautilus family's do for about two meshes in three (Silksong's and
+    // TreeMeshGPT's quantise differently, so never). Kept: (tokenizer, the mesh its encoder got,
+    // index of the result).
     let mut encoded_meshes: Vec<(usize, QuantizedMesh, usize)> = Vec::new();
     let mut out: Vec<ComboResult> = Vec::with_capacity(combos.len());
     for (k, &(t, protocol)) in combos.iter().enumerate() {
@@ -290,8 +291,8 @@ fn measure_item(item: &CorpusItem, config: &Config, combos: &[(usize, Protocol)]
     out
 }
 
-#[allow(clippy::result_large_err)]
 /// One combo's result from its prepared mesh: encode, then measure (round trip included).
+#[allow(clippy::result_large_err)]
 fn encode_and_measure(
     tok: &dyn Tokenizer,
     prepared: &Prepared,
