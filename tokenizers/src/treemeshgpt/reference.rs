@@ -30,8 +30,6 @@
 //! used here. All 30 goldens and the corpus figures (678 ok / 822 rejected) agree; on this data a
 //! correctly rounded `v as f32` agrees too, while skipping the f32 step breaks two corpus goldens.
 
-use std::fmt::Write as _;
-
 use mesh::prep::{CleanReport, PrepError, Prepared};
 use mesh::{Mesh, QuantizedMesh};
 
@@ -128,25 +126,10 @@ pub fn assimp_f32(v: f64) -> f32 {
         0.00000000000001,
         0.000000000000001,
     ];
-    let a = v.abs();
-    // The text is written into a stack buffer (this runs for every coordinate of every mesh; a
-    // `String` per number was a visible share of the preparation); the longest f64 written
-    // without an exponent has 309 digits.
-    let mut buf = TextBuf { bytes: [0; 512], len: 0 };
-    let written = if a != 0.0 && a < 1e-4 { write!(buf, "{a:e}") } else { write!(buf, "{a}") };
-    written.expect("an f64 fits the buffer");
-    let text = std::str::from_utf8(&buf.bytes[..buf.len]).expect("formatted numbers are ASCII");
-    let (mantissa, exponent) = match text.split_once('e') {
-        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
-        None => (text, 0),
-    };
-    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
-    let int: u64 = int.parse().unwrap_or(0); // assimp gives 0 on overflow too
+    let Spelling { int, frac, frac_digits, exponent } = spelling(v.abs());
     let mut f = int as f32;
-    if !frac.is_empty() {
-        let digits = &frac[..frac.len().min(15)];
-        let pl = digits.parse::<u64>().unwrap_or(0) as f64 * TABLE[digits.len()];
-        f += pl as f32;
+    if frac_digits > 0 {
+        f += (frac as f64 * TABLE[frac_digits]) as f32;
     }
     if exponent != 0 {
         f *= 10f32.powf(exponent as f32);
@@ -158,19 +141,94 @@ pub fn assimp_f32(v: f64) -> f32 {
     }
 }
 
-/// A fixed buffer [`assimp_f32`] formats a number into.
-struct TextBuf {
-    bytes: [u8; 512],
-    len: usize,
+/// The parts of a number's text that [`assimp_f32`] reads: the integer part (0 when it overflows
+/// `u64`, as `"…".parse::<u64>()` fails and assimp gives 0), the first 15 fraction digits as an
+/// integer and how many they are, and the exponent.
+#[derive(Debug, PartialEq)]
+struct Spelling {
+    int: u64,
+    frac: u64,
+    frac_digits: usize,
+    exponent: i32,
 }
 
-impl std::fmt::Write for TextBuf {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        let end = self.len + s.len();
-        self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?.copy_from_slice(s.as_bytes());
-        self.len = end;
-        Ok(())
+/// The [`Spelling`] of `a ≥ 0` as `format!("{a}")` writes it, or `format!("{a:e}")` below 1e-4,
+/// without formatting: from ryu's shortest form, which has the same digits (both are the shortest
+/// that read back as `a`, the closest to it among those). Where ryu writes `a` without an
+/// exponent it is `{a}`'s text, but for a trailing ".0" (a zero fraction digit, which adds
+/// nothing), and is read directly; otherwise the text is rebuilt from the digits
+/// ([`shortest_digits`]). Formatting and parsing back was most of TreeMeshGPT's preparation; the
+/// test `reader_equals_the_formatting_reader` holds the two readers equal.
+fn spelling(a: f64) -> Spelling {
+    let mut s = Spelling { int: 0, frac: 0, frac_digits: 0, exponent: 0 };
+    if a == 0.0 {
+        return s;
     }
+    let mut buf = ryu::Buffer::new();
+    let text = buf.format_finite(a).as_bytes();
+    if a >= 1e-4 && !text.contains(&b'e') {
+        let point = text.iter().position(|&b| b == b'.').unwrap_or(text.len());
+        // ryu writes no exponent below 1e16, so the integer part fits.
+        s.int = text[..point].iter().fold(0u64, |acc, &b| acc * 10 + (b - b'0') as u64);
+        for &b in text.iter().skip(point + 1).take(15) {
+            s.frac = s.frac * 10 + (b - b'0') as u64;
+            s.frac_digits += 1;
+        }
+        return s;
+    }
+    let Digits { digits, len, point } = shortest_digits(text);
+    let digit = |i: i32| if (0..len as i32).contains(&i) { (digits[i as usize] - b'0') as u64 } else { 0 };
+    // Where the written integer part ends and how the number is spelt: `{a:e}` writes one
+    // digit before the point and the exponent `point - 1`; `{a}` writes every digit before
+    // the point (zeros past the last one), or "0" when there is none, and no exponent.
+    let int_end;
+    (int_end, s.exponent) = if a < 1e-4 { (1, point - 1) } else { (point, 0) };
+    s.int = (0..int_end).try_fold(0u64, |acc, i| acc.checked_mul(10)?.checked_add(digit(i))).unwrap_or(0);
+    // The fraction's digits run from the integer part's end to the last digit (after the
+    // zeros a point at or before the first digit puts there); the first 15 count.
+    let frac_len = (len as i32 - int_end.max(0)).max(0) + (-int_end).max(0);
+    s.frac_digits = frac_len.min(15) as usize;
+    s.frac = (int_end..int_end + s.frac_digits as i32).fold(0u64, |acc, i| acc * 10 + digit(i));
+    s
+}
+
+/// The shortest round-trip decimal digits of a finite `a > 0`: `a` reads back from
+/// `0.d₁d₂…d_len × 10^point`, with no leading or trailing zero digit.
+struct Digits {
+    digits: [u8; 24],
+    len: usize,
+    point: i32,
+}
+
+/// [`Digits`] of a number from ryu's text of it, in either of its fixed or exponent spellings.
+fn shortest_digits(text: &[u8]) -> Digits {
+    let (mantissa, exp) = match text.iter().position(|&b| b == b'e') {
+        Some(at) => (&text[..at], std::str::from_utf8(&text[at + 1..]).ok().and_then(|e| e.parse::<i32>().ok()).unwrap_or(0)),
+        None => (text, 0),
+    };
+    let mut out = Digits { digits: [0; 24], len: 0, point: exp };
+    let mut before_point = true;
+    for &b in mantissa {
+        if b == b'.' {
+            before_point = false;
+            continue;
+        }
+        // Each digit before the point moves it right; each leading zero (before or after it)
+        // moves it back left.
+        if before_point {
+            out.point += 1;
+        }
+        if out.len == 0 && b == b'0' {
+            out.point -= 1;
+            continue;
+        }
+        out.digits[out.len] = b;
+        out.len += 1;
+    }
+    while out.len > 0 && out.digits[out.len - 1] == b'0' {
+        out.len -= 1;
+    }
+    out
 }
 
 /// `quantize_verts(v, 7)`: `round_half_even((v − (−0.5))·127 / (0.5 − (−0.5)))` in f64.
@@ -258,8 +316,9 @@ mod tests {
         assert_eq!(assimp_f32(250.0), 250.0);
     }
 
-    /// The reader as first written, with a `String` per number: the buffer version must agree.
-    fn assimp_f32_with_strings(v: f64) -> f32 {
+    /// The reader as first written: the number formatted (`{a}`, or `{a:e}` below 1e-4) and the
+    /// text parsed back. [`assimp_f32`] rebuilds the same text from ryu's digits and must agree.
+    fn assimp_f32_formatting(v: f64) -> f32 {
         let a = v.abs();
         let text = if a != 0.0 && a < 1e-4 { format!("{a:e}") } else { format!("{a}") };
         let (mantissa, exponent) = match text.split_once('e') {
@@ -283,18 +342,40 @@ mod tests {
         }
     }
 
+    /// Every kind of number a mesh file holds and the edges of each spelling: random bit
+    /// patterns (every exponent), short decimals at every scale (as OBJ exporters write them),
+    /// the neighbours of powers of ten and of the 1e-4 switch to an exponent, and integers
+    /// around `u64::MAX` (where the integer part overflows to 0).
     #[test]
-    fn buffered_reader_equals_the_string_reader() {
+    fn reader_equals_the_formatting_reader() {
         let mut seed = 5u64;
-        let mut vals = vec![0.0, -0.0, 1.0, -1.5, 1e-4, 9.99e-5, 1e-300, 5e-324, 1e20, 1.8e19, 1e300, f64::MAX, -f64::MAX, 123456.789];
-        for _ in 0..3000 {
+        let mut next = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            vals.push(f64::from_bits(seed >> 1));
-            vals.push((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
-            vals.push(((seed >> 20) % 2_000_000) as f64 / 1000.0 - 1000.0);
+            seed
+        };
+        let mut vals = vec![0.0, -0.0, 1.0, -1.5, 1e-4, 9.99e-5, 1e-300, 5e-324, 1e20, 1.8e19, 1e300, f64::MAX, -f64::MAX, 123456.789];
+        vals.extend([u64::MAX as f64, (u64::MAX as f64).next_down(), (u64::MAX as f64).next_up(), 1e15, 1e16, 1e17, 0.1, 0.3]);
+        for e in -330..=310 {
+            let p = 10f64.powi(e);
+            vals.extend([p, p.next_up(), p.next_down(), 1.5 * p, 9.999999 * p]);
+        }
+        for k in 0..200 {
+            let x = 1e-4 + (k as f64 - 100.0) * 1e-19;
+            vals.extend([x, x.next_up(), x.next_down()]);
+        }
+        for _ in 0..100_000 {
+            let r = next();
+            vals.push(f64::from_bits(r >> 1));
+            vals.push((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5);
+            vals.push(((r >> 20) % 2_000_000) as f64 / 1000.0 - 1000.0);
+            // a decimal of 1 to 9 significant digits at a scale from 1e-12 to 1e12, as parsed
+            let digits = (r % 1_000_000_000) as f64;
+            let scale = (r >> 40) % 25;
+            let text = format!("{digits}e{}", scale as i32 - 21);
+            vals.push(text.parse().unwrap());
         }
         for v in vals.into_iter().filter(|v| v.is_finite()) {
-            assert_eq!(assimp_f32(v).to_bits(), assimp_f32_with_strings(v).to_bits(), "{v:e}");
+            assert_eq!(assimp_f32(v).to_bits(), assimp_f32_formatting(v).to_bits(), "{v:e}");
         }
     }
 
