@@ -3,7 +3,8 @@
 //! Contract of [`run`]:
 //! * the per-item closure runs in parallel on the current rayon pool (the global one, sized by
 //!   `--threads`), and the results come back **in corpus order** whatever the thread count, so every
-//!   report is byte-identical between a 1-thread and an N-thread run;
+//!   report is byte-identical between a 1-thread and an N-thread run (the items are started
+//!   largest first, one at a time, so that no core is left with the last large mesh alone);
 //! * every selected item appears exactly once in the output, with `ok` or `error: <message>`; an
 //!   error (or a panic inside the closure) never stops the batch;
 //! * with `--shard K/N` only the items of shard K are run (see [`Shard`]);
@@ -116,9 +117,11 @@ where
         None => items.iter().collect(),
     };
     let bar = progress_bar(selected.len(), options);
-    let outcomes = selected
-        .par_iter()
-        .map(|item| {
+    let mut outcomes: Vec<(usize, ItemOutcome<T>)> = largest_first(&selected)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|at| {
+            let item = selected[at];
             let source = item.source_display();
             let result = match catch_unwind(AssertUnwindSafe(|| work(item))) {
                 Ok(r) => r,
@@ -126,11 +129,24 @@ where
             };
             let result = result.map_err(|e| if e.contains(&source) { e } else { format!("{source}: {e}") });
             bar.inc(1);
-            ItemOutcome { name: item.name.clone(), source, result }
+            (at, ItemOutcome { name: item.name.clone(), source, result })
         })
         .collect();
     bar.finish_and_clear();
-    outcomes
+    outcomes.sort_unstable_by_key(|&(at, _)| at);
+    outcomes.into_iter().map(|(_, o)| o).collect()
+}
+
+/// The order in which [`run`] starts the items: largest first by [`CorpusItem::size_estimate`]
+/// (ties in corpus order), handed out one at a time. In corpus order, a few large meshes near
+/// the end of a batch kept one core busy while the others had nothing left (about 0.7 s of
+/// Table 1's 10 s on two cores). Only the schedule changes: each item's result depends on the
+/// item alone and the results are put back in corpus order.
+fn largest_first(items: &[&CorpusItem]) -> Vec<usize> {
+    let sizes: Vec<u64> = items.par_iter().map(|it| it.size_estimate()).collect();
+    let mut order: Vec<usize> = (0..items.len()).collect();
+    order.sort_by_key(|&i| (std::cmp::Reverse(sizes[i]), i));
+    order
 }
 
 pub(crate) fn progress_bar(len: usize, options: &BatchOptions) -> ProgressBar {
@@ -212,6 +228,48 @@ mod tests {
         let names: Vec<_> = runs[0].iter().map(|o| o.name.clone()).collect();
         let expected: Vec<_> = items.iter().map(|i| i.name.clone()).collect();
         assert_eq!(names, expected);
+    }
+
+    /// Items of known sizes (face counts) that are not in size order.
+    fn sized_items(n: usize) -> Vec<CorpusItem> {
+        (0..n)
+            .map(|i| CorpusItem {
+                name: format!("item{i:03}.obj"),
+                source: ItemSource::Refused { path: format!("/data/item{i:03}.obj").into(), reason: "test".into() },
+                faces_hint: Some((i * 37) % 11),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn largest_items_start_first_ties_in_corpus_order() {
+        let items = sized_items(12);
+        let refs: Vec<&CorpusItem> = items.iter().collect();
+        let order = largest_first(&refs);
+        let sizes: Vec<usize> = order.iter().map(|&i| items[i].faces_hint.unwrap()).collect();
+        assert!(sizes.windows(2).all(|w| w[0] >= w[1]), "{sizes:?}");
+        // 0 and 11 both have 0 faces: corpus order among equals
+        assert_eq!(&order[10..], &[0, 11]);
+        let mut all = order.clone();
+        all.sort_unstable();
+        assert_eq!(all, (0..12).collect::<Vec<_>>(), "every item once");
+    }
+
+    #[test]
+    fn results_of_reordered_items_come_back_in_corpus_order() {
+        let items = sized_items(120);
+        let runs: Vec<Vec<ItemOutcome<usize>>> = [1, 2, 5]
+            .iter()
+            .map(|&t| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap();
+                pool.install(|| run(&items, &BatchOptions::default(), work))
+            })
+            .collect();
+        assert_eq!(runs[0], runs[1]);
+        assert_eq!(runs[0], runs[2]);
+        let names: Vec<_> = runs[0].iter().map(|o| o.name.clone()).collect();
+        assert_eq!(names, items.iter().map(|i| i.name.clone()).collect::<Vec<_>>());
+        assert_eq!(runs[0][2].result, Ok(4));
     }
 
     #[test]

@@ -45,6 +45,20 @@ impl CorpusItem {
         }
     }
 
+    /// A rough size of the item, for scheduling only (no figure depends on it): the file's
+    /// length in bytes (0 when it cannot be read; a symlink is not followed), or for a builtin
+    /// mesh or a known face count about what an OBJ file of that many faces takes.
+    pub fn size_estimate(&self) -> u64 {
+        // An OBJ face line and its share of the vertex lines: about 40 bytes per face.
+        const OBJ_BYTES_PER_FACE: u64 = 40;
+        match (&self.source, self.faces_hint) {
+            (ItemSource::File(path), _) => std::fs::symlink_metadata(path).map_or(0, |m| m.len()),
+            (_, Some(faces)) => faces as u64 * OBJ_BYTES_PER_FACE,
+            (ItemSource::Builtin(index), None) => builtin_corpus().get(*index).map_or(0, |b| b.mesh.faces.len() as u64 * OBJ_BYTES_PER_FACE),
+            (ItemSource::Refused { .. }, None) => 0,
+        }
+    }
+
     /// Loads the item. Files go through [`mesh::io::load`] (error messages name the file and the
     /// line or byte offset); builtin meshes are cloned from the generated corpus and have no report.
     pub fn load(&self) -> Result<LoadedItem, String> {
