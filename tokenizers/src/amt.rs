@@ -129,8 +129,15 @@ pub(crate) struct Welder {
 }
 
 impl Welder {
-    pub(crate) fn new(levels: u32) -> Self {
-        Welder { index: HashMap::default(), mesh: QuantizedMesh { levels, ..Default::default() }, strip_ids: Vec::new() }
+    /// A welder for decoding `tokens` tokens: room for a third as many vertices (every scheme
+    /// spends at least one token on a vertex, most three), so the index rarely grows.
+    pub(crate) fn new(levels: u32, tokens: usize) -> Self {
+        let vertices = tokens / 3;
+        Welder {
+            index: HashMap::with_capacity_and_hasher(vertices, Default::default()),
+            mesh: QuantizedMesh { levels, vertices: Vec::with_capacity(vertices), faces: Vec::new() },
+            strip_ids: Vec::new(),
+        }
     }
     pub(crate) fn vertex(&mut self, q: [u32; 3]) -> u32 {
         let verts = &mut self.mesh.vertices;
@@ -214,7 +221,7 @@ impl Tokenizer for Amt {
     /// are invalid and skipped. Coordinates of an unfinished vertex, vertices of strips shorter
     /// than three and `&`s that close no face are counted as ignored.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut out = Welder::new(levels);
+        let mut out = Welder::new(levels, tokens.len());
         let (mut invalid, mut ignored) = (0, 0);
         let mut strip: Vec<[u32; 3]> = Vec::new();
         let mut pending: Vec<u32> = Vec::with_capacity(3);

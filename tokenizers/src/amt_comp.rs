@@ -94,7 +94,7 @@ impl Tokenizer for AmtComp {
     /// overwritten by another U, and vertices of strips shorter than three (with their u tokens),
     /// are ignored. `levels` other than 128 decode nothing (every token is invalid).
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut out = Welder::new(LEVELS);
+        let mut out = Welder::new(LEVELS, tokens.len());
         let (mut invalid, mut ignored) = (0, 0);
         if levels != LEVELS {
             return Decoded { mesh: out.finish(), invalid_tokens: tokens.len(), ignored_tokens: 0 };

@@ -93,7 +93,7 @@ impl Tokenizer for Bpt {
     /// of shells that close no face, block ids overridden before use. Non-128 grids: every token is
     /// invalid.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut dec = FanDecoder::new(levels);
+        let mut dec = FanDecoder::new(levels, tokens.len());
         if levels != crate::coords::LEVELS {
             dec.invalid = tokens.len();
             return dec.finish();

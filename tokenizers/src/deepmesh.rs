@@ -156,7 +156,7 @@ impl Tokenizer for DeepMesh {
     /// degenerate fan triangles. Ignored: shells that close no face, patch/block ids overridden or
     /// left before use. Non-512 grids: every token is invalid.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut dec = FanDecoder::new(levels);
+        let mut dec = FanDecoder::new(levels, tokens.len());
         if levels != DEEPMESH_LEVELS {
             dec.invalid = tokens.len();
             return dec.finish();

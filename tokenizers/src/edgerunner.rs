@@ -469,7 +469,7 @@ impl Tokenizer for EdgeRunner {
     /// ops before the first complete triangle. Tokens of an interrupted triangle/face (its BOM or op
     /// included) are ignored; an op interrupting a face restarts that face from the same state.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut out = Welder::new(levels);
+        let mut out = Welder::new(levels, tokens.len());
         let (mut invalid, mut ignored) = (0usize, 0usize);
         let mut state: Option<[[u32; 3]; 3]> = None; // (v0, v1, v2) once a triangle exists
         let mut collecting: Option<(Token, Vec<u32>)> = None; // (BOM or op, coordinates so far)

@@ -106,7 +106,7 @@ impl Tokenizer for Naive {
     /// Valid coordinates (`< levels`) are grouped in nines; other ids are invalid and skipped; a
     /// trailing incomplete face is ignored.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut out = crate::amt::Welder::new(levels);
+        let mut out = crate::amt::Welder::new(levels, tokens.len());
         let mut invalid = 0;
         let mut group = Vec::with_capacity(9);
         for &t in tokens {

@@ -105,7 +105,7 @@ impl Tokenizer for Nautilus {
 /// of shells that close no face, u tokens overridden before use. Non-128 grids: every token is
 /// invalid (the coding is only defined on 128 levels).
 pub fn decode_uv_shells(tokens: &[Token], levels: u32) -> Decoded {
-    let mut dec = FanDecoder::new(levels);
+    let mut dec = FanDecoder::new(levels, tokens.len());
     if levels != crate::coords::LEVELS {
         dec.invalid = tokens.len();
         return dec.finish();

@@ -65,7 +65,7 @@ impl Tokenizer for NautilusRepOnly {
     /// degenerate fan triangles. Ignored: tokens of shells that close no face, including a
     /// partial triple cut off by the next shell start. Non-128 grids: every token is invalid.
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
-        let mut dec = FanDecoder::new(levels);
+        let mut dec = FanDecoder::new(levels, tokens.len());
         if levels != LEVELS {
             dec.invalid = tokens.len();
             return dec.finish();

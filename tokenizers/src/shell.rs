@@ -432,10 +432,13 @@ pub(crate) struct FanDecoder {
 }
 
 impl FanDecoder {
-    pub(crate) fn new(levels: u32) -> Self {
+    /// A decoder for `tokens` tokens, with room for a third as many vertices (as
+    /// [`crate::amt::Welder::new`]).
+    pub(crate) fn new(levels: u32, tokens: usize) -> Self {
+        let vertices = tokens / 3;
         FanDecoder {
-            mesh: QuantizedMesh { levels, vertices: Vec::new(), faces: Vec::new() },
-            index: mesh::fasthash::FastMap::default(),
+            mesh: QuantizedMesh { levels, vertices: Vec::with_capacity(vertices), faces: Vec::new() },
+            index: mesh::fasthash::FastMap::with_capacity_and_hasher(vertices, Default::default()),
             open: false,
             centre: None,
             prev: None,

@@ -398,7 +398,7 @@ impl Tokenizer for TreeMeshGpt {
     }
     fn decode(&self, tokens: &[Token], levels: u32) -> Decoded {
         let w = walk(tokens, levels);
-        let mut welder = Welder::new(levels);
+        let mut welder = Welder::new(levels, tokens.len());
         for f in w.faces {
             welder.face(f);
         }
