@@ -92,16 +92,32 @@ struct Narrow<'a> {
 }
 
 impl Narrow<'_> {
-    /// Variant `v` (corners `f0`, the lower-indexed face) against `w` (`f1`). Kept out of line
-    /// so that the broad phase's visitor, which skips most pairs before it, stays small.
-    #[inline(never)]
+    /// Variant `v` (corners `f0`, the lower-indexed face) against `w` (`f1`). In meshlab mode
+    /// the faces' shared indices decide here when they can (a shared edge, about a third of the
+    /// tests on corpus meshes, never intersects); the tests of coordinates are out of line so
+    /// that the broad phase's visitor, which skips most pairs before it, stays small.
+    #[inline(always)]
     fn test(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]) -> bool {
         match self.mode {
-            SiMode::Meshlab => meshlab::test_face_face_prepared(f0, f1, &self.prepared[v], &self.prepared[w]),
-            SiMode::Exact => {
-                exact::faces_intersect_in_planes(self.filter, self.pos, f0, f1, &self.planes[v], &self.planes[w])
+            SiMode::Meshlab => {
+                let shared = meshlab::shared_vertices(f0, f1);
+                match meshlab::verdict_by_indices(shared) {
+                    Some(hit) => hit,
+                    None => self.test_meshlab(v, w, f0, f1, shared),
+                }
             }
+            SiMode::Exact => self.test_exact(v, w, f0, f1),
         }
+    }
+
+    #[inline(never)]
+    fn test_meshlab(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3], shared: usize) -> bool {
+        meshlab::test_face_face_prepared_shared(f0, f1, shared, &self.prepared[v], &self.prepared[w])
+    }
+
+    #[inline(never)]
+    fn test_exact(&self, v: usize, w: usize, f0: [u32; 3], f1: [u32; 3]) -> bool {
+        exact::faces_intersect_in_planes(self.filter, self.pos, f0, f1, &self.planes[v], &self.planes[w])
     }
 }
 
@@ -422,17 +438,24 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
         max_pairs,
         exceeded: false,
     };
-    // each box's variants, one lookup instead of its group's and then the group's range
-    let box_variants: Vec<[u32; 2]> = group_of_box
-        .iter()
-        .map(|&g| [group_start[g as usize], group_start[g as usize + 1]])
-        .collect();
+    // Every group one variant and searched (no two faces on one vertex set; in exact mode none
+    // degenerate), the common case: box k is group k is variant k, no lookup needed.
+    let identity = variants.len() == groups && boxes.len() == groups;
+    // else each box's variants, one lookup instead of its group's and then the group's range
+    let box_variants: Vec<[u32; 2]> = if identity {
+        Vec::new()
+    } else {
+        group_of_box.iter().map(|&g| [group_start[g as usize], group_start[g as usize + 1]]).collect()
+    };
     let stop = Step {
         stop: true,
         ..Step::CONTINUE
     };
     // box pairs of one variant each: the variants, else None (the general visit)
     let single = |bi: u32, bj: u32| {
+        if identity {
+            return Some((bi as usize, bj as usize));
+        }
         let ([a0, a1], [b0, b1]) = (box_variants[bi as usize], box_variants[bj as usize]);
         (a1 - a0 == 1 && b1 - b0 == 1).then_some((a0 as usize, b0 as usize))
     };

@@ -173,12 +173,19 @@ pub fn no_div_tri_tri(v: [P; 3], u: [P; 3]) -> bool {
     }
     let n2 = cross(sub(u[1], u[0]), sub(u[2], u[0]));
     let d2 = -dot(n2, u[0]);
-    no_div_tri_tri_rest(v, u, n1, du, n2, d2)
+    no_div_tri_tri_rest(&v, &u, n1, du, n2, d2)
 }
 
 /// [`no_div_tri_tri`] with the planes of `v` and `u` precomputed.
 #[inline]
 pub fn no_div_tri_tri_planes(v: [P; 3], u: [P; 3], pv: &Planes, pu: &Planes) -> bool {
+    no_div_tri_tri_planes_of(&v, &u, pv, pu)
+}
+
+/// [`no_div_tri_tri_planes`] on the corners in place (a prepared record's: by reference, so
+/// that a test does not first copy both triangles).
+#[inline(always)]
+fn no_div_tri_tri_planes_of(v: &[P; 3], u: &[P; 3], pv: &Planes, pu: &Planes) -> bool {
     let (n1, d1) = (pv.unit, pv.unit_d);
     let du = [dot(n1, u[0]) + d1, dot(n1, u[1]) + d1, dot(n1, u[2]) + d1];
     if du[0] * du[1] > 0.0 && du[0] * du[2] > 0.0 {
@@ -189,7 +196,7 @@ pub fn no_div_tri_tri_planes(v: [P; 3], u: [P; 3], pv: &Planes, pu: &Planes) -> 
 
 /// Everything after the first plane-side rejection of `NoDivTriTriIsect`.
 #[inline(always)]
-fn no_div_tri_tri_rest(v: [P; 3], u: [P; 3], n1: P, du: [f64; 3], n2: P, d2: f64) -> bool {
+fn no_div_tri_tri_rest(v: &[P; 3], u: &[P; 3], n1: P, du: [f64; 3], n2: P, d2: f64) -> bool {
     let du0du1 = du[0] * du[1];
     let du0du2 = du[0] * du[2];
     let dv = [dot(n2, v[0]) + d2, dot(n2, v[1]) + d2, dot(n2, v[2]) + d2];
@@ -216,12 +223,12 @@ fn no_div_tri_tri_rest(v: [P; 3], u: [P; 3], n1: P, du: [f64; 3], n2: P, d2: f64
         1 => [t[0][1], t[1][1], t[2][1]],
         _ => [t[0][2], t[1][2], t[2][2]],
     };
-    let (vp, up) = (pick(&v), pick(&u));
+    let (vp, up) = (pick(v), pick(u));
     let Some([a, b, c, x0, x1]) = compute_intervals(vp, dv, dv0dv1, dv0dv2) else {
-        return coplanar_tri_tri(n1, v, u);
+        return coplanar_tri_tri(n1, *v, *u);
     };
     let Some([d, e, f, y0, y1]) = compute_intervals(up, du, du0du1, du0du2) else {
-        return coplanar_tri_tri(n1, v, u);
+        return coplanar_tri_tri(n1, *v, *u);
     };
     let xx = x0 * x1;
     let yy = y0 * y1;
@@ -366,7 +373,7 @@ fn segment_triangle(s0: P, s1: P, t: [P; 3]) -> Option<(f64, f64)> {
 /// vcglib `TestFaceFaceIntersection(f0, f1)` on index triples; `f0` is the face with the lower
 /// index (the order matters: the tests are not symmetric in floating point).
 pub fn test_face_face(pos: &[P], f0: [u32; 3], f1: [u32; 3]) -> bool {
-    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri(v, u))
+    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri(*v, *u))
 }
 
 /// [`test_face_face`] with both faces' [`Planes`] precomputed (same result, bit for bit).
@@ -378,7 +385,7 @@ pub fn test_face_face_planes(
     p0: &Planes,
     p1: &Planes,
 ) -> bool {
-    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri_planes(v, u, p0, p1))
+    test_face_face_impl(pos, f0, f1, |v, u| no_div_tri_tri_planes_of(v, u, p0, p1))
 }
 
 /// A face's corners and [`Planes`] side by side, gathered once per face so that a test reads
@@ -399,7 +406,27 @@ impl Prepared {
 /// `b` of `f1`; same result, bit for bit).
 #[inline]
 pub fn test_face_face_prepared(f0: [u32; 3], f1: [u32; 3], a: &Prepared, b: &Prepared) -> bool {
-    test_face_face_tris(f0, f1, &a.t, &b.t, |v, u| no_div_tri_tri_planes(v, u, &a.planes, &b.planes))
+    test_face_face_tris(f0, f1, &a.t, &b.t, |v, u| no_div_tri_tri_planes_of(v, u, &a.planes, &b.planes))
+}
+
+/// vcglib `CountSharedVertex`: equal vertex indices over all 9 corner pairs of `f0` and `f1`.
+#[inline(always)]
+pub fn shared_vertices(f0: [u32; 3], f1: [u32; 3]) -> usize {
+    let eq = |a: u32| (a == f1[0]) as usize + (a == f1[1]) as usize + (a == f1[2]) as usize;
+    eq(f0[0]) + eq(f0[1]) + eq(f0[2])
+}
+
+/// The verdict of [`test_face_face`] that needs no coordinates: `Some` unless the faces share
+/// 0 or 1 vertices (`shared` = [`shared_vertices`]): three shared → hit, else never.
+#[inline(always)]
+pub fn verdict_by_indices(shared: usize) -> Option<bool> {
+    (shared >= 2).then_some(shared == 3)
+}
+
+/// [`test_face_face_prepared`] given `shared` = [`shared_vertices`]`(f0, f1)`.
+#[inline]
+pub fn test_face_face_prepared_shared(f0: [u32; 3], f1: [u32; 3], shared: usize, a: &Prepared, b: &Prepared) -> bool {
+    test_face_face_tris_shared(f0, f1, shared, &a.t, &b.t, |v, u| no_div_tri_tri_planes_of(v, u, &a.planes, &b.planes))
 }
 
 #[inline(always)]
@@ -407,7 +434,7 @@ fn test_face_face_impl(
     pos: &[P],
     f0: [u32; 3],
     f1: [u32; 3],
-    tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
+    tri_tri: impl FnOnce(&[P; 3], &[P; 3]) -> bool,
 ) -> bool {
     let p = |f: [u32; 3]| [pos[f[0] as usize], pos[f[1] as usize], pos[f[2] as usize]];
     test_face_face_tris(f0, f1, &p(f0), &p(f1), tri_tri)
@@ -420,13 +447,24 @@ fn test_face_face_tris(
     f1: [u32; 3],
     t0: &[P; 3],
     t1: &[P; 3],
-    tri_tri: impl FnOnce([P; 3], [P; 3]) -> bool,
+    tri_tri: impl FnOnce(&[P; 3], &[P; 3]) -> bool,
 ) -> bool {
-    let eq = |a: u32| (a == f1[0]) as usize + (a == f1[1]) as usize + (a == f1[2]) as usize;
-    let shared = eq(f0[0]) + eq(f0[1]) + eq(f0[2]);
+    test_face_face_tris_shared(f0, f1, shared_vertices(f0, f1), t0, t1, tri_tri)
+}
+
+/// [`test_face_face_tris`] given `shared` = [`shared_vertices`]`(f0, f1)`.
+#[inline(always)]
+fn test_face_face_tris_shared(
+    f0: [u32; 3],
+    f1: [u32; 3],
+    shared: usize,
+    t0: &[P; 3],
+    t1: &[P; 3],
+    tri_tri: impl FnOnce(&[P; 3], &[P; 3]) -> bool,
+) -> bool {
     match shared {
         3 => true,
-        0 => tri_tri(*t0, *t1),
+        0 => tri_tri(t0, t1),
         1 => {
             let (mut i0, mut i1) = (0, 0);
             'find: for (i, a) in f0.iter().enumerate() {
@@ -468,4 +506,32 @@ pub fn intersecting_pairs_limited(mesh: &Mesh, broad: BroadPhase, max_pairs: u64
         out.test(max_pairs, i, j, || test_face_face(pos, mesh.faces[i as usize], mesh.faces[j as usize]))
     });
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The index-only verdicts and the test given the shared count agree with the full test
+        /// (`test_face_face`, which counts itself) on faces over a small vertex pool, so that
+        /// shared vertices, shared edges, equal vertex sets and repeated indices all occur.
+        #[test]
+        fn shared_count_paths_equal_the_full_test(
+            pos in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 6),
+            f0 in proptest::array::uniform3(0u32..6),
+            f1 in proptest::array::uniform3(0u32..6),
+        ) {
+            let full = test_face_face(&pos, f0, f1);
+            let shared = shared_vertices(f0, f1);
+            let p = |f: [u32; 3]| Prepared::of(f.map(|k| pos[k as usize]));
+            let (a, b) = (p(f0), p(f1));
+            match verdict_by_indices(shared) {
+                Some(hit) => prop_assert_eq!(hit, full),
+                None => prop_assert_eq!(test_face_face_prepared_shared(f0, f1, shared, &a, &b), full),
+            }
+            prop_assert_eq!(test_face_face_prepared(f0, f1, &a, &b), full);
+        }
+    }
 }

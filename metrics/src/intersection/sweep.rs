@@ -568,15 +568,16 @@ impl Grid<'_> {
         nxt: &mut [u32],
         buf: &mut [u32],
     ) -> usize {
-        let e = self.e;
-        // the entry's own copy of the box: consecutive rows, no fetch through `id`
+        // the entry's own copy of the box: consecutive rows, no fetch through `id` (read through
+        // the view, whose slices have one length: one bounds check)
+        assert!(i < v.len);
         let row = &Box3 {
-            min: [e.lo[0][i], e.lo[1][i], e.lo[2][i]],
-            max: [e.hi[0][i], e.hi[1][i], e.hi[2][i]],
+            min: [v.lo[0][i], v.lo[1][i], v.lo[2][i]],
+            max: [v.hi[0][i], v.hi[1][i], v.hi[2][i]],
         };
         let h = -f32_down(-row.max[self.axis]);
         // a pair is reported in the strip where the later-starting box starts
-        let own = e.rank[i] & STARTS != 0;
+        let own = v.rank[i] & STARTS != 0;
         // Branch-free compaction (survivors are few and unpredictable) of the blocks'
         // overlapping entries into `buf`, visited once the row is scanned. A visit can settle
         // only the row's box and the partner's, whose one entry in this strip is behind the
@@ -646,7 +647,7 @@ impl Grid<'_> {
         for s in strips {
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
-                let ri = self.e.rank[i] & !STARTS;
+                let ri = v.rank[i] & !STARTS;
                 let bi = pairs.id[ri as usize];
                 let row_done = done[bi as usize];
                 let cnt = self.row::<STRICT, AVX, true>(&v, i, row_done, nxt, buf);
@@ -720,7 +721,7 @@ impl Grid<'_> {
             }
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
-                let ri = self.e.rank[i] & !STARTS;
+                let ri = v.rank[i] & !STARTS;
                 let bi = id[ri as usize];
                 let cnt = self.row::<STRICT, AVX, false>(&v, i, settled0(bi), &mut [], &mut buf);
                 if out.len() + cnt > cap {
