@@ -235,6 +235,18 @@ fn group_boxes(
             SiMode::Exact => (b, several, true),
         }
     };
+    if mode == SiMode::Meshlab && !split && variants.len() == groups && variants.iter().all(|v| v.end - v.first == 1) {
+        // Every group one face (no two faces on one vertex set), the common case: no group is
+        // hit by the rule (it needs several members), and meshlab mode searches every group.
+        let boxes = variants
+            .iter_mut()
+            .map(|v| {
+                v.all = false;
+                Box3::of_triangle(&v.tri.map(|k| pos[k as usize]))
+            })
+            .collect();
+        return (boxes, (0..groups as u32).collect(), vec![false; groups]);
+    }
     if split {
         // meshlab mode searches every group: box k is group k
         assert_eq!(mode, SiMode::Meshlab);
@@ -441,6 +453,9 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
     // Every group one variant and searched (no two faces on one vertex set; in exact mode none
     // degenerate), the common case: box k is group k is variant k, no lookup needed.
     let identity = variants.len() == groups && boxes.len() == groups;
+    // and every variant one face (not several copies of one ordered triple), so that variant k
+    // is face k
+    let one_face = identity && variants.len() == nf;
     // else each box's variants, one lookup instead of its group's and then the group's range
     let box_variants: Vec<[u32; 2]> = if identity {
         Vec::new()
@@ -466,7 +481,11 @@ fn search(mesh: &Mesh, mode: SiMode, broad: BroadPhase, max_pairs: u64, parallel
         };
         // one variant each, the common case: inline (two copies, so that the serial search's
         // has no pre-test to look at)
-        let go = if pre == 0 {
+        let go = if pre == 0 && one_face && x < y {
+            // one face per variant, so the test of y before x is never needed (its first check,
+            // y.min >= x.max, skips it); the broad phases give x < y
+            st.one(&narrow, x, y, None)
+        } else if pre == 0 {
             st.one(&narrow, x, y, None) && st.one(&narrow, y, x, None)
         } else {
             st.one(&narrow, x, y, Some(pre & 1 != 0)) && st.one(&narrow, y, x, Some(pre & 2 != 0))
@@ -586,6 +605,31 @@ mod tests {
         assert_eq!((verdicts(2).faces, verdicts(3).faces), (50, 16));
         assert!(verdicts(4).budget_exceeded && verdicts(4).faces == 0);
         assert_eq!(verdicts(6).faces, 2);
+    }
+
+    #[test]
+    fn group_boxes_of_single_faces_equal_the_per_group_verdicts() {
+        // Every group one face (the shortcut of the serial pass) against the per-group verdicts
+        // of the split pass, with faces repeating an index among them.
+        let mut next = crate::sampling::test_bits(11);
+        let pos: Vec<[f64; 3]> = (0..500).map(|_| [0, 1, 2].map(|_| (next() % 10_000) as f64 / 10_000.0)).collect();
+        let variants: Vec<Variant> = (0..9000u32)
+            .map(|f| {
+                let [a, b, c] = [0, 1, 2].map(|_| (next() % 500) as u32);
+                let tri = if f % 40 == 0 { [a, a, b] } else { [a, b, c] };
+                Variant { tri, first: f, end: f + 1, min: f, max: f, all: f % 7 == 0 }
+            })
+            .collect();
+        let group_start: Vec<u32> = (0..=variants.len() as u32).collect();
+        let run = |split: bool| {
+            let mut vs: Vec<Variant> = variants.iter().map(|v| Variant { ..*v }).collect();
+            let (boxes, group_of_box, settled) = group_boxes(SiMode::Meshlab, &pos, &group_start, &mut vs, split);
+            let bits: Vec<[u64; 6]> = boxes.iter().map(|b| [b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]].map(f64::to_bits)).collect();
+            (bits, group_of_box, settled, vs.iter().map(|v| v.all).collect::<Vec<bool>>())
+        };
+        let single = run(false);
+        assert!(single.3.iter().all(|&a| !a), "no single face is hit by the group rule");
+        assert_eq!(run(true), single);
     }
 
     #[test]
