@@ -277,13 +277,21 @@ impl Links {
 
 /// The per-vertex opposite-edge dicts of the triangles at one moment ([`NmState::face_groups`])
 /// with each dict's [`link_shape`] nodes. All three passes read these dicts: `pre` and `post`
-/// build them from the triangles, `first` from its per-vertex face lists, which list every
-/// vertex's faces in face order when `pre` split nothing, giving the same dicts. So when `pre`
-/// splits nothing the dicts and shapes made for it serve `first`, and when `first` splits nothing
-/// too (the triangles are still those of `pre`) they serve `post`: one build and one shape check
-/// per vertex instead of three.
+/// build them from the triangles, `first` from its per-vertex face lists. A split changes the
+/// dicts of few vertices only ([`NmState::touched`]: the split vertex, its copies and the corners
+/// of the faces moved to a copy; no other face changes), so the dicts made for `pre` serve the
+/// later passes for every vertex no pass touched, and only the touched ones are built again:
+/// * `first`: an untouched vertex's face list is its faces in face order (only split vertices and
+///   copies get another list from `pre`), and its faces are those of `pre`'s triangles, so its
+///   dict is `pre`'s.
+/// * `post`: it builds from the triangles after `first`, which are `pre`'s for every face around
+///   a vertex neither pass touched; [`LinkDicts::refresh`] rebuilds the others.
+///
+/// One build and one shape check per vertex instead of three (the checks were a fifth of the
+/// splitting's work).
 struct LinkDicts {
-    start: Vec<usize>,
+    /// Per vertex: where its dict is in `entries` (a refreshed vertex's dict is appended).
+    range: Vec<(usize, usize)>,
     entries: Vec<EdgeFace>,
     /// Per vertex: where its link's nodes are in `nodes` and how many, when the link is one
     /// simple cycle or path (`link_shape` is `Some`).
@@ -298,18 +306,60 @@ impl LinkDicts {
         let mut nodes = Vec::new();
         for v in 0..n {
             let d = &entries[start[v]..start[v + 1]];
-            // Empty dicts are skipped by every pass; no shape needed.
-            let at = nodes.len();
-            let simple = !d.is_empty() && link_shape(d, &mut nodes).is_some();
-            shape.push(simple.then(|| (at as u32, (nodes.len() - at) as u8)));
+            shape.push(Self::shape_of(d, &mut nodes));
         }
-        LinkDicts { start, entries, shape, nodes }
+        let range = start.windows(2).map(|w| (w[0], w[1])).collect();
+        LinkDicts { range, entries, shape, nodes }
+    }
+    /// [`link_shape`] of `d` as stored in `shape` (its nodes appended to `nodes`).
+    fn shape_of(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<(u32, u8)> {
+        // Empty dicts are skipped by every pass; no shape needed.
+        let at = nodes.len();
+        let simple = !d.is_empty() && link_shape(d, nodes).is_some();
+        simple.then(|| (at as u32, (nodes.len() - at) as u8))
+    }
+    /// Builds again the dicts of the vertices marked in `touched` (one entry per vertex now, so
+    /// copies made since are added), from `triangles` as [`NmState::face_groups`] does; the other
+    /// vertices keep theirs.
+    fn refresh(&mut self, triangles: &[[u32; 3]], touched: &[bool]) {
+        let n = touched.len();
+        self.range.resize(n, (0, 0));
+        self.shape.resize(n, None);
+        // (vertex, key, face) of the touched vertices, in face order, then grouped by vertex (a
+        // stable sort keeps the face order within each).
+        let mut items: Vec<(u32, (u32, u32), usize)> = Vec::new();
+        for (fi, f) in triangles.iter().enumerate() {
+            for (x, key) in [(f[0], edge_key(f[1], f[2])), (f[1], edge_key(f[2], f[0])), (f[2], edge_key(f[0], f[1]))] {
+                if touched[x as usize] {
+                    items.push((x, key, fi));
+                }
+            }
+        }
+        items.sort_by_key(|e| e.0);
+        // A touched vertex may have no faces left: its dict is empty then.
+        for v in (0..n).filter(|&v| touched[v]) {
+            self.range[v] = (0, 0);
+            self.shape[v] = None;
+        }
+        for group in items.chunk_by(|a, b| a.0 == b.0) {
+            let v = group[0].0 as usize;
+            let at = self.entries.len();
+            for &(_, key, fi) in group {
+                match self.entries[at..].iter_mut().find(|e| e.0 == key) {
+                    Some(e) => e.1 = fi,
+                    None => self.entries.push((key, fi)),
+                }
+            }
+            self.range[v] = (at, self.entries.len());
+            self.shape[v] = Self::shape_of(&self.entries[at..], &mut self.nodes);
+        }
     }
     fn vertices(&self) -> usize {
-        self.start.len() - 1
+        self.range.len()
     }
     fn dict(&self, v: usize) -> &[EdgeFace] {
-        &self.entries[self.start[v]..self.start[v + 1]]
+        let (a, b) = self.range[v];
+        &self.entries[a..b]
     }
     /// The link's nodes in graph order when it is one simple cycle or path.
     fn shape(&self, v: usize) -> Option<&[u32]> {
@@ -328,6 +378,8 @@ pub struct NmState {
     nm_vert: Vec<Option<bool>>,
     pre_cc: Vec<Option<usize>>,
     nm_processed: Vec<bool>,
+    /// Vertices whose opposite-edge dict a split changed ([`LinkDicts`]).
+    touched: Vec<bool>,
     pub uf: UnionFind,
     pub triangle_cc: Vec<i64>,
     pub non_manifold_vertex_cnt: usize,
@@ -350,6 +402,7 @@ impl NmState {
             nm_vert: vec![None; n],
             pre_cc: vec![None; n],
             nm_processed: vec![false; n],
+            touched: vec![false; n],
             ..NmState::default()
         }
     }
@@ -362,16 +415,26 @@ impl NmState {
         self.nm_vert.push(None);
         self.pre_cc.push(None);
         self.nm_processed.push(false);
+        self.touched.push(true);
         self.non_manifold_born_vert_num += 1;
         id
     }
 
     /// Runs pre, first and post processing on `triangles` (modified in place).
     pub fn run(&mut self, triangles: &mut [[u32; 3]]) -> Result<(), String> {
-        // The dicts of `pre` while no pass has split a vertex ([`LinkDicts`]).
-        let unchanged = self.pre_or_post(triangles, false, None)?;
-        let unchanged = self.first(triangles, unchanged)?;
-        self.pre_or_post(triangles, true, unchanged)?;
+        self.run_with(triangles, true)
+    }
+
+    /// [`Self::run`]; `reuse` false builds every pass's dicts from scratch (the simple path the
+    /// tests compare [`LinkDicts`] reuse with).
+    fn run_with(&mut self, triangles: &mut [[u32; 3]], reuse: bool) -> Result<(), String> {
+        let dicts = self.pre_or_post(triangles, false, None)?;
+        let dicts = self.first(triangles, reuse.then_some(dicts))?;
+        let dicts = dicts.map(|mut d| {
+            d.refresh(triangles, &self.touched);
+            d
+        });
+        self.pre_or_post(triangles, true, dicts)?;
         if self.triangle_cc.contains(&-1) {
             return Err("all face should find their CC".into());
         }
@@ -448,8 +511,8 @@ impl NmState {
     }
 
     /// `pre` (`post` false) or `post`; `built` are the dicts of the triangles as they are now, if
-    /// made before. Returns the dicts when nothing was split (the triangles are unchanged).
-    fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool, built: Option<LinkDicts>) -> Result<Option<LinkDicts>, String> {
+    /// made before. Returns the dicts it read (those of the triangles before this pass).
+    fn pre_or_post(&mut self, triangles: &mut [[u32; 3]], post: bool, built: Option<LinkDicts>) -> Result<LinkDicts, String> {
         let dicts = match built {
             Some(d) => d,
             None => {
@@ -457,7 +520,6 @@ impl NmState {
                 LinkDicts::of(start, entries)
             }
         };
-        let mut split = false;
         for v in 0..dicts.vertices() {
             let d = dicts.dict(v);
             if d.is_empty() {
@@ -480,13 +542,12 @@ impl NmState {
             }
             self.non_manifold = true;
             self.non_manifold_vertex_cnt += 1;
-            split = true;
             self.generate_new_vertex(&classes, v as u32, triangles);
             if let Some(roots) = roots {
                 self.update_face_cc(&classes, &roots);
             }
         }
-        Ok((!split).then_some(dicts))
+        Ok(dicts)
     }
 
     /// Whether [`Self::one_cc`] would give one class and `union_f_cc` of it would unite nothing:
@@ -531,7 +592,11 @@ impl NmState {
             }
         }
         let mut influenced = Vec::new();
+        self.touched[v as usize] = true;
         for &(f, target) in &face_new {
+            for &x in &triangles[f] {
+                self.touched[x as usize] = true;
+            }
             influenced.extend(triangles[f].iter().copied().filter(|&x| x != v));
             triangles[f] = triangles[f].map(|x| if x == v { target } else { x });
         }
@@ -563,8 +628,9 @@ impl NmState {
         }
     }
 
-    /// `first`; `pre` are the dicts of `pre` when it split nothing (then they are this pass's
-    /// dicts too, [`LinkDicts`]). Returns them again when this pass splits nothing either.
+    /// `first`; `pre` are the dicts `pre` read, which are this pass's dicts too for every vertex
+    /// `pre` did not touch ([`LinkDicts`]); without them every dict is built here. Returns them
+    /// again.
     fn first(&mut self, triangles: &mut [[u32; 3]], pre: Option<LinkDicts>) -> Result<Option<LinkDicts>, String> {
         // Each list grows once, to its final length (growing by pushes was several allocations
         // per vertex).
@@ -601,8 +667,9 @@ impl NmState {
                 ));
             }
             let (nonmani, is_cycle) = match &pre {
-                Some(p) => self.init_edge_graph(v, p.dict(v), p.shape(v), &mut links)?,
-                None => {
+                // (`touched` covers the copies: every vertex beyond `pre`'s dicts.)
+                Some(p) if !self.touched[v] => self.init_edge_graph(v, p.dict(v), p.shape(v), &mut links)?,
+                _ => {
                     self.edge_to_face_into(v as u32, triangles, &mut d);
                     shape_nodes.clear();
                     let nodes = link_shape(&d, &mut shape_nodes).map(|_| &shape_nodes[..]);
@@ -618,8 +685,6 @@ impl NmState {
                 mani_verts.push(v as u32);
             }
         }
-        // No non-manifold vertex: the loop below splits nothing and the triangles stay as they are.
-        let unchanged = if nm_verts.is_empty() { pre } else { None };
         self.non_manifold_vertex_cnt += nm_verts.len();
         if !nm_verts.is_empty() {
             self.non_manifold = true;
@@ -713,7 +778,7 @@ impl NmState {
                 next = Some(nm_verts[0]);
             }
         }
-        Ok(unchanged)
+        Ok(pre)
     }
 
     /// `NM_init_edge_graph` + `find_cycle_or_chain`: (non-manifold?, the link's best is a cycle?).
@@ -961,6 +1026,54 @@ mod tests {
 
     fn link(edges: &[(u32, u32)]) -> EdgeFaces {
         edges.iter().enumerate().map(|(f, &(a, b))| (edge_key(a, b), f)).collect()
+    }
+
+    /// Everything [`NmState::run_with`] produces, with `reuse` on or off.
+    fn split(triangles: &[[u32; 3]], reuse: bool) -> Result<(Vec<[u32; 3]>, Vec<u32>, Vec<i64>, Vec<usize>, [usize; 3], bool), String> {
+        let n = triangles.iter().flatten().max().map_or(0, |&m| m + 1);
+        let mut nm = NmState::new((0..n).map(|i| [i, 0, 0]).collect());
+        let mut t = triangles.to_vec();
+        nm.run_with(&mut t, reuse)?;
+        let counts = [nm.non_manifold_vertex_cnt, nm.non_manifold_born_vert_num, nm.max_edge_num];
+        Ok((t, nm.copy_of, nm.triangle_cc, nm.uf.parent, counts, nm.non_manifold))
+    }
+
+    /// Faces with distinct corners and distinct vertex sets, as [`super::super::structure`]
+    /// hands them over.
+    fn faces_of(raw: &[(u32, u32, u32)]) -> Vec<[u32; 3]> {
+        let mut seen = std::collections::HashSet::new();
+        raw.iter()
+            .map(|&(a, b, c)| [a, b, c])
+            .filter(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2])
+            .filter(|f| {
+                let mut s = *f;
+                s.sort_unstable();
+                seen.insert(s)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn reused_dicts_agree_on_splits_in_every_pass() {
+        // A bowtie at 0 (split by `pre`), whose copy's faces also meet a fin of three faces on
+        // edge 1–7 (split by `first`), beside a plain strip.
+        let mesh = faces_of(&[(0, 1, 2), (0, 2, 3), (0, 4, 5), (0, 5, 6), (1, 7, 2), (1, 7, 8), (7, 1, 9), (10, 11, 12), (11, 13, 12)]);
+        let simple = split(&mesh, false);
+        assert_eq!(split(&mesh, true), simple);
+        let (_, copy_of, ..) = simple.expect("splits");
+        assert!(copy_of.len() > 15, "both passes made copies: {copy_of:?}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
+        /// Reusing `pre`'s dicts for the vertices no split touched gives what building every
+        /// pass's dicts afresh gives (or the same error), on small triangle soups over few
+        /// vertices: links with several components, branches and fins in every combination.
+        #[test]
+        fn reused_dicts_agree_with_fresh_ones(raw in proptest::collection::vec((0u32..9, 0u32..9, 0u32..9), 1..24)) {
+            let mesh = faces_of(&raw);
+            proptest::prop_assert_eq!(split(&mesh, true), split(&mesh, false));
+        }
     }
 
     #[test]
