@@ -725,8 +725,152 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
 }
 
 #[cfg(test)]
+#[path = "topology_reference.rs"]
+mod reference;
+
+#[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// A random mesh for comparing two implementations: `kind` 0 is random faces over few
+    /// vertices (fins, pinches, repeated indices and duplicates everywhere); 1 is a quad torus or
+    /// strip with faces removed, flipped, duplicated, made degenerate and vertices identified
+    /// (holes, orientation errors, Möbius-like twists, pinches, bow-ties); 2 is separate
+    /// tetrahedra glued at random vertices. Coordinates come from a few values (−0.0 among them)
+    /// half of the time, so the weld merges and exactly collinear faces occur.
+    fn random_mesh(seed: u64, kind: u8, size: usize) -> Mesh {
+        let mut s = seed;
+        let mut next = |n: usize| {
+            s = crate::sampling::mix64(s.wrapping_add(0x9e37_79b9_7f4a_7c15));
+            (s % n.max(1) as u64) as usize
+        };
+        let mut faces: Vec<[u32; 3]> = Vec::new();
+        let nv;
+        match kind {
+            0 => {
+                nv = 1 + size % 24;
+                for _ in 0..next(3 * size + 1) {
+                    faces.push([next(nv) as u32, next(nv) as u32, next(nv) as u32]);
+                }
+            }
+            1 => {
+                let (n, m) = (2 + next(6), 2 + next(6));
+                let wrap = next(2) == 1;
+                // a twisted seam: Möbius strip or Klein bottle
+                let twist = wrap && next(2) == 1;
+                nv = n * m;
+                let id = |i: usize, j: usize| {
+                    let j = if twist && i == n { m - 1 - j % m } else { j };
+                    ((i % n) * m + j % m) as u32
+                };
+                for i in 0..if wrap { n } else { n - 1 } {
+                    for j in 0..m - 1 + next(2) {
+                        faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                        faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+                    }
+                }
+                for _ in 0..next(size / 4 + 1) {
+                    let f = next(faces.len());
+                    match next(6) {
+                        0 => {
+                            faces.swap_remove(f);
+                        }
+                        1 => faces[f].swap(0, 1),
+                        2 => faces.push(faces[f]),
+                        3 => faces.push([faces[f][1], faces[f][0], faces[f][2]]),
+                        4 => faces[f][next(3)] = faces[f][next(3)],
+                        _ => {
+                            // identify two vertices
+                            let (a, b) = (next(nv) as u32, next(nv) as u32);
+                            for g in faces.iter_mut() {
+                                g.iter_mut().filter(|v| **v == a).for_each(|v| *v = b);
+                            }
+                        }
+                    }
+                    if faces.is_empty() {
+                        break;
+                    }
+                }
+            }
+            _ => {
+                let pieces = 1 + next(5);
+                nv = 4 * pieces;
+                for p in 0..pieces as u32 {
+                    let v = |k: u32| 4 * p + k;
+                    faces.extend([[v(0), v(2), v(1)], [v(0), v(1), v(3)], [v(1), v(2), v(3)], [v(0), v(3), v(2)]]);
+                }
+                for _ in 0..next(pieces + 1) {
+                    let (a, b) = (next(nv) as u32, next(nv) as u32);
+                    for g in faces.iter_mut() {
+                        g.iter_mut().filter(|v| **v == a).for_each(|v| *v = b);
+                    }
+                }
+            }
+        }
+        let values = [-1.0, -0.0, 0.0, 1.0, 2.0];
+        let grid = next(2) == 1;
+        let positions = (0..nv)
+            .map(|_| {
+                [0; 3].map(|_| {
+                    if grid {
+                        values[next(values.len())]
+                    } else {
+                        (next(1 << 20) as f64 - 524288.0) / 1024.0
+                    }
+                })
+            })
+            .collect();
+        Mesh::new(positions, faces)
+    }
+
+    /// The generator above reaches every case the figures distinguish.
+    #[test]
+    fn random_meshes_cover_every_case() {
+        let mut seen = [0usize; 10];
+        for seed in 0..3000u64 {
+            let m = random_mesh(seed, (seed % 3) as u8, (seed as usize * 7) % 60);
+            let t = analyze(&m, &TopologyOptions::default());
+            for (k, hit) in [
+                t.welded_vertices > 0,
+                t.boundary_loops > 1,
+                t.non_manifold_edges > 0,
+                t.non_manifold_vertices > 0,
+                !t.orientable,
+                t.inconsistently_oriented_edges > 0 && t.orientable,
+                t.duplicate_faces > 0,
+                t.repeated_index_faces > 0,
+                t.zero_area_faces > 0,
+                t.components_vertex < t.components,
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                seen[k] += hit as usize;
+            }
+        }
+        assert!(seen.iter().all(|&n| n >= 20), "{seen:?}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(3000))]
+        /// Every figure, the weld and the prepared analysis equal the frozen implementation's.
+        #[test]
+        fn analysis_equals_the_frozen_implementation(seed in any::<u64>(), kind in 0u8..3, size in 0usize..60) {
+            let m = random_mesh(seed, kind, size);
+            prop_assert_eq!(analyze_indexed(&m), reference::analyze_indexed(&m));
+            let (w, merged) = weld_exact(&m);
+            let (rw, rmerged) = reference::weld_exact(&m);
+            prop_assert_eq!(merged, rmerged);
+            prop_assert_eq!(&w.faces, &rw.faces);
+            let bits = |m: &Mesh| m.positions.iter().map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&w), bits(&rw));
+            let mut expected = reference::analyze_indexed(&rw);
+            expected.vertices = m.positions.len();
+            expected.welded_vertices = rmerged;
+            prop_assert_eq!(analyze(&m, &TopologyOptions::default()), expected);
+        }
+    }
 
     /// `collinear` before its inline first stage: `robust::orient2d` on every plane.
     fn collinear_robust_only(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> bool {
