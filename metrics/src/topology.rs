@@ -232,6 +232,7 @@ fn weld_exact_cow(mesh: &Mesh) -> (Cow<'_, Mesh>, usize) {
     let cap = (2 * n).next_power_of_two().max(16);
     let mut slots = vec![0u32; cap];
     let mut rep = vec![0u32; n];
+    let mut merged = 0;
     for (i, rep_i) in rep.iter_mut().enumerate() {
         let k = key(i);
         let h = crate::sampling::mix64(k[0] ^ k[1].rotate_left(21) ^ k[2].rotate_left(42));
@@ -245,22 +246,23 @@ fn weld_exact_cow(mesh: &Mesh) -> (Cow<'_, Mesh>, usize) {
             }
             if key(occupant as usize - 1) == k {
                 *rep_i = occupant - 1;
+                merged += 1;
                 break;
             }
             s = (s + 1) & (cap - 1);
         }
     }
+    // an already welded mesh (what `analyze` is mostly given) needs neither ids nor a copy
+    if merged == 0 {
+        return (Cow::Borrowed(mesh), 0);
+    }
     let mut new_id = vec![u32::MAX; n];
-    let mut positions = Vec::with_capacity(n);
+    let mut positions = Vec::with_capacity(n - merged);
     for i in 0..n {
         if rep[i] as usize == i {
             new_id[i] = positions.len() as u32;
             positions.push(mesh.positions[i]);
         }
-    }
-    let merged = n - positions.len();
-    if merged == 0 {
-        return (Cow::Borrowed(mesh), 0);
     }
     let faces = mesh
         .faces
@@ -437,6 +439,11 @@ impl Incidence {
     fn forward(self) -> bool {
         self.0 & 1 != 0
     }
+    /// The edge side `face << 2 | local edge` (an index into 4 slots per face).
+    #[inline(always)]
+    fn side(self) -> u32 {
+        self.0 as u32 >> 1
+    }
     /// Corner ids (`3·face + local`) of the edge's smaller and larger vertex in this face.
     #[inline(always)]
     fn corners(self) -> (u32, u32) {
@@ -450,44 +457,115 @@ impl Incidence {
     }
 }
 
+/// Face corners by vertex: how many, one of them (`face << 2 | local corner`), and whether any
+/// face repeats a vertex index.
+struct Corners {
+    count: Vec<u32>,
+    any: Vec<u32>,
+    repeated_index: bool,
+}
+
+/// Corners in the fan of corner `start` (`face << 2 | local corner`) at vertex `v`: the corners
+/// reached by crossing two-face edges. `twin` gives each edge side (`face << 2 | local edge`,
+/// local edge k running from corner k to k + 1) its other side, shifted left by one with the
+/// low bit set if the two faces traverse the edge the same way, or `u32::MAX` (no twin). This
+/// is vcglib's star walk. Needs faces with three distinct indices: then every corner at `v` has
+/// two edge sides at `v` and each side at most one twin, so the corners form paths and cycles,
+/// and the walk goes round a cycle back to `start` or to both ends of a path.
+#[inline]
+fn fan_size(twin: &[u32], start: u32) -> u32 {
+    const NEXT: [u32; 4] = [1, 2, 0, 0];
+    const PREV: [u32; 4] = [2, 0, 1, 0];
+    let mut count = 1;
+    // leave `start` by its outgoing edge (k, which runs from v), then, if that ends at a
+    // boundary, by its incoming edge (k − 1, which runs to v)
+    for (first_side, first_from_v) in [(start, true), (start & !3 | PREV[(start & 3) as usize], false)] {
+        let (mut side, mut from_v) = (first_side, first_from_v);
+        loop {
+            let t = twin[side as usize];
+            if t == u32::MAX {
+                break;
+            }
+            let (g, e) = (t >> 3, t >> 1 & 3);
+            // the twin runs from v iff the faces agree on direction and this side runs from v
+            let twin_from_v = from_v == (t & 1 != 0);
+            let c = if twin_from_v { e } else { NEXT[e as usize] };
+            if g << 2 | c == start {
+                return count;
+            }
+            count += 1;
+            // leave that corner by its other edge, which runs the other way relative to v
+            side = g << 2 | if twin_from_v { PREV[c as usize] } else { c };
+            from_v = !twin_from_v;
+        }
+    }
+    count
+}
+
 /// Edge incidences grouped by undirected edge: `lo` bucket offsets + incidences sorted by `hi`.
 struct EdgeTable {
     start: Vec<u32>,
     inc: Vec<Incidence>,
 }
 
+/// Buckets up to this length are sorted by insertion: a bucket holds one vertex's incidences
+/// towards larger indices, a handful on any ordinary mesh, where `sort_unstable`'s dispatch cost
+/// more than the sorting (7 % of `analyze` at 5.8k faces); longer ones (fan centres) use it.
+const INSERTION_SORT_MAX: usize = 24;
+
 impl EdgeTable {
-    fn new(nv: usize, faces: &[[u32; 3]]) -> EdgeTable {
+    /// The table and, from the same counting pass, each vertex's [`Corners`].
+    fn new(nv: usize, faces: &[[u32; 3]]) -> (EdgeTable, Corners) {
         // face, local edge and the forward bit share 32 bits; corner ids (3·face + k) fit in u32
         assert!(faces.len() < MAX_FACES, "too many faces for the edge table");
-        let mut start = vec![0u32; nv + 1];
-        for f in faces {
+        // start[v + 2] counts bucket v, so that after the prefix sums start[v + 1] is bucket v's
+        // beginning: the fill advances it to the end, which is bucket v + 1's beginning, and
+        // leaves start[v] = beginning of v for every v (no second offset array). Filling in face
+        // order keeps a bucket's incidences of one edge in order for the insertion sort.
+        let mut start = vec![0u32; nv + 2];
+        let mut corners = Corners { count: vec![0; nv], any: vec![0; nv], repeated_index: false };
+        for (fi, f) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (f[k], f[(k + 1) % 3]);
-                start[a.min(b) as usize + 1] += 1;
+                start[a.min(b) as usize + 2] += 1;
+                corners.count[a as usize] += 1;
+                corners.any[a as usize] = (fi as u32) << 2 | k as u32;
+                // a face repeating an index has an edge from a vertex to itself
+                corners.repeated_index |= a == b;
             }
         }
-        for i in 0..nv {
-            start[i + 1] += start[i];
+        for i in 2..nv + 2 {
+            start[i] += start[i - 1];
         }
-        let mut fill = start.clone();
         let mut inc = vec![Incidence(0); faces.len() * 3];
         for (fi, f) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (f[k], f[(k + 1) % 3]);
-                let lo = a.min(b) as usize;
-                inc[fill[lo] as usize] = Incidence::new(a.max(b), fi as u32, k as u32, a < b);
-                fill[lo] += 1;
+                let cursor = &mut start[a.min(b) as usize + 1];
+                inc[*cursor as usize] = Incidence::new(a.max(b), fi as u32, k as u32, a < b);
+                *cursor += 1;
             }
         }
+        start.pop();
         for v in 0..nv {
             let s = &mut inc[start[v] as usize..start[v + 1] as usize];
-            if s.len() > 1 {
-                // (hi, face) order makes the table independent of how the buckets were filled.
+            // (hi, face) order makes the table independent of how the buckets were filled (the
+            // keys are distinct, (face, local edge) being unique, so both sorts give one order)
+            if s.len() <= INSERTION_SORT_MAX {
+                for i in 1..s.len() {
+                    let x = s[i];
+                    let mut j = i;
+                    while j > 0 && s[j - 1].0 > x.0 {
+                        s[j] = s[j - 1];
+                        j -= 1;
+                    }
+                    s[j] = x;
+                }
+            } else {
                 s.sort_unstable_by_key(|x| x.0);
             }
         }
-        EdgeTable { start, inc }
+        (EdgeTable { start, inc }, corners)
     }
 
     /// Calls `f(lo, hi, incidences)` for every distinct undirected edge.
@@ -572,7 +650,6 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     let nv = mesh.positions.len();
     let faces = &mesh.faces;
     let nf = faces.len();
-    let table = EdgeTable::new(nv, faces);
 
     // Set counts are element counts minus successful unions.
     // Faces joined across two-face edges, with the parity that orientability needs: one forest
@@ -580,19 +657,20 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     let mut face_dsu = ParityDsu::new(nf);
     let mut face_merges = 0;
     let mut nm_links: Vec<(u32, u32)> = Vec::new();
-    // vertices joined along every edge: the faces' vertex connectivity
-    let mut vertex_dsu = Dsu::new(nv);
-    let mut vertex_merges = 0;
     let mut boundary_dsu = Dsu::new(nv);
     let (mut boundary_vertices, mut boundary_merges) = (0, 0);
     let mut on_boundary = vec![false; nv];
     let mut on_nm_edge = vec![false; nv];
     // non-orientable as soon as an edge asks for a parity its faces' set already contradicts
     let mut orientable = true;
-    // fans: corners (3·face + local) of one vertex joined across its two-face edges; a set holds
-    // corners of one vertex, so its fans are its corners minus the merges there
-    let mut corner_dsu = Dsu::new(3 * nf);
-    let mut corner_merges = vec![0u32; nv];
+    // Fans: corners of one vertex joined across its two-face edges. Faces with three distinct
+    // indices: each two-face edge links its two sides (`twin`), and fans are walked afterwards
+    // (`fan_size`). A face repeating an index breaks the walk's premise (a corner with an edge to
+    // itself), so then corners (3·face + local) are joined in a forest instead: a set holds
+    // corners of one vertex, so its fans are its corners minus the merges there.
+    let (table, corners) = EdgeTable::new(nv, faces);
+    let mut corner_dsu = corners.repeated_index.then(|| (Dsu::new(3 * nf), vec![0u32; nv]));
+    let mut twin = if corner_dsu.is_none() { vec![u32::MAX; 4 * nf] } else { Vec::new() };
     let (mut edges, mut boundary, mut nm_edges, mut nm_incidences, mut inconsistent) =
         (0, 0, 0, 0, 0);
     let mut duplicate_faces = 0;
@@ -620,7 +698,6 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
                 duplicate_faces += thirds.windows(2).filter(|w| w[0] == w[1]).count();
             }
         }
-        vertex_merges += vertex_dsu.union(lo, hi) as usize;
         match inc.len() {
             1 => {
                 boundary += 1;
@@ -631,9 +708,16 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
                 boundary_merges += boundary_dsu.union(lo, hi) as usize;
             }
             2 => {
-                let ((f_lo, f_hi), (g_lo, g_hi)) = (inc[0].corners(), inc[1].corners());
-                corner_merges[lo as usize] += corner_dsu.union(f_lo, g_lo) as u32;
-                corner_merges[hi as usize] += corner_dsu.union(f_hi, g_hi) as u32;
+                if let Some((dsu, merges)) = &mut corner_dsu {
+                    let ((f_lo, f_hi), (g_lo, g_hi)) = (inc[0].corners(), inc[1].corners());
+                    merges[lo as usize] += dsu.union(f_lo, g_lo) as u32;
+                    merges[hi as usize] += dsu.union(f_hi, g_hi) as u32;
+                } else {
+                    let (s, t) = (inc[0].side(), inc[1].side());
+                    let same = (inc[0].forward() == inc[1].forward()) as u32;
+                    twin[s as usize] = t << 1 | same;
+                    twin[t as usize] = s << 1 | same;
+                }
                 let (f, g) = (inc[0].face(), inc[1].face());
                 let same_dir = inc[0].forward() == inc[1].forward();
                 if same_dir {
@@ -658,22 +742,44 @@ pub fn analyze_indexed(mesh: &Mesh) -> Topology {
     });
 
     // pinched vertices: more than one fan (corner set) at a vertex not on a non-manifold edge
-    let mut corners = vec![0u32; nv];
-    for f in faces {
-        for &v in f {
-            corners[v as usize] += 1;
-        }
-    }
-    let referenced = corners.iter().filter(|&&c| c > 0).count();
-    let nm_vertices = (0..nv)
-        .filter(|&v| corners[v] - corner_merges[v] > 1 && !on_nm_edge[v])
-        .count();
+    let referenced = corners.count.iter().filter(|&&c| c > 0).count();
+    // (only asked at vertices on no non-manifold edge: the walk does not go through them)
+    let several_fans = |v: usize| match &corner_dsu {
+        Some((_, merges)) => corners.count[v] - merges[v] > 1,
+        None => corners.count[v] > 0 && fan_size(&twin, corners.any[v]) < corners.count[v],
+    };
+    let on_nm: &[bool] = &on_nm_edge;
+    let nm_vertices = (0..nv).filter(|&v| !on_nm[v] && several_fans(v)).count();
 
     for &(f, g) in &nm_links {
         face_merges += face_dsu.join(f, g) as usize;
     }
     let components = nf - face_merges;
-    let components_vertex = referenced - vertex_merges;
+    // Vertex components: faces sharing a vertex are in one edge component already unless the
+    // vertex has several fans (its corners are joined across its two-face edges otherwise) or is
+    // on a non-manifold edge; joining the faces at those vertices gives the vertex connectivity
+    // (the referenced vertices' components along the edges, one per face set), and on a
+    // two-manifold mesh there are none, so no pass.
+    let join_at: Vec<bool> = if nm_vertices > 0 || nm_edges > 0 {
+        (0..nv).map(|v| on_nm_edge[v] || several_fans(v)).collect()
+    } else {
+        Vec::new()
+    };
+    let mut vertex_joins = 0;
+    if !join_at.is_empty() {
+        let mut first_face = vec![u32::MAX; nv];
+        for (fi, f) in faces.iter().enumerate() {
+            for &v in f {
+                if join_at[v as usize] {
+                    match first_face[v as usize] {
+                        u32::MAX => first_face[v as usize] = fi as u32,
+                        g => vertex_joins += face_dsu.join(g, fi as u32) as usize,
+                    }
+                }
+            }
+        }
+    }
+    let components_vertex = components - vertex_joins;
     let boundary_loops = boundary_vertices - boundary_merges;
 
     let mut repeated = 0;
