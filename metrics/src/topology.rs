@@ -4,8 +4,10 @@
 //! Everything here is index-based, like PyMeshLab's `get_topological_measures` (metrics.md §2.2);
 //! call [`weld_exact`] first (what [`analyze`] does by default) or a triangle soup reports every
 //! edge as boundary. Data structures are flat: one edge-incidence array bucketed by the smaller
-//! vertex index (counting sort, then a tiny sort per bucket) and disjoint-set forests over faces,
-//! corners and vertices; no maps.
+//! vertex index (counting sort, then a tiny sort per bucket), a disjoint-set forest over faces
+//! (edge components with orientation parity, then vertex components), fans walked through
+//! edge-side twins (a corner forest instead when a face repeats an index) and a forest over
+//! boundary vertices; no maps.
 //!
 //! Definitions and which one is PyMeshLab's:
 //! * `boundary_edges`: distinct edges used by exactly one face — PyMeshLab `boundary_edges`.
