@@ -102,24 +102,142 @@ fn dict_get(d: &[EdgeFace], k: (u32, u32)) -> usize {
 /// Largest link handled by [`link_shape`] on the stack; larger links take the networkx path.
 const LINK_MAX_NODES: usize = 64;
 
+/// Scratch of [`link_shape`]: per vertex id, the stamp of the call that last gave it a slot and
+/// that slot. A call takes a fresh stamp, so no entry needs clearing between calls.
+#[derive(Clone, Debug, Default)]
+struct NodeSlots {
+    table: Vec<(u32, u32)>,
+    stamp: u32,
+}
+
+impl NodeSlots {
+    /// Room for the vertex ids below `n` (larger ids grow the table).
+    fn with_vertices(n: usize) -> NodeSlots {
+        NodeSlots { table: vec![(0, 0); n], stamp: 0 }
+    }
+    /// A stamp no entry holds (0 is never handed out: fresh entries are `(0, 0)`).
+    fn next_stamp(&mut self) -> u32 {
+        if self.stamp == u32::MAX {
+            self.table.fill((0, 0));
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+        self.stamp
+    }
+    fn entry(&mut self, x: u32) -> &mut (u32, u32) {
+        let x = x as usize;
+        if x >= self.table.len() {
+            self.table.resize(x + 1, (0, 0));
+        }
+        &mut self.table[x]
+    }
+}
+
+/// Whether the link graph `nx.Graph(d's edges)` is one simple cycle or path, without building it:
+/// `Some(is_cycle)` when the link is one simple cycle or one simple path, with its nodes in the
+/// graph's insertion order (each edge adds `a`, then `b`) appended to `nodes`. `None` for anything
+/// else (a node of degree ≥ 3, several components, a self-loop, more than [`LINK_MAX_NODES`]
+/// nodes), which the caller hands to the general code; `nodes` is unchanged then. `slots` maps
+/// vertex ids to table slots (one scratch serves every call).
+fn link_shape(d: &[EdgeFace], slots: &mut NodeSlots, nodes: &mut Vec<u32>) -> Option<bool> {
+    // A link has at most two nodes per edge. Most have at most 8 edges (a vertex with up to 8
+    // faces), whose tables fit in 16 slots: set up in a few stores, while the 64-slot tables
+    // were a memset call per vertex.
+    if d.len() <= 8 {
+        link_shape_in::<16>(d, slots, nodes)
+    } else {
+        link_shape_in::<LINK_MAX_NODES>(d, slots, nodes)
+    }
+}
+
+/// [`link_shape`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
+fn link_shape_in<const N: usize>(d: &[EdgeFace], slots: &mut NodeSlots, out: &mut Vec<u32>) -> Option<bool> {
+    let stamp = slots.next_stamp();
+    let mut nodes = [0u32; N];
+    let mut nbrs = [[0u8; 2]; N];
+    let mut deg = [0u8; N];
+    let mut n = 0usize;
+    // A node's slot is looked up by its vertex id (the linear search of the nodes met so far
+    // was most of this function's work).
+    let mut slot = |x: u32, nodes: &mut [u32; N], n: &mut usize| -> Option<usize> {
+        let e = slots.entry(x);
+        if e.0 == stamp {
+            return Some(e.1 as usize);
+        }
+        if *n == N {
+            return None;
+        }
+        *e = (stamp, *n as u32);
+        nodes[*n] = x;
+        *n += 1;
+        Some(*n - 1)
+    };
+    for &((a, b), _) in d {
+        if a == b {
+            return None;
+        }
+        let (i, j) = (slot(a, &mut nodes, &mut n)?, slot(b, &mut nodes, &mut n)?);
+        // The dict's keys are distinct edges, so no edge repeats: every key adds one to each degree.
+        for (p, q) in [(i, j), (j, i)] {
+            if deg[p] == 2 {
+                return None;
+            }
+            nbrs[p][deg[p] as usize] = q as u8;
+            deg[p] += 1;
+        }
+    }
+    if n < 2 {
+        return None;
+    }
+    let end = (0..n).find(|&i| deg[i] == 1);
+    // Walk from an end (or from any node of a cycle) and count the nodes reached.
+    let start = end.unwrap_or(0);
+    let (mut prev, mut cur, mut seen) = (usize::MAX, start, 1usize);
+    loop {
+        let next = nbrs[cur][..deg[cur] as usize].iter().map(|&x| x as usize).find(|&x| x != prev);
+        match next {
+            Some(x) if x == start => break,
+            Some(x) => {
+                prev = cur;
+                cur = x;
+                seen += 1;
+                if seen > n {
+                    return None;
+                }
+            }
+            None => break,
+        }
+    }
+    if seen != n {
+        return None;
+    }
+    out.extend_from_slice(&nodes[..n]);
+    Some(end.is_none())
+}
+
+#[cfg(test)]
+/// [`link_shape`] as it was written first, finding each node's slot by a linear search of the
+/// nodes met so far: the reference of [`link_shape`]'s tests.
+///
 /// Whether the link graph `nx.Graph(d's edges)` is one simple cycle or path, without building it:
 /// `Some(is_cycle)` when the link is one simple cycle or one simple path, with its nodes in the
 /// graph's insertion order (each edge adds `a`, then `b`) appended to `nodes`. `None` for anything
 /// else (a node of degree ≥ 3, several components, a self-loop, more than [`LINK_MAX_NODES`]
 /// nodes), which the caller hands to the general code; `nodes` is unchanged then.
-fn link_shape(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<bool> {
+fn link_shape_search(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<bool> {
     // A link has at most two nodes per edge. Most have at most 8 edges (a vertex with up to 8
     // faces), whose tables fit in 16 slots: set up in a few stores, while the 64-slot tables
     // were a memset call per vertex.
     if d.len() <= 8 {
-        link_shape_in::<16>(d, nodes)
+        link_shape_search_in::<16>(d, nodes)
     } else {
-        link_shape_in::<LINK_MAX_NODES>(d, nodes)
+        link_shape_search_in::<LINK_MAX_NODES>(d, nodes)
     }
 }
 
-/// [`link_shape`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
-fn link_shape_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> Option<bool> {
+#[cfg(test)]
+/// [`link_shape_search`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
+fn link_shape_search_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> Option<bool> {
     let mut nodes = [0u32; N];
     let mut nbrs = [[0u8; 2]; N];
     let mut deg = [0u8; N];
@@ -297,6 +415,7 @@ struct LinkDicts {
     /// simple cycle or path (`link_shape` is `Some`).
     shape: Vec<Option<(u32, u8)>>,
     nodes: Vec<u32>,
+    slots: NodeSlots,
 }
 
 impl LinkDicts {
@@ -304,18 +423,19 @@ impl LinkDicts {
         let n = start.len() - 1;
         let mut shape = Vec::with_capacity(n);
         let mut nodes = Vec::new();
+        let mut slots = NodeSlots::with_vertices(n);
         for v in 0..n {
             let d = &entries[start[v]..start[v + 1]];
-            shape.push(Self::shape_of(d, &mut nodes));
+            shape.push(Self::shape_of(d, &mut slots, &mut nodes));
         }
         let range = start.windows(2).map(|w| (w[0], w[1])).collect();
-        LinkDicts { range, entries, shape, nodes }
+        LinkDicts { range, entries, shape, nodes, slots }
     }
     /// [`link_shape`] of `d` as stored in `shape` (its nodes appended to `nodes`).
-    fn shape_of(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<(u32, u8)> {
+    fn shape_of(d: &[EdgeFace], slots: &mut NodeSlots, nodes: &mut Vec<u32>) -> Option<(u32, u8)> {
         // Empty dicts are skipped by every pass; no shape needed.
         let at = nodes.len();
-        let simple = !d.is_empty() && link_shape(d, nodes).is_some();
+        let simple = !d.is_empty() && link_shape(d, slots, nodes).is_some();
         simple.then(|| (at as u32, (nodes.len() - at) as u8))
     }
     /// Builds again the dicts of the vertices marked in `touched` (one entry per vertex now, so
@@ -351,7 +471,7 @@ impl LinkDicts {
                 }
             }
             self.range[v] = (at, self.entries.len());
-            self.shape[v] = Self::shape_of(&self.entries[at..], &mut self.nodes);
+            self.shape[v] = Self::shape_of(&self.entries[at..], &mut self.slots, &mut self.nodes);
         }
     }
     fn vertices(&self) -> usize {
@@ -654,6 +774,7 @@ impl NmState {
         let mut links = Links::with_vertices(self.coords.len());
         let mut d = EdgeFaces::new();
         let mut shape_nodes: Vec<u32> = Vec::new();
+        let mut slots = NodeSlots::with_vertices(self.coords.len());
         for v in 0..self.coords.len() {
             let n = self.neighbor_faces[v].len();
             if n == 0 {
@@ -672,7 +793,7 @@ impl NmState {
                 _ => {
                     self.edge_to_face_into(v as u32, triangles, &mut d);
                     shape_nodes.clear();
-                    let nodes = link_shape(&d, &mut shape_nodes).map(|_| &shape_nodes[..]);
+                    let nodes = link_shape(&d, &mut slots, &mut shape_nodes).map(|_| &shape_nodes[..]);
                     self.init_edge_graph(v, &d, nodes, &mut links)?
                 }
             };
@@ -1076,11 +1197,68 @@ mod tests {
         }
     }
 
+    /// A dict of the link edges `e` as the passes build it (a repeated key keeps its first place).
+    fn link_dict(e: &[(u32, u32)]) -> EdgeFaces {
+        let mut d = EdgeFaces::new();
+        for (f, &(a, b)) in e.iter().enumerate() {
+            dict_set(&mut d, edge_key(a, b), f);
+        }
+        d
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
+        /// The stamped slot table gives what the linear search gives, call after call on one
+        /// scratch (stale entries of earlier calls must not leak), for links of up to 8 edges (the
+        /// 16-node tables) and more (the 64-node ones), over small ids and a few large ones (the
+        /// table grows). The scratch's stamp starts near its wrap-around.
+        #[test]
+        fn link_shape_agrees_with_the_search(
+            links in proptest::collection::vec(
+                proptest::collection::vec(
+                    (proptest::prop_oneof![0u32..12, 1000u32..1003], proptest::prop_oneof![0u32..12, 1000u32..1003]),
+                    1..20,
+                ),
+                1..12,
+            ),
+            near_wrap in 0u32..4,
+        ) {
+            let mut slots = NodeSlots::with_vertices(4);
+            slots.stamp = u32::MAX - near_wrap;
+            for e in &links {
+                let d = link_dict(e);
+                let (mut fast, mut simple) = (vec![7u32], vec![7u32]);
+                let r = link_shape(&d, &mut slots, &mut fast);
+                proptest::prop_assert_eq!(r, link_shape_search(&d, &mut simple), "{:?}", e);
+                proptest::prop_assert_eq!(&fast, &simple);
+            }
+        }
+    }
+
+    #[test]
+    fn link_shape_rings_and_paths_of_every_size_agree_with_the_search() {
+        // Every cycle and path length the tables meet, with shuffled ids, on one scratch.
+        let mut slots = NodeSlots::default();
+        for k in 2..70u32 {
+            let id = |i: u32| (i * 7919 + 13) % 10007;
+            let ring: Vec<(u32, u32)> = (0..k).map(|i| (id(i), id((i + 1) % k))).collect();
+            let path: Vec<(u32, u32)> = (0..k).map(|i| (id(i), id(i + 1))).collect();
+            for e in [&ring, &path] {
+                let d = link_dict(e);
+                let (mut fast, mut simple) = (Vec::new(), Vec::new());
+                assert_eq!(link_shape(&d, &mut slots, &mut fast), link_shape_search(&d, &mut simple), "{e:?}");
+                assert_eq!(fast, simple);
+            }
+        }
+    }
+
     #[test]
     fn link_shape_finds_cycles_and_paths_only() {
+        // One scratch for every call, as in the passes.
+        let slots = std::cell::RefCell::new(NodeSlots::default());
         let shape = |e: &[(u32, u32)]| {
             let mut nodes = vec![99];
-            let r = link_shape(&link(e), &mut nodes).map(|c| (c, nodes[1..].to_vec()));
+            let r = link_shape(&link(e), &mut slots.borrow_mut(), &mut nodes).map(|c| (c, nodes[1..].to_vec()));
             if r.is_none() {
                 assert_eq!(nodes, [99], "nodes untouched when not simple");
             }
@@ -1109,7 +1287,7 @@ mod tests {
         for e in [&[(5u32, 7u32), (7, 9), (5, 9)][..], &[(3, 1), (3, 2)], &[(0, 1), (0, 2), (0, 3)]] {
             let g = PyGraph::from_edges(&link(e).iter().map(|x| x.0).collect::<Vec<_>>());
             let mut nodes = Vec::new();
-            if link_shape(&link(e), &mut nodes).is_some() {
+            if link_shape(&link(e), &mut slots.borrow_mut(), &mut nodes).is_some() {
                 assert_eq!(g.nodes, nodes);
             }
         }
