@@ -6,8 +6,9 @@
 //! not exceed its maximum rounded up (a key above it means the true minimum is above it too, and
 //! so is every later key). The comparison is the caller's exact f64 test itself ([`Overlap`]:
 //! strict or inclusive on all three axes), four entries at a time (AVX when the CPU has it,
-//! else two SSE2 halves) on structure-of-arrays copies of the f64 boxes in sweep order; the
-//! overlapping entries are compacted without branches. An earlier version pre-tested rounded
+//! else two SSE2 halves) on copies of the f64 boxes in sweep order, in aligned blocks of four
+//! entries with all their fields together (a row's first block masks the lanes before its
+//! first partner); the overlapping entries are compacted without branches. An earlier version pre-tested rounded
 //! f32 copies and sent the survivors through the f64 test on each box fetched by its index:
 //! about 40% of those survivors on the 5,776-face corpus mesh were neighbours whose boxes only
 //! touch (a shared vertex's coordinate is one box's maximum and the other's minimum), which f32
@@ -301,8 +302,8 @@ impl Sweep {
         let order = || sweep_order(&down.iter().map(|&x| ordered_bits(x)).collect::<Vec<u32>>());
         // The strips and their entry counts (in box order: the counts do not depend on the
         // order), then strip s holds entries strip_start[s]..strip_start[s] + strip_len[s], in
-        // sweep order, then PAD sentinels (key +inf, empty box) that end every block scan inside
-        // the strip.
+        // sweep order, then sentinels (key +inf, empty box) to the next block, at least one,
+        // which end every block scan inside the strip.
         let lengths = || {
             let strips = Strips::choose(boxes, a1);
             let mut strip_len = vec![0u32; strips.count as usize];
@@ -328,7 +329,9 @@ impl Sweep {
         let sc = strips.count as usize;
         let mut strip_start = vec![0u32; sc + 1];
         for s in 0..sc {
-            strip_start[s + 1] = strip_start[s] + strip_len[s] + PAD as u32;
+            // at least one sentinel, and every strip starts a block (so the fill's two parts
+            // split between blocks)
+            strip_start[s + 1] = (strip_start[s] + strip_len[s] + 1).next_multiple_of(PAD as u32);
         }
         let ne = strip_start[sc] as usize;
         let mut e = Entries::new(ne);
@@ -363,7 +366,8 @@ impl Sweep {
         let mut open = vec![u32::MAX; ne];
         if done.contains(&true) {
             for p in 0..ne {
-                if e.rank[p] != u32::MAX && done[id[(e.rank[p] & !STARTS) as usize] as usize] {
+                let rank = e.rank(p);
+                if rank != u32::MAX && done[id[(rank & !STARTS) as usize] as usize] {
                     nxt[p] = p as u32 + 1;
                     open[p] = 0;
                 }
@@ -421,7 +425,7 @@ fn scan<const STRICT: bool, const AVX: bool>(
     visit: impl FnMut(u32, u32, u8) -> Step,
 ) {
     let Sweep { mut done, axis, id, strip_start, strip_len, e, at, at_start, mut nxt, mut open } = sweep;
-    let (n, ne, sc) = (id.len(), e.key.len(), strip_len.len());
+    let (n, ne, sc) = (id.len(), e.len(), strip_len.len());
     let grid = Grid { e: &e, strip_start: &strip_start, strip_len: &strip_len, axis };
     let mut pairs = Pairs { id: &id, at: &at, at_start: &at_start, visit };
     let mut buf = vec![0u32; n + PAD];
@@ -568,32 +572,25 @@ impl Grid<'_> {
         nxt: &mut [u32],
         buf: &mut [u32],
     ) -> usize {
-        // the entry's own copy of the box: consecutive rows, no fetch through `id` (read through
-        // the view, whose slices have one length: one bounds check)
-        assert!(i < v.len);
-        let row = &Box3 {
-            min: [v.lo[0][i], v.lo[1][i], v.lo[2][i]],
-            max: [v.hi[0][i], v.hi[1][i], v.hi[2][i]],
-        };
+        // the entry's own copy of the box: consecutive rows, no fetch through `id`
+        let (rb, l) = (&v.b[i / PAD], i % PAD);
+        let row = &Box3 { min: rb.lo.map(|a| a[l]), max: rb.hi.map(|a| a[l]) };
         let h = -f32_down(-row.max[self.axis]);
         // a pair is reported in the strip where the later-starting box starts
-        let own = v.rank[i] & STARTS != 0;
+        let own = rb.rank[l] & STARTS != 0;
         // Branch-free compaction (survivors are few and unpredictable) of the blocks'
         // overlapping entries into `buf`, visited once the row is scanned. A visit can settle
         // only the row's box and the partner's, whose one entry in this strip is behind the
         // scan, so scanning before visiting sees the entries a lazy scan would.
-        let rv = RowLanes::of::<AVX>(row, h, own, row_done);
-        let skip = LINKS && row_done;
-        let mut step = |k: u32| if skip { next_open(nxt, k) as usize } else { k as usize };
-        let mut cnt = 0;
-        let mut j = step(i as u32 + 1);
-        loop {
-            let (pass, end) = block::<STRICT, AVX>(v, j, &rv);
-            cnt += compact::<AVX>(buf, cnt, v.rank, j, pass & !end);
-            if end != 0 {
-                return cnt;
-            }
-            j = step((j + PAD) as u32);
+        let rv = RowLanes::of::<AVX>(row, h, own);
+        // one loop per kind of row, so that an open row's blocks neither load the open flags
+        // nor branch on links
+        if !row_done {
+            blocks::<STRICT, AVX, false, false>(v, i + 1, &rv, nxt, buf)
+        } else if LINKS {
+            blocks::<STRICT, AVX, true, true>(v, i + 1, &rv, nxt, buf)
+        } else {
+            blocks::<STRICT, AVX, true, false>(v, i + 1, &rv, nxt, buf)
         }
     }
 
@@ -647,7 +644,7 @@ impl Grid<'_> {
         for s in strips {
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
-                let ri = v.rank[i] & !STARTS;
+                let ri = v.rank(i) & !STARTS;
                 let bi = pairs.id[ri as usize];
                 let row_done = done[bi as usize];
                 let cnt = self.row::<STRICT, AVX, true>(&v, i, row_done, nxt, buf);
@@ -711,7 +708,7 @@ impl Grid<'_> {
         // the thread's own copy: the flags are read through cells, as the search's are
         let mut open = match initial {
             Some((open0, _)) => open0.to_vec(),
-            None => vec![u32::MAX; self.e.key.len()],
+            None => vec![u32::MAX; self.e.len()],
         };
         let settled0 = |b: u32| initial.is_some_and(|(_, done0)| done0[b as usize]);
         let v = View::of(self.e, cells(&mut open));
@@ -721,7 +718,7 @@ impl Grid<'_> {
             }
             let first = self.strip_start[s] as usize;
             for i in first..first + self.strip_len[s] as usize {
-                let ri = v.rank[i] & !STARTS;
+                let ri = v.rank(i) & !STARTS;
                 let bi = id[ri as usize];
                 let cnt = self.row::<STRICT, AVX, false>(&v, i, settled0(bi), &mut [], &mut buf);
                 if out.len() + cnt > cap {
@@ -763,54 +760,67 @@ fn settle(open: &[Cell<u32>], nxt: &mut [u32], at: &[u32]) {
 /// below 2^31: boxes are indexed by u32 and sentinels are `u32::MAX`).
 const STARTS: u32 = 1 << 31;
 
-/// The strips' entries as a structure of arrays of one length (see [`for_each_open_pair`]): the
-/// f64 box itself in sweep order, so the exact test runs on consecutive memory, several entries
-/// per instruction, instead of fetching each candidate's box through its index.
-struct Entries {
-    /// Sweep rank of the entry's box, with [`STARTS`] (`u32::MAX` for a sentinel).
-    rank: Vec<u32>,
-    /// Sweep key, rounded down (`+inf` for a sentinel).
-    key: Vec<f32>,
+/// The strips' entries in blocks of four (see [`for_each_open_pair`]): the f64 box itself in
+/// sweep order, so the exact test runs on consecutive memory, four entries per instruction,
+/// instead of fetching each candidate's box through its index. Each block holds all fields of
+/// its four entries (structure of arrays inside the block), so a block scan reaches them through
+/// one base pointer: with nine arrays the scan reloaded eight base pointers from the stack on
+/// every block (57 instructions a block on the 5,776-face corpus mesh).
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+struct Block {
     /// Box minimum per axis (`+inf` for a sentinel).
-    lo: [Vec<f64>; 3],
+    lo: [[f64; PAD]; 3],
     /// Box maximum per axis (`-inf` for a sentinel).
-    hi: [Vec<f64>; 3],
+    hi: [[f64; PAD]; 3],
+    /// Sweep key, rounded down (`+inf` for a sentinel).
+    key: [f32; PAD],
+    /// Sweep rank of the entry's box, with [`STARTS`] (`u32::MAX` for a sentinel).
+    rank: [u32; PAD],
+}
+
+impl Block {
+    const SENTINELS: Block = Block {
+        lo: [[f64::INFINITY; PAD]; 3],
+        hi: [[f64::NEG_INFINITY; PAD]; 3],
+        key: [f32::INFINITY; PAD],
+        rank: [u32::MAX; PAD],
+    };
+}
+
+struct Entries {
+    /// Entry `p` is lane `p % PAD` of block `p / PAD`.
+    b: Vec<Block>,
 }
 
 impl Entries {
+    /// `len` entries (a multiple of [`PAD`]), all sentinels.
     fn new(len: usize) -> Entries {
-        Entries {
-            rank: vec![u32::MAX; len],
-            key: vec![f32::INFINITY; len],
-            lo: std::array::from_fn(|_| vec![f64::INFINITY; len]),
-            hi: std::array::from_fn(|_| vec![f64::NEG_INFINITY; len]),
-        }
+        debug_assert!(len % PAD == 0);
+        Entries { b: vec![Block::SENTINELS; len / PAD] }
     }
-}
 
-impl Entries {
-    /// The entries before `mid` and from `mid` on, as two writable parts.
+    fn len(&self) -> usize {
+        PAD * self.b.len()
+    }
+
+    #[inline(always)]
+    fn rank(&self, p: usize) -> u32 {
+        self.b[p / PAD].rank[p % PAD]
+    }
+
+    /// The entries before `mid` (a multiple of [`PAD`]) and from `mid` on, as two writable parts.
     fn split_at_mut(&mut self, mid: usize) -> (EntriesMut<'_>, EntriesMut<'_>) {
-        let (r0, r1) = self.rank.split_at_mut(mid);
-        let (k0, k1) = self.key.split_at_mut(mid);
-        let [l0, l1, l2] = &mut self.lo;
-        let [h0, h1, h2] = &mut self.hi;
-        let ((a0, a1), (b0, b1), (c0, c1)) = (l0.split_at_mut(mid), l1.split_at_mut(mid), l2.split_at_mut(mid));
-        let ((d0, d1), (f0, f1), (g0, g1)) = (h0.split_at_mut(mid), h1.split_at_mut(mid), h2.split_at_mut(mid));
-        (
-            EntriesMut { base: 0, rank: r0, key: k0, lo: [a0, b0, c0], hi: [d0, f0, g0] },
-            EntriesMut { base: mid, rank: r1, key: k1, lo: [a1, b1, c1], hi: [d1, f1, g1] },
-        )
+        debug_assert!(mid % PAD == 0);
+        let (b0, b1) = self.b.split_at_mut(mid / PAD);
+        (EntriesMut { base: 0, b: b0 }, EntriesMut { base: mid, b: b1 })
     }
 }
 
-/// Entries `base..base + rank.len()` of [`Entries`], writable (one part of the fill).
+/// Entries `base..base + PAD * b.len()` of [`Entries`], writable (one part of the fill).
 struct EntriesMut<'a> {
     base: usize,
-    rank: &'a mut [u32],
-    key: &'a mut [f32],
-    lo: [&'a mut [f64]; 3],
-    hi: [&'a mut [f64]; 3],
+    b: &'a mut [Block],
 }
 
 /// Fills the entries of `strips` (whose entries are `out`) with every box in sweep order
@@ -829,16 +839,10 @@ fn fill_part(
     if strips.is_empty() {
         return (Vec::new(), vec![0; id.len() + 1]);
     }
-    let len = out.rank.len();
+    let len = PAD * out.b.len();
     let mut fill: Vec<u32> = strip_start[strips.clone()].iter().map(|&p| p - out.base as u32).collect();
     let mut at: Vec<u32> = Vec::with_capacity(len);
     let mut at_start: Vec<u32> = Vec::with_capacity(id.len() + 1);
-    // all of length `len`, so that one check of `p` covers the eight stores
-    let (rank, key_of) = (&mut out.rank[..len], &mut out.key[..len]);
-    let [lo0, lo1, lo2] = &mut out.lo;
-    let [hi0, hi1, hi2] = &mut out.hi;
-    let (lo0, lo1, lo2) = (&mut lo0[..len], &mut lo1[..len], &mut lo2[..len]);
-    let (hi0, hi1, hi2) = (&mut hi0[..len], &mut hi1[..len], &mut hi2[..len]);
     let base = out.base as u32;
     for (r, &i) in id.iter().enumerate() {
         let b = &boxes[i as usize];
@@ -851,54 +855,36 @@ fn fill_part(
             let p = *f as usize;
             *f += 1;
             at.push(p as u32 + base);
-            assert!(p < len);
-            rank[p] = r as u32 | if s == s0 { STARTS } else { 0 };
-            key_of[p] = key;
-            (lo0[p], lo1[p], lo2[p]) = (b.min[0], b.min[1], b.min[2]);
-            (hi0[p], hi1[p], hi2[p]) = (b.max[0], b.max[1], b.max[2]);
+            // one bounds check for the eight stores
+            let (blk, l) = (&mut out.b[p / PAD], p % PAD);
+            blk.rank[l] = r as u32 | if s == s0 { STARTS } else { 0 };
+            blk.key[l] = key;
+            for k in 0..3 {
+                (blk.lo[k][l], blk.hi[k][l]) = (b.min[k], b.max[k]);
+            }
         }
     }
     at_start.push(at.len() as u32);
     (at, at_start)
 }
 
-/// The arrays of a search's block scans as slices of one length `len`, made once per search:
-/// held in registers through a row's scan (reached through [`Entries`], the nine base pointers
-/// are reloaded on every block, since the compaction's stores might alias them as far as the
-/// compiler knows).
+/// The blocks and open flags of a search's block scans, made once per search.
 struct View<'a> {
-    len: usize,
-    rank: &'a [u32],
-    key: &'a [f32],
-    lo: [&'a [f64]; 3],
-    hi: [&'a [f64]; 3],
-    /// The open flags (see `scan`), as cells: visits clear them between the rows of one view.
+    b: &'a [Block],
+    /// The open flags (see `scan`), as cells: visits clear them between the rows of one view;
+    /// `PAD * b.len()` of them.
     open: &'a [Cell<u32>],
 }
 
 impl<'a> View<'a> {
     #[inline(always)]
     fn of(e: &'a Entries, open: &'a [Cell<u32>]) -> View<'a> {
-        let len = e.key.len();
-        View {
-            len,
-            rank: &e.rank[..len],
-            key: &e.key[..len],
-            lo: [&e.lo[0][..len], &e.lo[1][..len], &e.lo[2][..len]],
-            hi: [&e.hi[0][..len], &e.hi[1][..len], &e.hi[2][..len]],
-            open: &open[..len],
-        }
+        View { b: &e.b, open: &open[..e.len()] }
     }
 
-    /// The caller's box test ([`Box3::overlaps_strict`] or [`Box3::overlaps_inclusive`]) of
-    /// entry `j` against `row`, on the entry's copy of its box (the portable block scan).
-    #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
-    fn overlaps<const STRICT: bool>(&self, j: usize, row: &Box3) -> bool {
-        let before = |a: f64, b: f64| if STRICT { a < b } else { a <= b };
-        (0..3).fold(true, |acc, k| {
-            acc & before(self.lo[k][j], row.max[k]) & before(row.min[k], self.hi[k][j])
-        })
+    fn rank(&self, p: usize) -> u32 {
+        self.b[p / PAD].rank[p % PAD]
     }
 }
 
@@ -921,15 +907,13 @@ struct RowLanes {
     /// Lanes that pass whether or not their entry starts in the strip: all (15) when the row's
     /// own entry starts there, else none.
     own: u32,
-    /// Lanes that pass whether or not their entry is open: none (0) for a settled row, else all.
-    any: u32,
 }
 
 impl RowLanes {
     /// `AVX` only when the caller runs with AVX enabled.
     #[inline(always)]
-    fn of<const AVX: bool>(row: &Box3, h: f32, own: bool, settled: bool) -> RowLanes {
-        let (own, any) = (if own { 15 } else { 0 }, if settled { 0 } else { 15 });
+    fn of<const AVX: bool>(row: &Box3, h: f32, own: bool) -> RowLanes {
+        let own = if own { 15 } else { 0 };
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::*;
@@ -944,7 +928,6 @@ impl RowLanes {
                         hi4: row.max.map(|x| _mm256_set1_pd(x)),
                         h: _mm_set1_ps(h),
                         own,
-                        any,
                     }
                 } else {
                     RowLanes {
@@ -954,95 +937,127 @@ impl RowLanes {
                         hi4: [_mm256_setzero_pd(); 3],
                         h: _mm_set1_ps(h),
                         own,
-                        any,
                     }
                 }
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        RowLanes { row: *row, h, own, any }
+        RowLanes { row: *row, h, own }
     }
 }
 
-/// Sentinel entries after every strip, and the width of one scan block.
+/// The width of one scan block ([`Block`]); every strip starts a block and is followed by at
+/// least one sentinel (a scan ends in the block holding the strip's first sentinel at the latest).
 const PAD: usize = 4;
 
-/// Entries `j..j + 4` of a strip against a row: bit `k` of the first mask says entry `j + k`
-/// passes the exact box test (strict if `STRICT`, else inclusive), starts in the strip or the
-/// row's lanes say `own`, and is open or the row's lanes say `any`, bit `k` of the second that its sweep key exceeds the row's sweep bound (that
-/// entry and, in sweep order, every later one of the strip cannot overlap). `j` must be at most
-/// the strip's end, so that the block ends within its sentinels.
+/// The block scan of a row from entry `first` (see [`Grid::row`]): with `OPEN` only open
+/// partners (a settled row), with `SKIP` too its blocks start at open entries through `nxt`.
+///
+/// Aligned blocks (one base pointer for all fields): the block holding the next entry to scan,
+/// its lanes below that entry masked out (with the sentinels of the strip before, if any), so
+/// the entries scanned, and their order, are those of a scan of blocks starting at the entry.
 #[inline(always)]
-fn block<const STRICT: bool, const AVX: bool>(e: &View, j: usize, r: &RowLanes) -> (u32, u32) {
-    assert!(j + PAD <= e.len);
+fn blocks<const STRICT: bool, const AVX: bool, const OPEN: bool, const SKIP: bool>(
+    v: &View,
+    first: usize,
+    rv: &RowLanes,
+    nxt: &mut [u32],
+    buf: &mut [u32],
+) -> usize {
+    let at = |j: usize| (j / PAD, 15u32 << (j % PAD) & 15);
+    let (mut k, mut lanes) = at(if SKIP { next_open(nxt, first as u32) as usize } else { first });
+    let mut cnt = 0;
+    loop {
+        let (pass, end) = block::<STRICT, AVX, OPEN>(v, k, rv);
+        let end = end & lanes;
+        cnt += compact::<AVX>(buf, cnt, &v.b[k].rank, pass & lanes & !end);
+        if end != 0 {
+            return cnt;
+        }
+        (k, lanes) = if SKIP { at(next_open(nxt, (PAD * (k + 1)) as u32) as usize) } else { (k + 1, 15) };
+    }
+}
+
+/// Block `k` (entries `4k..4k + 4`) of the entries against a row: bit `l` of the first mask says
+/// entry `4k + l` passes the exact box test (strict if `STRICT`, else inclusive), starts in the
+/// strip or the row's lanes say `own`, and is open or not `OPEN`, bit `l` of the
+/// second that its sweep key exceeds the row's sweep bound (that entry and, in sweep order,
+/// every later one of the strip cannot overlap).
+#[inline(always)]
+fn block<const STRICT: bool, const AVX: bool, const OPEN: bool>(e: &View, k: usize, r: &RowLanes) -> (u32, u32) {
+    let b = &e.b[k];
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of the x86_64 baseline and the AVX branch runs only when the caller
-        // has checked for AVX (`AVX`); the nine arrays have length `e.len` (`View::of`), so every
-        // load reads four 32-bit, two or four 64-bit values inside its array (asserted above).
+        // has checked for AVX (`AVX`); every load reads one of the block's four-lane arrays (or
+        // two lanes of one, at 0 or 2), or the four open flags sliced above; unaligned loads.
         unsafe {
-            let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(e.key.as_ptr().add(j)), r.h));
+            let end = _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(b.key.as_ptr()), r.h));
             let half = |o: usize| {
-                let ld = |a: &[f64]| _mm_loadu_pd(a.as_ptr().add(j + o));
+                let ld = |a: &[f64; PAD]| _mm_loadu_pd(a.as_ptr().add(o));
                 let before = |a, b| if STRICT { _mm_cmplt_pd(a, b) } else { _mm_cmple_pd(a, b) };
-                let axis = |k: usize| _mm_and_pd(before(ld(&e.lo[k]), r.hi[k]), before(r.lo[k], ld(&e.hi[k])));
+                let axis = |k: usize| _mm_and_pd(before(ld(&b.lo[k]), r.hi[k]), before(r.lo[k], ld(&b.hi[k])));
                 _mm_movemask_pd(_mm_and_pd(_mm_and_pd(axis(0), axis(1)), axis(2)))
             };
             let pass = if AVX {
-                let ld = |a: &[f64]| _mm256_loadu_pd(a.as_ptr().add(j));
+                let ld = |a: &[f64; PAD]| _mm256_loadu_pd(a.as_ptr());
                 let before = |a, b| if STRICT { _mm256_cmp_pd::<_CMP_LT_OQ>(a, b) } else { _mm256_cmp_pd::<_CMP_LE_OQ>(a, b) };
-                let axis = |k: usize| _mm256_and_pd(before(ld(&e.lo[k]), r.hi4[k]), before(r.lo4[k], ld(&e.hi[k])));
+                let axis = |k: usize| _mm256_and_pd(before(ld(&b.lo[k]), r.hi4[k]), before(r.lo4[k], ld(&b.hi[k])));
                 _mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(axis(0), axis(1)), axis(2)))
             } else {
                 half(0) | half(2) << 2
             };
-            // both loaded on every block (no branch on the row's flags)
-            let lanes = |a: &[u32]| _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(a.as_ptr().add(j).cast()))) as u32;
-            let starts = lanes(&e.rank) | r.own;
-            // `Cell<u32>` has the layout of `u32`, and nothing writes the cells during the load
-            let open = _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(e.open.as_ptr().add(j).cast()))) as u32 | r.any;
+            // loaded on every block (no branch on the row's flag)
+            let starts = _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(b.rank.as_ptr().cast()))) as u32 | r.own;
+            let open = if OPEN {
+                let open = &e.open[PAD * k..PAD * k + PAD];
+                // `Cell<u32>` has the layout of `u32`, and nothing writes the cells during the load
+                _mm_movemask_ps(_mm_castsi128_ps(_mm_loadu_si128(open.as_ptr().cast()))) as u32
+            } else {
+                15
+            };
             (pass as u32 & starts & open, end as u32)
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let (mut pass, mut end) = (0, 0);
-        for k in j..j + PAD {
-            end |= ((e.key[k] > r.h) as u32) << (k - j);
-            let ok = (r.own != 0 || e.rank[k] & STARTS != 0)
-                && (r.any != 0 || e.open[k].get() != 0)
-                && e.overlaps::<STRICT>(k, &r.row);
-            pass |= (ok as u32) << (k - j);
+        for l in 0..PAD {
+            end |= ((b.key[l] > r.h) as u32) << l;
+            let before = |a: f64, b: f64| if STRICT { a < b } else { a <= b };
+            let overlaps = (0..3).all(|k| before(b.lo[k][l], r.row.max[k]) & before(r.row.min[k], b.hi[k][l]));
+            let ok = (r.own != 0 || b.rank[l] & STARTS != 0) && (!OPEN || e.open[PAD * k + l].get() != 0) && overlaps;
+            pass |= (ok as u32) << l;
         }
         (pass, end)
     }
 }
 
-/// Appends the ranks of the entries `j..j + 4` whose bit is set in `m` (< 16) to `buf` at
-/// `cnt`, in order; returns how many. Writes four values at `cnt` whatever `m` (the buffer has
-/// `PAD` spare). With AVX (so SSSE3) one byte shuffle by a table, else a branch-free loop.
+/// Appends the ranks (of one block) whose bit is set in `m` (< 16) to `buf` at `cnt`, in order;
+/// returns how many. Writes four values at `cnt` whatever `m` (the buffer has `PAD` spare). With
+/// AVX (so SSSE3) one byte shuffle by a table, else a branch-free loop.
 #[inline(always)]
-fn compact<const AVX: bool>(buf: &mut [u32], cnt: usize, rank: &[u32], j: usize, m: u32) -> usize {
-    assert!(cnt + PAD <= buf.len() && j + PAD <= rank.len() && m < 16);
+fn compact<const AVX: bool>(buf: &mut [u32], cnt: usize, rank: &[u32; PAD], m: u32) -> usize {
+    assert!(cnt + PAD <= buf.len() && m < 16);
     #[cfg(target_arch = "x86_64")]
     if AVX {
         use std::arch::x86_64::*;
         // SAFETY: the caller runs with AVX enabled (`AVX`), which includes SSSE3; the load reads
-        // and the store writes four u32 inside their slices (asserted above); `m` indexes the
-        // 16-entry tables.
+        // the four ranks and the store writes four u32 inside `buf` (asserted above); `m`
+        // indexes the 16-entry tables.
         unsafe {
-            let v = _mm_and_si128(_mm_loadu_si128(rank.as_ptr().add(j).cast()), _mm_set1_epi32(!STARTS as i32));
+            let v = _mm_and_si128(_mm_loadu_si128(rank.as_ptr().cast()), _mm_set1_epi32(!STARTS as i32));
             let s = _mm_loadu_si128(COMPACT.0[m as usize].as_ptr().cast());
             _mm_storeu_si128(buf.as_mut_ptr().add(cnt).cast(), _mm_shuffle_epi8(v, s));
         }
         return COMPACT_LEN[m as usize] as usize;
     }
     // `c & 3` stays inside `dst`
-    let (dst, ranks) = (&mut buf[cnt..cnt + PAD], &rank[j..j + PAD]);
+    let dst = &mut buf[cnt..cnt + PAD];
     let mut c = 0;
     for k in 0..PAD {
-        dst[c & 3] = ranks[k] & !STARTS;
+        dst[c & 3] = rank[k] & !STARTS;
         c += (m >> k) as usize & 1;
     }
     c
@@ -1216,7 +1231,7 @@ mod tests {
 
     #[test]
     fn compaction_tables_keep_lanes_in_order() {
-        let rank = [7u32 | STARTS, 8, 9 | STARTS, 10, u32::MAX, u32::MAX, u32::MAX, u32::MAX];
+        let rank = [7u32 | STARTS, 8, 9 | STARTS, 10];
         for m in 0..16u32 {
             let want: Vec<u32> = (0..4).filter(|&k| m >> k & 1 != 0).map(|k| rank[k] & !STARTS).collect();
             for avx in [false, true] {
@@ -1228,7 +1243,7 @@ mod tests {
                     continue;
                 }
                 let mut buf = vec![0u32; 2 + PAD];
-                let n = if avx { compact::<true>(&mut buf, 2, &rank, 0, m) } else { compact::<false>(&mut buf, 2, &rank, 0, m) };
+                let n = if avx { compact::<true>(&mut buf, 2, &rank, m) } else { compact::<false>(&mut buf, 2, &rank, m) };
                 assert_eq!(&buf[2..2 + n], &want[..], "mask {m:04b}, avx {avx}");
             }
         }
@@ -1243,15 +1258,15 @@ mod tests {
             u(&s.id),
             u(&s.strip_start),
             u(&s.strip_len),
-            u(&s.e.rank),
-            s.e.key.iter().map(|x| x.to_bits() as u64).collect(),
+            s.e.b.iter().flat_map(|b| b.rank.map(|x| x as u64)).collect(),
+            s.e.b.iter().flat_map(|b| b.key.map(|x| x.to_bits() as u64)).collect(),
             // each box's entries, the two parts' lists together (the serial list), and their starts
             (0..s.id.len()).flat_map(|r| s.at.iter().zip(&s.at_start).flat_map(move |(at, st)| at[st[r] as usize..st[r + 1] as usize].iter().map(|&p| p as u64))).collect(),
             (0..=s.id.len()).map(|r| s.at_start.iter().map(|st| st[r] as u64).sum()).collect(),
             u(&s.nxt),
             u(&s.open),
         ];
-        f.extend(s.e.lo.iter().chain(&s.e.hi).map(|a| a.iter().map(|x| x.to_bits()).collect()));
+        f.extend((0..6).map(|a| s.e.b.iter().flat_map(|b| if a < 3 { b.lo[a] } else { b.hi[a - 3] }.map(|x| x.to_bits())).collect()));
         f
     }
 
@@ -1283,7 +1298,12 @@ mod tests {
                     if let Some(t) = &threaded {
                         let split = threads > 1 && t.strip_len.len() > 1;
                         assert_eq!(!t.at[1].is_empty(), split, "{n} boxes, {threads} threads");
-                        assert!(split || t.at[0].len() + PAD * t.strip_len.len() == t.e.key.len());
+                        assert!(split || t.at[0].len() == t.strip_len.iter().sum::<u32>() as usize);
+                        // every strip starts a block, with at least one sentinel after it
+                        for (s, w) in t.strip_start.windows(2).enumerate() {
+                            assert!(w[0] as usize % PAD == 0 && w[0] + t.strip_len[s] < w[1], "{n} boxes, strip {s}");
+                            assert_eq!(t.e.rank(w[1] as usize - 1), u32::MAX);
+                        }
                     }
                     let threaded = threaded.as_ref().map(setup_fields);
                     assert_eq!(threaded, serial, "{n} boxes, {} settled, {threads} threads", settled.len());
