@@ -574,15 +574,14 @@ impl Grid<'_> {
     ) -> usize {
         // the entry's own copy of the box: consecutive rows, no fetch through `id`
         let (rb, l) = (&v.b[i / PAD], i % PAD);
-        let row = &Box3 { min: rb.lo.map(|a| a[l]), max: rb.hi.map(|a| a[l]) };
-        let h = -f32_down(-row.max[self.axis]);
+        let h = -f32_down(-rb.hi[self.axis][l]);
         // a pair is reported in the strip where the later-starting box starts
         let own = rb.rank[l] & STARTS != 0;
         // Branch-free compaction (survivors are few and unpredictable) of the blocks'
         // overlapping entries into `buf`, visited once the row is scanned. A visit can settle
         // only the row's box and the partner's, whose one entry in this strip is behind the
         // scan, so scanning before visiting sees the entries a lazy scan would.
-        let rv = RowLanes::of::<AVX>(row, h, own);
+        let rv = RowLanes::of::<AVX>(rb, l, h, own);
         // one loop per kind of row, so that an open row's blocks neither load the open flags
         // nor branch on links
         if !row_done {
@@ -912,27 +911,30 @@ struct RowLanes {
 impl RowLanes {
     /// `AVX` only when the caller runs with AVX enabled.
     #[inline(always)]
-    fn of<const AVX: bool>(row: &Box3, h: f32, own: bool) -> RowLanes {
+    /// The row is lane `l` of block `b`, broadcast straight from there (AVX has no broadcast
+    /// from a register: two instructions per bound).
+    fn of<const AVX: bool>(b: &Block, l: usize, h: f32, own: bool) -> RowLanes {
         let own = if own { 15 } else { 0 };
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::*;
             // SAFETY: SSE2 is part of the x86_64 baseline; the AVX broadcasts run only when the
-            // caller has checked for AVX (`AVX`). These only broadcast values.
+            // caller has checked for AVX (`AVX`). These only broadcast values read through
+            // references.
             unsafe {
                 if AVX {
                     RowLanes {
                         lo: [_mm_setzero_pd(); 3],
                         hi: [_mm_setzero_pd(); 3],
-                        lo4: row.min.map(|x| _mm256_set1_pd(x)),
-                        hi4: row.max.map(|x| _mm256_set1_pd(x)),
+                        lo4: b.lo.each_ref().map(|a| _mm256_broadcast_sd(&a[l])),
+                        hi4: b.hi.each_ref().map(|a| _mm256_broadcast_sd(&a[l])),
                         h: _mm_set1_ps(h),
                         own,
                     }
                 } else {
                     RowLanes {
-                        lo: row.min.map(|x| _mm_set1_pd(x)),
-                        hi: row.max.map(|x| _mm_set1_pd(x)),
+                        lo: b.lo.each_ref().map(|a| _mm_load1_pd(&a[l])),
+                        hi: b.hi.each_ref().map(|a| _mm_load1_pd(&a[l])),
                         lo4: [_mm256_setzero_pd(); 3],
                         hi4: [_mm256_setzero_pd(); 3],
                         h: _mm_set1_ps(h),
@@ -942,7 +944,7 @@ impl RowLanes {
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        RowLanes { row: *row, h, own }
+        RowLanes { row: Box3 { min: b.lo.map(|a| a[l]), max: b.hi.map(|a| a[l]) }, h, own }
     }
 }
 
