@@ -1272,6 +1272,18 @@ mod tests {
         f
     }
 
+    /// `n` boxes with centres from `next` in the unit cube and half-extents up to `size`
+    /// (centre, then half-extents, three draws each, box by box).
+    fn random_boxes(next: &mut impl FnMut() -> f64, n: usize, size: f64) -> Vec<Box3> {
+        (0..n)
+            .map(|_| {
+                let c = [next(), next(), next()];
+                let h = [next() * size, next() * size, next() * size];
+                Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
+            })
+            .collect()
+    }
+
     #[test]
     fn setup_on_threads_equals_the_serial_setup() {
         // `Sweep::new` with its sort on another thread (threshold 0, pools of 1–3 threads)
@@ -1279,13 +1291,7 @@ mod tests {
         // inputs with nothing to visit (no or one box, every box settled).
         let mut next = crate::sampling::test_unit_stream(13);
         for (n, size) in [(0usize, 0.1), (1, 0.1), (2, 0.5), (9, 0.5), (700, 0.3), (5000, 0.02)] {
-            let boxes: Vec<Box3> = (0..n)
-                .map(|_| {
-                    let c = [next(), next(), next()];
-                    let h = [next() * size, next() * size, next() * size];
-                    Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
-                })
-                .collect();
+            let boxes = random_boxes(&mut next, n, size);
             let some: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
             for settled in [Vec::new(), some, vec![true; n]] {
                 let serial = Sweep::new(&boxes, &settled, usize::MAX);
@@ -1321,13 +1327,7 @@ mod tests {
         // boxes, initially settled boxes, a stop, and dense boxes whose lists outgrow their cap.
         let mut next = crate::sampling::test_unit_stream(11);
         for (n, size) in [(3000usize, 0.03), (600, 0.3), (9, 0.5)] {
-            let boxes: Vec<Box3> = (0..n)
-                .map(|_| {
-                    let c = [next(), next(), next()];
-                    let h = [next() * size, next() * size, next() * size];
-                    Box3 { min: [0, 1, 2].map(|k| c[k] - h[k]), max: [0, 1, 2].map(|k| c[k] + h[k]) }
-                })
-                .collect();
+            let boxes = random_boxes(&mut next, n, size);
             for ov in [Overlap::Strict, Overlap::Inclusive] {
                 for (pre, stop_at) in [(false, usize::MAX), (true, usize::MAX), (false, 700)] {
                     let settled: Vec<bool> = if pre { (0..n).map(|i| i % 4 == 0).collect() } else { Vec::new() };
