@@ -153,13 +153,9 @@ fn link_shape(d: &[EdgeFace], slots: &mut NodeSlots, nodes: &mut Vec<u32>) -> Op
 /// [`link_shape`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
 fn link_shape_in<const N: usize>(d: &[EdgeFace], slots: &mut NodeSlots, out: &mut Vec<u32>) -> Option<bool> {
     let stamp = slots.next_stamp();
-    let mut nodes = [0u32; N];
-    let mut nbrs = [[0u8; 2]; N];
-    let mut deg = [0u8; N];
-    let mut n = 0usize;
     // A node's slot is looked up by its vertex id (the linear search of the nodes met so far
     // was most of this function's work).
-    let mut slot = |x: u32, nodes: &mut [u32; N], n: &mut usize| -> Option<usize> {
+    link_shape_by::<N>(d, out, |x, nodes, n| {
         let e = slots.entry(x);
         if e.0 == stamp {
             return Some(e.1 as usize);
@@ -171,7 +167,22 @@ fn link_shape_in<const N: usize>(d: &[EdgeFace], slots: &mut NodeSlots, out: &mu
         nodes[*n] = x;
         *n += 1;
         Some(*n - 1)
-    };
+    })
+}
+
+/// The shape check of [`link_shape_in`], given how a vertex id finds its node slot: `slot(x,
+/// nodes, n)` returns `x`'s slot among the `n` nodes met so far, adding `x` as node `n` when it is
+/// new, or `None` when the `N` slots are full.
+#[inline(always)]
+fn link_shape_by<const N: usize>(
+    d: &[EdgeFace],
+    out: &mut Vec<u32>,
+    mut slot: impl FnMut(u32, &mut [u32; N], &mut usize) -> Option<usize>,
+) -> Option<bool> {
+    let mut nodes = [0u32; N];
+    let mut nbrs = [[0u8; 2]; N];
+    let mut deg = [0u8; N];
+    let mut n = 0usize;
     for &((a, b), _) in d {
         if a == b {
             return None;
@@ -217,17 +228,9 @@ fn link_shape_in<const N: usize>(d: &[EdgeFace], slots: &mut NodeSlots, out: &mu
 
 #[cfg(test)]
 /// [`link_shape`] as it was written first, finding each node's slot by a linear search of the
-/// nodes met so far: the reference of [`link_shape`]'s tests.
-///
-/// Whether the link graph `nx.Graph(d's edges)` is one simple cycle or path, without building it:
-/// `Some(is_cycle)` when the link is one simple cycle or one simple path, with its nodes in the
-/// graph's insertion order (each edge adds `a`, then `b`) appended to `nodes`. `None` for anything
-/// else (a node of degree ≥ 3, several components, a self-loop, more than [`LINK_MAX_NODES`]
-/// nodes), which the caller hands to the general code; `nodes` is unchanged then.
+/// nodes met so far: the reference of [`link_shape`]'s tests (the rest of the check is shared,
+/// [`link_shape_by`]).
 fn link_shape_search(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<bool> {
-    // A link has at most two nodes per edge. Most have at most 8 edges (a vertex with up to 8
-    // faces), whose tables fit in 16 slots: set up in a few stores, while the 64-slot tables
-    // were a memset call per vertex.
     if d.len() <= 8 {
         link_shape_search_in::<16>(d, nodes)
     } else {
@@ -236,13 +239,9 @@ fn link_shape_search(d: &[EdgeFace], nodes: &mut Vec<u32>) -> Option<bool> {
 }
 
 #[cfg(test)]
-/// [`link_shape_search`] with tables of `N` nodes (`N` ≤ [`LINK_MAX_NODES`], which bounds the result).
+/// [`link_shape_search`] with tables of `N` nodes.
 fn link_shape_search_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> Option<bool> {
-    let mut nodes = [0u32; N];
-    let mut nbrs = [[0u8; 2]; N];
-    let mut deg = [0u8; N];
-    let mut n = 0usize;
-    let slot = |x: u32, nodes: &mut [u32; N], n: &mut usize| -> Option<usize> {
+    link_shape_by::<N>(d, out, |x, nodes, n| {
         if let Some(i) = nodes[..*n].iter().position(|&y| y == x) {
             return Some(i);
         }
@@ -252,48 +251,7 @@ fn link_shape_search_in<const N: usize>(d: &[EdgeFace], out: &mut Vec<u32>) -> O
         nodes[*n] = x;
         *n += 1;
         Some(*n - 1)
-    };
-    for &((a, b), _) in d {
-        if a == b {
-            return None;
-        }
-        let (i, j) = (slot(a, &mut nodes, &mut n)?, slot(b, &mut nodes, &mut n)?);
-        // The dict's keys are distinct edges, so no edge repeats: every key adds one to each degree.
-        for (p, q) in [(i, j), (j, i)] {
-            if deg[p] == 2 {
-                return None;
-            }
-            nbrs[p][deg[p] as usize] = q as u8;
-            deg[p] += 1;
-        }
-    }
-    if n < 2 {
-        return None;
-    }
-    let end = (0..n).find(|&i| deg[i] == 1);
-    // Walk from an end (or from any node of a cycle) and count the nodes reached.
-    let start = end.unwrap_or(0);
-    let (mut prev, mut cur, mut seen) = (usize::MAX, start, 1usize);
-    loop {
-        let next = nbrs[cur][..deg[cur] as usize].iter().map(|&x| x as usize).find(|&x| x != prev);
-        match next {
-            Some(x) if x == start => break,
-            Some(x) => {
-                prev = cur;
-                cur = x;
-                seen += 1;
-                if seen > n {
-                    return None;
-                }
-            }
-            None => break,
-        }
-    }
-    if seen != n {
-        return None;
-    }
-    out.extend_from_slice(&nodes[..n]);
-    Some(end.is_none())
+    })
 }
 
 /// What [`NmState::init_edge_graph`] reads of a connected link graph `nx.Graph(d's edges)`,
