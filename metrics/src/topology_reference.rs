@@ -4,7 +4,8 @@
 
 use mesh::Mesh;
 
-use super::{collinear, Topology};
+// The two disjoint-set forests are the live ones: this round did not change them.
+use super::{collinear, Dsu, ParityDsu, Topology};
 
 /// [`weld_exact`] borrowing the input when nothing merges (no copy).
 pub(super) fn weld_exact(mesh: &Mesh) -> (Mesh, usize) {
@@ -50,100 +51,6 @@ pub(super) fn weld_exact(mesh: &Mesh) -> (Mesh, usize) {
         .map(|f| f.map(|v| new_id[rep[v as usize] as usize]))
         .collect();
     (Mesh { positions, faces }, merged)
-}
-
-/// Disjoint-set forest with path halving and union by index (deterministic roots).
-struct Dsu {
-    parent: Vec<u32>,
-}
-
-impl Dsu {
-    fn new(n: usize) -> Dsu {
-        Dsu {
-            parent: (0..n as u32).collect(),
-        }
-    }
-    #[inline]
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let p = self.parent[x as usize];
-            self.parent[x as usize] = self.parent[p as usize];
-            x = p;
-        }
-        x
-    }
-    /// Joins the sets of `a` and `b`; true if they were two sets (so set counts follow from
-    /// element counts minus merges, without a final pass of finds).
-    #[inline]
-    fn union(&mut self, a: u32, b: u32) -> bool {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra != rb {
-            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-            self.parent[hi as usize] = lo;
-        }
-        ra != rb
-    }
-}
-
-/// Disjoint-set forest over faces that also keeps each face's orientation parity relative to its
-/// root (path halving and union by index, as [`Dsu`]). Roots have parity 0.
-struct ParityDsu {
-    parent: Vec<u32>,
-    parity: Vec<bool>,
-}
-
-impl ParityDsu {
-    fn new(n: usize) -> ParityDsu {
-        ParityDsu {
-            parent: (0..n as u32).collect(),
-            parity: vec![false; n],
-        }
-    }
-    /// Root of `x` and the parity of `x` relative to it.
-    #[inline]
-    fn find(&mut self, mut x: u32) -> (u32, bool) {
-        let mut acc = false;
-        loop {
-            let p = self.parent[x as usize];
-            if p == x {
-                return (x, acc);
-            }
-            // halve: x skips p, its parity now relative to p's parent
-            let g = self.parent[p as usize];
-            let px = self.parity[x as usize] ^ self.parity[p as usize];
-            self.parity[x as usize] = px;
-            self.parent[x as usize] = g;
-            acc ^= px;
-            x = g;
-        }
-    }
-    #[inline]
-    fn link(&mut self, ra: u32, rb: u32, parity: bool) {
-        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-        self.parent[hi as usize] = lo;
-        self.parity[hi as usize] = parity;
-    }
-    /// Asks `a` and `b` to have parities differing by `differ`: `Some(true)` if that joined two
-    /// sets, `Some(false)` if they were one set and agree, `None` if they contradict it.
-    #[inline]
-    fn union(&mut self, a: u32, b: u32, differ: bool) -> Option<bool> {
-        let ((ra, pa), (rb, pb)) = (self.find(a), self.find(b));
-        if ra == rb {
-            return (pa ^ pb == differ).then_some(false);
-        }
-        self.link(ra, rb, pa ^ pb ^ differ);
-        Some(true)
-    }
-    /// Joins the sets of `a` and `b` without a parity constraint (parities are meaningless
-    /// afterwards); true if they were two sets.
-    #[inline]
-    fn join(&mut self, a: u32, b: u32) -> bool {
-        let ((ra, _), (rb, _)) = (self.find(a), self.find(b));
-        if ra != rb {
-            self.link(ra, rb, false);
-        }
-        ra != rb
-    }
 }
 
 /// One face-edge incidence, bucketed under its smaller vertex, packed in one `u64` whose order
